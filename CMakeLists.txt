@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.22)
+project(tvmmp VERSION 0.1.0 LANGUAGES CXX)
+
+option(BUILD_TESTING "Build the GoogleTest suite" ON)
+option(BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TVMMP_WERROR "Treat compiler warnings as errors" OFF)
+option(TVMMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# ---- dependencies (all from Debian 12 packages; see scripts/install-deps.sh)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(ompl REQUIRED)
+find_package(fcl REQUIRED)
+find_package(ccd REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(assimp REQUIRED)
+find_package(Threads REQUIRED)
+
+# GLPK ships no CMake config: find its header and library and wrap them in a target.
+find_path(GLPK_INCLUDE_DIR glpk.h)
+find_library(GLPK_LIBRARY NAMES glpk)
+if(NOT GLPK_INCLUDE_DIR OR NOT GLPK_LIBRARY)
+  message(FATAL_ERROR "GLPK not found: install libglpk-dev (scripts/install-deps.sh)")
+endif()
+add_library(GLPK::glpk UNKNOWN IMPORTED)
+set_target_properties(GLPK::glpk PROPERTIES IMPORTED_LOCATION "${GLPK_LIBRARY}"
+                                            INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
+
+# OMPL's config exposes variables, not targets.
+add_library(tvmmp_ompl INTERFACE)
+target_include_directories(tvmmp_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(tvmmp_ompl INTERFACE ${OMPL_LIBRARIES})
+add_library(tvmmp::ompl ALIAS tvmmp_ompl)
+
+# ---- warnings, sanitizers
+add_library(tvmmp_warnings INTERFACE)
+target_compile_options(tvmmp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                $<$<BOOL:${TVMMP_WERROR}>:-Werror>)
+if(TVMMP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(metric)
+add_subdirectory(apps)
+
+if(BUILD_TESTING)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/benchmarks)
+endif()

@@ -1,0 +1,65 @@
+// The lifted polyhedron of eqs. (25), (28) and (30) as one GLPK linear program.
+//
+// Variables (columns): alpha (measure only), rho (only with S-points), rdot (D), qdot (M),
+// tau_max, tau_min, qdot_max, qdot_min (M each, sec. 3), and per REFS block b the contact force
+// variables (F: f_i in R^d; N and S: lambda_i >= 0; D: none).
+// Rows: contact velocity rows (eqs. (10)-(12)), rdot = alpha rhat (measure) or A_rvd rdot <= 0
+// (polytope), qdot_min <= qdot <= qdot_max, the TVS polygons (eq. (2)), and per block the
+// equilibrium (eq. (19)), torque bounds with tau = J^T f + g_f substituted (eq. (18)) and
+// friction pyramids (eq. (23)).
+//
+// Blocks: the plain measure uses one block whose REFS vertex changes between LPs; the robust
+// measure and the polytope use one block per REFS vertex with shared motion and torque bounds.
+#pragma once
+
+#include <vector>
+
+#include "tvmmp/metric/grasp_system.h"
+#include "tvmmp/metric/linear_program.h"
+
+namespace tvmmp {
+
+class LiftedProgram {
+ public:
+  enum class Mode { kMeasure, kPolytope };
+
+  /// Builds the LP for `system` (already Finalize()d) with `blocks` REFS blocks; block b holds
+  /// REFS vertex b until SetRefs() changes it. When the structure (sizes, states, polygon row
+  /// counts, mode) is the one loaded before, only coefficients and bounds are replaced and the
+  /// previous simplex basis is kept. Returns true when the LP was rebuilt from scratch.
+  bool Load(const GraspSystem& system, Mode mode, int blocks);
+
+  /// Right-hand side of block b's equilibrium: sum_i G_i f_i = -w.
+  void SetRefs(int block, const VectorXd& w);
+  /// Measure mode: rdot = alpha * rhat, objective max alpha.
+  void SetDirection(const VectorXd& rhat);
+  /// Polytope mode: objective max c . rdot.
+  void SetTwistObjective(const VectorXd& c);
+
+  LpOutcome Solve(const LpSolveOptions& options = {}) { return lp_.Solve(options); }
+  /// Twist part of the last solution.
+  VectorXd Twist() const;
+  double Alpha() const { return lp_.col_value(col_alpha_); }
+
+  int twist_dim() const { return D_; }
+  LinearProgram& lp() { return lp_; }
+
+ private:
+  void AddCoef(int row, int col, double value);
+
+  LinearProgram lp_;
+  std::vector<int> signature_;
+  Mode mode_ = Mode::kMeasure;
+  int D_ = 0;
+  int col_alpha_ = -1, col_rho_ = -1, col_rdot_ = 0;
+  int row_coupling_ = 0;  // first of the D rows rdot - alpha rhat = 0
+  std::vector<int> row_equilibrium_;  // first equilibrium row per block
+  // Triplet scratch, reused between loads.
+  std::vector<int> tr_row_, tr_col_;
+  std::vector<double> tr_val_;
+  std::vector<double> row_lo_, row_hi_, col_lo_, col_hi_;
+  std::vector<int> idx_;
+  std::vector<double> val_;
+};
+
+}  // namespace tvmmp

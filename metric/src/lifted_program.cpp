@@ -1,0 +1,319 @@
+#include "tvmmp/metric/lifted_program.h"
+
+#include <cmath>
+#include <limits>
+
+#include "tvmmp/error.h"
+
+namespace tvmmp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A half-plane whose normal has a component below this (|a| = 1) is a pure torque or speed
+// limit and becomes a column bound instead of a row.
+constexpr double kAxisTol = 1e-12;
+
+struct QuadrantVars {
+  int torque;  // 0: tau_max, 1: tau_min
+  int speed;   // 0: qdot_max, 1: qdot_min
+  double st, sw;
+};
+// eq. (2): (tau_max, qdot_max) in S++, (tau_max, -qdot_min) in S+-, (-tau_min, qdot_max) in
+// S-+, (-tau_min, -qdot_min) in S--.
+constexpr QuadrantVars kQuadrants[4] = {
+    {0, 0, 1.0, 1.0}, {0, 1, 1.0, -1.0}, {1, 0, -1.0, 1.0}, {1, 1, -1.0, -1.0}};
+
+int ForceSize(const Contact& c, int d) {
+  switch (c.state) {
+    case ContactState::kF: return d;
+    case ContactState::kN:
+    case ContactState::kS: return 1;
+    case ContactState::kD: return 0;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void LiftedProgram::AddCoef(int row, int col, double value) {
+  if (value == 0.0) return;
+  tr_row_.push_back(row);
+  tr_col_.push_back(col);
+  tr_val_.push_back(value);
+}
+
+bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
+  const int d = s.dimension;
+  const int D = s.twist_dim();
+  const int M = s.num_joints();
+  const int nc = static_cast<int>(s.contacts.size());
+  const int n_slip = s.num_slip_points();
+  if (blocks < 1 || blocks > static_cast<int>(s.refs.size())) {
+    throw Error("LiftedProgram: " + std::to_string(blocks) + " blocks for " +
+                std::to_string(s.refs.size()) + " REFS vertices");
+  }
+  mode_ = mode;
+  D_ = D;
+
+  std::vector<int> sig = {static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides,
+                          static_cast<int>(s.rvds_cone.size())};
+  for (const Contact& c : s.contacts) sig.push_back(static_cast<int>(c.state) * 2 + c.environment);
+
+  // ---- columns
+  int col = 0;
+  col_alpha_ = mode == Mode::kMeasure ? col++ : -1;
+  col_rho_ = n_slip > 0 ? col++ : -1;
+  col_rdot_ = col;
+  col += D;
+  const int col_qdot = col;
+  col += M;
+  const int col_bound[2][2] = {{col, col + M}, {col + 2 * M, col + 3 * M}};  // [tau|qdot][max|min]
+  col += 4 * M;
+  std::vector<int> force_offset(nc);
+  int nf = 0;
+  for (int i = 0; i < nc; ++i) {
+    force_offset[i] = nf;
+    nf += ForceSize(s.contacts[i], d);
+  }
+  const int col_force0 = col;
+  col += blocks * nf;
+  const int ncols = col;
+
+  col_lo_.assign(ncols, -kInf);
+  col_hi_.assign(ncols, kInf);
+  if (col_alpha_ >= 0) col_lo_[col_alpha_] = 0.0;
+  if (col_rho_ >= 0) col_lo_[col_rho_] = 0.0;
+  for (int j = 0; j < M; ++j) {
+    col_lo_[col_bound[0][0] + j] = 0.0;  // tau_max >= 0
+    col_hi_[col_bound[0][1] + j] = 0.0;  // tau_min <= 0
+    col_lo_[col_bound[1][0] + j] = 0.0;  // qdot_max >= 0
+    col_hi_[col_bound[1][1] + j] = 0.0;  // qdot_min <= 0
+  }
+  for (int b = 0; b < blocks; ++b) {
+    for (int i = 0; i < nc; ++i) {
+      if (s.contacts[i].state == ContactState::kN || s.contacts[i].state == ContactState::kS) {
+        col_lo_[col_force0 + b * nf + force_offset[i]] = 0.0;  // lambda_i >= 0
+      }
+    }
+  }
+
+  // ---- per-contact quantities: G_i, T_i, the force direction of N/S points, slip
+  std::vector<MatrixXd> G(nc), T(nc);
+  std::vector<VectorXd> u(nc);  // force direction of N and S points
+  VectorXd phat = VectorXd::Zero(n_slip * (d - 1));
+  {
+    int k = 0;
+    for (int i = 0; i < nc; ++i) {
+      const Contact& c = s.contacts[i];
+      G[i] = GraspBlock(c.position, s.object_origin);
+      T[i] = ContactTangents(c, d);
+      if (c.state == ContactState::kN) u[i] = c.normal;
+      if (c.state == ContactState::kS) {
+        const VectorXd ts = T[i] * c.slip;
+        phat.segment(k * (d - 1), d - 1) = ts;  // eq. (12): stacked, normalised as a whole
+        // eq. (15): kinetic friction on the object opposes the object's slip.
+        u[i] = c.normal - c.mu * T[i].transpose() * ts.normalized();
+        ++k;
+      }
+    }
+    if (n_slip > 0) phat.normalize();
+  }
+
+  tr_row_.clear();
+  tr_col_.clear();
+  tr_val_.clear();
+  row_lo_.clear();
+  row_hi_.clear();
+  int r = 0;
+  auto new_row = [&](double lo, double hi) {
+    row_lo_.push_back(lo);
+    row_hi_.push_back(hi);
+    return r++;
+  };
+
+  // ---- velocity rows, eqs. (10)-(12): H (J qdot - G^T rdot) [= 0 | <= 0 | = -rho phat]
+  {
+    int k = 0;
+    for (int i = 0; i < nc; ++i) {
+      const Contact& c = s.contacts[i];
+      MatrixXd H;
+      if (c.state == ContactState::kF) {
+        H = MatrixXd::Identity(d, d);
+      } else if (c.state == ContactState::kS) {
+        H.resize(d, d);
+        H.row(0) = c.normal.transpose();
+        H.bottomRows(d - 1) = T[i];
+      } else {
+        H = c.normal.transpose();
+      }
+      const MatrixXd HJ = H * c.jacobian;
+      const MatrixXd HGt = H * G[i].transpose();
+      for (int h = 0; h < H.rows(); ++h) {
+        const int row = c.state == ContactState::kD ? new_row(-kInf, 0.0) : new_row(0.0, 0.0);
+        for (int j = 0; j < M; ++j) AddCoef(row, col_qdot + j, HJ(h, j));
+        for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, -HGt(h, m));
+        if (c.state == ContactState::kS && h > 0) {
+          AddCoef(row, col_rho_, phat[k * (d - 1) + h - 1]);  // T (J qdot - G^T rdot) + rho phat = 0
+        }
+      }
+      if (c.state == ContactState::kS) ++k;
+    }
+  }
+
+  // ---- measure: rdot - alpha rhat = 0; polytope: A_rvd rdot <= 0 (eq. (4))
+  row_coupling_ = r;
+  if (mode == Mode::kMeasure) {
+    for (int m = 0; m < D; ++m) {
+      const int row = new_row(0.0, 0.0);
+      AddCoef(row, col_rdot_ + m, 1.0);
+    }
+  } else {
+    for (const VectorXd& a : s.rvds_cone) {
+      const int row = new_row(-kInf, 0.0);
+      for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, a[m]);
+    }
+  }
+
+  // ---- qdot_min <= qdot <= qdot_max
+  for (int j = 0; j < M; ++j) {
+    const int up = new_row(-kInf, 0.0);
+    AddCoef(up, col_qdot + j, 1.0);
+    AddCoef(up, col_bound[1][0] + j, -1.0);
+    const int lo = new_row(0.0, kInf);
+    AddCoef(lo, col_qdot + j, 1.0);
+    AddCoef(lo, col_bound[1][1] + j, -1.0);
+  }
+
+  // ---- TVS polygons, eq. (2); axis-parallel edges become column bounds
+  for (int j = 0; j < M; ++j) {
+    const OperatingRange& range = s.ranges[s.joints[j].range];
+    for (int q = 0; q < 4; ++q) {
+      const QuadrantVars& qv = kQuadrants[q];
+      const int ct = col_bound[0][qv.torque] + j, cw = col_bound[1][qv.speed] + j;
+      int rows_here = 0;
+      for (const HalfPlane& h : range.half_planes(static_cast<Quadrant>(q))) {
+        const double at = h.a.x() * qv.st, aw = h.a.y() * qv.sw;
+        if (std::abs(aw) <= kAxisTol || std::abs(at) <= kAxisTol) {
+          const bool torque = std::abs(aw) <= kAxisTol;
+          const int c = torque ? ct : cw;
+          const double a = torque ? at : aw;
+          if (a > 0) {
+            col_hi_[c] = std::min(col_hi_[c], h.c / a);
+          } else {
+            col_lo_[c] = std::max(col_lo_[c], h.c / a);
+          }
+          continue;
+        }
+        const int row = new_row(-kInf, h.c);
+        AddCoef(row, ct, at);
+        AddCoef(row, cw, aw);
+        ++rows_here;
+      }
+      sig.push_back(rows_here);
+    }
+  }
+  // Conflicting limits from different quadrants: keep the column feasible and let a row carry
+  // the upper limit, so the LP reports infeasible instead of GLPK rejecting the bounds.
+  for (int c = 0; c < ncols; ++c) {
+    if (col_lo_[c] > col_hi_[c]) {
+      const int row = new_row(-kInf, col_hi_[c]);
+      AddCoef(row, c, 1.0);
+      col_hi_[c] = kInf;
+      sig.push_back(-c);
+    }
+  }
+
+  // ---- per REFS block: equilibrium (eq. (19)), torque bounds (eq. (18)), friction (eq. (23))
+  row_equilibrium_.assign(blocks, 0);
+  for (int b = 0; b < blocks; ++b) {
+    const int cf = col_force0 + b * nf;
+    row_equilibrium_[b] = r;
+    const VectorXd& w = s.refs[b];
+    for (int m = 0; m < D; ++m) {
+      const int row = new_row(-w[m], -w[m]);
+      for (int i = 0; i < nc; ++i) {
+        const Contact& c = s.contacts[i];
+        const int f0 = cf + force_offset[i];
+        if (c.state == ContactState::kF) {
+          for (int k = 0; k < d; ++k) AddCoef(row, f0 + k, G[i](m, k));
+        } else if (c.state != ContactState::kD) {
+          AddCoef(row, f0, G[i].row(m).dot(u[i]));
+        }
+      }
+    }
+    for (int j = 0; j < M; ++j) {
+      const double g = s.joints[j].gravity_torque;
+      const int up = new_row(-kInf, -g);  // tau - tau_max <= 0
+      const int lo = new_row(-g, kInf);   // tau - tau_min >= 0
+      for (int i = 0; i < nc; ++i) {
+        const Contact& c = s.contacts[i];
+        if (c.environment) continue;
+        const int f0 = cf + force_offset[i];
+        if (c.state == ContactState::kF) {
+          for (int k = 0; k < d; ++k) {
+            AddCoef(up, f0 + k, c.jacobian(k, j));
+            AddCoef(lo, f0 + k, c.jacobian(k, j));
+          }
+        } else if (c.state != ContactState::kD) {
+          const double v = c.jacobian.col(j).dot(u[i]);
+          AddCoef(up, f0, v);
+          AddCoef(lo, f0, v);
+        }
+      }
+      AddCoef(up, col_bound[0][0] + j, -1.0);
+      AddCoef(lo, col_bound[0][1] + j, -1.0);
+    }
+    for (int i = 0; i < nc; ++i) {
+      const Contact& c = s.contacts[i];
+      if (c.state != ContactState::kF) continue;
+      const MatrixXd V = FrictionPyramid(c.normal, T[i], c.mu, s.friction_cone_sides, s.friction_cone);
+      for (int h = 0; h < V.rows(); ++h) {
+        const int row = new_row(-kInf, 0.0);
+        for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset[i] + k, V(h, k));
+      }
+    }
+  }
+  const int nrows = r;
+
+  const bool rebuild = sig != signature_ || lp_.rows() != nrows || lp_.cols() != ncols;
+  if (rebuild) {
+    lp_.Reset(nrows, ncols);
+    signature_ = sig;
+    lp_.SetMaximize(true);
+    if (col_alpha_ >= 0) lp_.SetObjective(col_alpha_, 1.0);
+  }
+  for (int c = 0; c < ncols; ++c) lp_.SetColBounds(c, col_lo_[c], col_hi_[c]);
+  for (int i = 0; i < nrows; ++i) lp_.SetRowBounds(i, row_lo_[i], row_hi_[i]);
+  lp_.LoadMatrix(tr_row_, tr_col_, tr_val_);
+  return rebuild;
+}
+
+void LiftedProgram::SetRefs(int block, const VectorXd& w) {
+  const int r0 = row_equilibrium_.at(block);
+  for (int m = 0; m < D_; ++m) lp_.SetRowBounds(r0 + m, -w[m], -w[m]);
+}
+
+void LiftedProgram::SetDirection(const VectorXd& rhat) {
+  idx_.clear();
+  val_.clear();
+  for (int m = 0; m < D_; ++m) {
+    if (rhat[m] != 0.0) {
+      idx_.push_back(row_coupling_ + m);
+      val_.push_back(-rhat[m]);
+    }
+  }
+  lp_.SetColumn(col_alpha_, static_cast<int>(idx_.size()), idx_.data(), val_.data());
+}
+
+void LiftedProgram::SetTwistObjective(const VectorXd& c) {
+  for (int m = 0; m < D_; ++m) lp_.SetObjective(col_rdot_ + m, c[m]);
+}
+
+VectorXd LiftedProgram::Twist() const {
+  VectorXd t(D_);
+  for (int m = 0; m < D_; ++m) t[m] = lp_.col_value(col_rdot_ + m);
+  return t;
+}
+
+}  // namespace tvmmp

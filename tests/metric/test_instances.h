@@ -1,0 +1,101 @@
+// Grasp systems for the metric tests: hand-made analytic cases and seeded random spatial grasps.
+#pragma once
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/metric/grasp_system.h"
+
+namespace tvmmp::testing {
+
+/// The RE 25 + 1:40 continuous operating range of spec section 3.
+inline OperatingRange Re25Range() {
+  return OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.25}, {0, 25.03}});
+}
+
+inline OperatingRange BoxRange(double torque, double speed) {
+  return OperatingRange::Uniform({{0, 0}, {torque, 0}, {torque, speed}, {0, speed}});
+}
+
+inline VectorXd Vec(std::initializer_list<double> v) {
+  VectorXd x(v.size());
+  int i = 0;
+  for (double e : v) x[i++] = e;
+  return x;
+}
+
+/// Seeded random spatial grasp: `fingers` fingers of 3 joints, each touching a ball of radius
+/// 0.05 m at a point of its upper hemisphere-ish band with an F-point whose normal points to
+/// the centre; RE 25-like ranges; one REFS vertex (the weight, 1 N) and 4 RVDS vertices.
+/// Contacts are spread around the ball so that most instances hold the load.
+struct RandomGraspOptions {
+  int fingers = 3;
+  int joints_per_finger = 3;
+  double mu = 0.5;
+  bool gravity_torque = true;
+  bool explicit_tangents = false;
+};
+
+inline GraspSystem RandomSpatialGrasp(std::mt19937& rng, const RandomGraspOptions& o = {}) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  GraspSystem s;
+  s.dimension = 3;
+  s.object_origin = Vec({0.1 * u(rng), 0.1 * u(rng), 0.1 + 0.05 * u(rng)});
+  s.ranges = {Re25Range()};
+  s.range_names = {"re25_g40"};
+  const int M = o.fingers * o.joints_per_finger;
+  for (int j = 0; j < M; ++j) {
+    s.joints.push_back({"j" + std::to_string(j), 0, o.gravity_torque ? 0.05 * u(rng) : 0.0});
+  }
+  for (int f = 0; f < o.fingers; ++f) {
+    // Azimuth spread evenly with jitter, elevation between -30 and +30 degrees.
+    const double az = 2.0 * M_PI * (f + 0.3 * u(rng)) / o.fingers;
+    const double el = 0.5 * u(rng);
+    const Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    Contact c;
+    c.name = "c" + std::to_string(f);
+    c.state = ContactState::kF;
+    c.position = s.object_origin + 0.05 * dir;
+    c.normal = -dir;
+    c.mu = o.mu;
+    c.jacobian = MatrixXd::Zero(3, M);
+    for (int j = 0; j < o.joints_per_finger; ++j) {
+      for (int r = 0; r < 3; ++r) c.jacobian(r, f * o.joints_per_finger + j) = 0.1 * u(rng);
+    }
+    if (o.explicit_tangents) c.tangents = ContactTangents(c, 3);
+    s.contacts.push_back(c);
+  }
+  s.refs = {Vec({0, 0, -1.0, 0, 0, 0})};
+  for (int l = 0; l < 4; ++l) {
+    s.rvds.push_back(Vec({u(rng), u(rng), u(rng), 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)}));
+  }
+  s.Finalize();
+  return s;
+}
+
+/// The whole scene moved rigidly by (R, t): positions, normals, tangents, Jacobians, slips,
+/// wrenches and twists all rotate; positions and the origin translate.
+inline GraspSystem Transformed(const GraspSystem& s, const Matrix3d& R, const Vector3d& t) {
+  GraspSystem m = s;
+  m.object_origin = R * s.object_origin + t;
+  for (Contact& c : m.contacts) {
+    c.position = R * c.position + t;
+    c.normal = R * c.normal;
+    if (c.tangents.size() > 0) c.tangents = c.tangents * R.transpose();
+    c.jacobian = R * c.jacobian;
+    if (c.slip.size() > 0) c.slip = R * c.slip;
+  }
+  auto rotate6 = [&](VectorXd& v) {
+    v.head<3>() = R * v.head<3>();
+    v.tail<3>() = R * v.tail<3>();
+  };
+  for (VectorXd& w : m.refs) rotate6(w);
+  for (VectorXd& r : m.rvds) rotate6(r);
+  for (VectorXd& a : m.rvds_cone) rotate6(a);  // A R^T as rows: (R a) for orthonormal R
+  m.Finalize();
+  return m;
+}
+
+}  // namespace tvmmp::testing
