@@ -17,3 +17,7 @@ gtest_discover_tests(dependency_tests DISCOVERY_TIMEOUT 60)
 # The command line: exit codes and output of the tvmmp tool.
 add_test(NAME cli.measure_example COMMAND tvmmp measure --json
          ${PROJECT_SOURCE_DIR}/configs/instances/planar_two_finger.yaml)
+
+add_executable(make_paper_instance support/make_paper_instance.cpp)
+target_include_directories(make_paper_instance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(make_paper_instance PRIVATE tvmmp::metric_io tvmmp_warnings)

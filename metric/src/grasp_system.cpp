@@ -231,3 +231,49 @@ void GraspSystem::Finalize() {
 }
 
 }  // namespace tvmmp
+
+#include <Eigen/QR>
+
+namespace tvmmp {
+
+void SetSlipFromIntendedTwist(GraspSystem* s, const VectorXd& rdot) {
+  const int d = s->dimension, M = s->num_joints();
+  if (rdot.size() != s->twist_dim()) {
+    throw Error("intended twist: expected " + std::to_string(s->twist_dim()) + " numbers, got " +
+                std::to_string(rdot.size()));
+  }
+  int rows = 0;
+  for (const Contact& c : s->contacts) {
+    rows += c.state == ContactState::kF ? d : (c.state == ContactState::kD ? 0 : 1);
+  }
+  MatrixXd A(rows, M);
+  VectorXd b(rows);
+  int r = 0;
+  for (const Contact& c : s->contacts) {
+    if (c.state == ContactState::kD) continue;
+    const MatrixXd Gt = GraspBlock(c.position, s->object_origin).transpose();
+    const MatrixXd J = c.jacobian.size() ? c.jacobian : MatrixXd::Zero(d, M);
+    if (c.state == ContactState::kF) {
+      A.middleRows(r, d) = J;
+      b.segment(r, d) = Gt * rdot;
+      r += d;
+    } else {
+      A.row(r) = c.normal.transpose() * J;
+      b[r] = c.normal.dot(Gt * rdot);
+      ++r;
+    }
+  }
+  const VectorXd qdot = A.completeOrthogonalDecomposition().solve(b);
+  for (Contact& c : s->contacts) {
+    if (c.state != ContactState::kS) continue;
+    const MatrixXd J = c.jacobian.size() ? c.jacobian : MatrixXd::Zero(d, M);
+    VectorXd slip = GraspBlock(c.position, s->object_origin).transpose() * rdot - J * qdot;
+    slip -= c.normal.dot(slip) * c.normal;
+    if (slip.norm() <= 1e-12 * std::max(1.0, rdot.norm())) {
+      throw Error("contact " + c.name + ": the intended twist gives no slip at this S-point");
+    }
+    c.slip = slip;
+  }
+}
+
+}  // namespace tvmmp

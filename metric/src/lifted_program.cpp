@@ -56,20 +56,43 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   mode_ = mode;
   D_ = D;
 
+  // With the same polygon in every quadrant, eq. (2) is equivalent to |tau| <= T, |qdot| <= W,
+  // (T, W) in S: given T = max(tau_max, -tau_min) and W = max(qdot_max, -qdot_min), (T, W) is
+  // one of the four points eq. (2) puts in S; conversely tau_max = -tau_min = T and
+  // qdot_max = -qdot_min = W satisfy eq. (2). Half the bound variables, a quarter of the
+  // polygon rows.
+  bool uniform = true;
+  for (const Joint& j : s.joints) uniform &= s.ranges[j.range].uniform();
+  const bool explicit_twist = mode == Mode::kPolytope;
   std::vector<int> sig = {static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides,
-                          static_cast<int>(s.rvds_cone.size())};
+                          static_cast<int>(s.rvds_cone.size()), uniform};
   for (const Contact& c : s.contacts) sig.push_back(static_cast<int>(c.state) * 2 + c.environment);
 
   // ---- columns
   int col = 0;
   col_alpha_ = mode == Mode::kMeasure ? col++ : -1;
   col_rho_ = n_slip > 0 ? col++ : -1;
-  col_rdot_ = col;
-  col += D;
+  // Measure mode substitutes rdot = alpha rhat (the alpha column carries -H G^T rhat).
+  col_rdot_ = explicit_twist ? col : -1;
+  if (explicit_twist) col += D;
   const int col_qdot = col;
   col += M;
-  const int col_bound[2][2] = {{col, col + M}, {col + 2 * M, col + 3 * M}};  // [tau|qdot][max|min]
-  col += 4 * M;
+  // col_bound[tau|qdot][max|min]; min_sign: the bound is min_sign * column (uniform: -T, -W).
+  int col_bound[2][2];
+  double min_sign;
+  if (uniform) {
+    col_bound[0][0] = col_bound[0][1] = col;
+    col_bound[1][0] = col_bound[1][1] = col + M;
+    min_sign = -1.0;
+    col += 2 * M;
+  } else {
+    col_bound[0][0] = col;
+    col_bound[0][1] = col + M;
+    col_bound[1][0] = col + 2 * M;
+    col_bound[1][1] = col + 3 * M;
+    min_sign = 1.0;
+    col += 4 * M;
+  }
   std::vector<int> force_offset(nc);
   int nf = 0;
   for (int i = 0; i < nc; ++i) {
@@ -85,10 +108,12 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   if (col_alpha_ >= 0) col_lo_[col_alpha_] = 0.0;
   if (col_rho_ >= 0) col_lo_[col_rho_] = 0.0;
   for (int j = 0; j < M; ++j) {
-    col_lo_[col_bound[0][0] + j] = 0.0;  // tau_max >= 0
-    col_hi_[col_bound[0][1] + j] = 0.0;  // tau_min <= 0
-    col_lo_[col_bound[1][0] + j] = 0.0;  // qdot_max >= 0
-    col_hi_[col_bound[1][1] + j] = 0.0;  // qdot_min <= 0
+    col_lo_[col_bound[0][0] + j] = 0.0;  // tau_max >= 0 (T >= 0)
+    col_lo_[col_bound[1][0] + j] = 0.0;  // qdot_max >= 0 (W >= 0)
+    if (!uniform) {
+      col_hi_[col_bound[0][1] + j] = 0.0;  // tau_min <= 0
+      col_hi_[col_bound[1][1] + j] = 0.0;  // qdot_min <= 0
+    }
   }
   for (int b = 0; b < blocks; ++b) {
     for (int i = 0; i < nc; ++i) {
@@ -133,7 +158,14 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   };
 
   // ---- velocity rows, eqs. (10)-(12): H (J qdot - G^T rdot) [= 0 | <= 0 | = -rho phat]
+  row_velocity_ = r;
+  velocity_twist_.resize(0, D);
   {
+    int nvel = 0;
+    for (const Contact& c : s.contacts) {
+      nvel += c.state == ContactState::kF || c.state == ContactState::kS ? d : 1;
+    }
+    velocity_twist_.resize(nvel, D);
     int k = 0;
     for (int i = 0; i < nc; ++i) {
       const Contact& c = s.contacts[i];
@@ -152,7 +184,10 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
       for (int h = 0; h < H.rows(); ++h) {
         const int row = c.state == ContactState::kD ? new_row(-kInf, 0.0) : new_row(0.0, 0.0);
         for (int j = 0; j < M; ++j) AddCoef(row, col_qdot + j, HJ(h, j));
-        for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, -HGt(h, m));
+        velocity_twist_.row(row - row_velocity_) = -HGt.row(h);
+        if (explicit_twist) {
+          for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, -HGt(h, m));
+        }
         if (c.state == ContactState::kS && h > 0) {
           AddCoef(row, col_rho_, phat[k * (d - 1) + h - 1]);  // T (J qdot - G^T rdot) + rho phat = 0
         }
@@ -161,14 +196,8 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
     }
   }
 
-  // ---- measure: rdot - alpha rhat = 0; polytope: A_rvd rdot <= 0 (eq. (4))
-  row_coupling_ = r;
-  if (mode == Mode::kMeasure) {
-    for (int m = 0; m < D; ++m) {
-      const int row = new_row(0.0, 0.0);
-      AddCoef(row, col_rdot_ + m, 1.0);
-    }
-  } else {
+  // ---- polytope: A_rvd rdot <= 0 (eq. (4))
+  if (explicit_twist) {
     for (const VectorXd& a : s.rvds_cone) {
       const int row = new_row(-kInf, 0.0);
       for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, a[m]);
@@ -182,13 +211,13 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
     AddCoef(up, col_bound[1][0] + j, -1.0);
     const int lo = new_row(0.0, kInf);
     AddCoef(lo, col_qdot + j, 1.0);
-    AddCoef(lo, col_bound[1][1] + j, -1.0);
+    AddCoef(lo, col_bound[1][1] + j, -min_sign);
   }
 
   // ---- TVS polygons, eq. (2); axis-parallel edges become column bounds
   for (int j = 0; j < M; ++j) {
     const OperatingRange& range = s.ranges[s.joints[j].range];
-    for (int q = 0; q < 4; ++q) {
+    for (int q = 0; q < (uniform ? 1 : 4); ++q) {
       const QuadrantVars& qv = kQuadrants[q];
       const int ct = col_bound[0][qv.torque] + j, cw = col_bound[1][qv.speed] + j;
       int rows_here = 0;
@@ -262,7 +291,7 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
         }
       }
       AddCoef(up, col_bound[0][0] + j, -1.0);
-      AddCoef(lo, col_bound[0][1] + j, -1.0);
+      AddCoef(lo, col_bound[0][1] + j, -min_sign);
     }
     for (int i = 0; i < nc; ++i) {
       const Contact& c = s.contacts[i];
@@ -295,12 +324,14 @@ void LiftedProgram::SetRefs(int block, const VectorXd& w) {
 }
 
 void LiftedProgram::SetDirection(const VectorXd& rhat) {
+  direction_ = rhat;
   idx_.clear();
   val_.clear();
-  for (int m = 0; m < D_; ++m) {
-    if (rhat[m] != 0.0) {
-      idx_.push_back(row_coupling_ + m);
-      val_.push_back(-rhat[m]);
+  for (int i = 0; i < velocity_twist_.rows(); ++i) {
+    const double v = velocity_twist_.row(i).dot(rhat);
+    if (v != 0.0) {
+      idx_.push_back(row_velocity_ + i);
+      val_.push_back(v);
     }
   }
   lp_.SetColumn(col_alpha_, static_cast<int>(idx_.size()), idx_.data(), val_.data());
@@ -311,6 +342,7 @@ void LiftedProgram::SetTwistObjective(const VectorXd& c) {
 }
 
 VectorXd LiftedProgram::Twist() const {
+  if (mode_ == Mode::kMeasure) return lp_.col_value(col_alpha_) * direction_;
   VectorXd t(D_);
   for (int m = 0; m < D_; ++m) t[m] = lp_.col_value(col_rdot_ + m);
   return t;

@@ -27,7 +27,11 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   out->lp_count = 0;
 
   const int blocks = options.robust ? K : 1;
-  if (program_.Load(s, LiftedProgram::Mode::kMeasure, blocks)) ++rebuilds_;
+  if (program_.Load(s, LiftedProgram::Mode::kMeasure, blocks)) {
+    ++rebuilds_;
+    bases_.clear();
+  }
+  bases_.resize(static_cast<size_t>(K) * R);
   LpSolveOptions lp_options;
   lp_options.exact = options.exact;
   lp_options.iteration_limit = options.iteration_limit;
@@ -38,7 +42,10 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
     for (int l = 0; l < R; ++l) {
       if (s.rvds[l].isZero(0.0)) continue;  // Remark 3
       program_.SetDirection(s.rvds[l]);
+      Basis& basis = bases_[static_cast<size_t>(k) * R + l];
+      if (!basis.empty()) program_.lp().SetBasis(basis);
       const LpOutcome o = program_.Solve(lp_options);
+      if (o.status == LpStatus::kOptimal) program_.lp().GetBasis(&basis);
       ++out->lp_count;
       PairResult p;
       p.refs = options.robust ? -1 : k;
@@ -74,6 +81,8 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   if (options.robust && infeasible != nullptr) {
     // Say which REFS vertex fails: the first one that cannot be held on its own.
     program_.Load(s, LiftedProgram::Mode::kMeasure, 1);
+    ++rebuilds_;
+    bases_.clear();
     int first_rvds = 0;
     while (s.rvds[first_rvds].isZero(0.0)) ++first_rvds;
     program_.SetDirection(s.rvds[first_rvds]);

@@ -1,1 +1,3 @@
-
+add_executable(measure_benchmark measure_benchmark.cpp)
+target_include_directories(measure_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(measure_benchmark PRIVATE tvmmp::metric benchmark::benchmark tvmmp_warnings)

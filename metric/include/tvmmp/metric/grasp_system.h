@@ -75,3 +75,13 @@ MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, doubl
                          FrictionCone cone);
 
 }  // namespace tvmmp
+
+namespace tvmmp {
+
+/// The paper's rule for S-point slip (spec section 2, Sec. V): with the intended object twist
+/// rdot*, qdot* = J_c^+ G_c^T rdot* (least squares over the F rows and the N/S normal rows), and
+/// every S-point gets s_i = G_i^T rdot* - J_i qdot* projected on its tangent plane. Throws Error
+/// when a slip comes out zero (the intended twist makes that point stick).
+void SetSlipFromIntendedTwist(GraspSystem* system, const VectorXd& intended_twist);
+
+}  // namespace tvmmp

@@ -1,12 +1,13 @@
 // The lifted polyhedron of eqs. (25), (28) and (30) as one GLPK linear program.
 //
-// Variables (columns): alpha (measure only), rho (only with S-points), rdot (D), qdot (M),
-// tau_max, tau_min, qdot_max, qdot_min (M each, sec. 3), and per REFS block b the contact force
-// variables (F: f_i in R^d; N and S: lambda_i >= 0; D: none).
-// Rows: contact velocity rows (eqs. (10)-(12)), rdot = alpha rhat (measure) or A_rvd rdot <= 0
-// (polytope), qdot_min <= qdot <= qdot_max, the TVS polygons (eq. (2)), and per block the
-// equilibrium (eq. (19)), torque bounds with tau = J^T f + g_f substituted (eq. (18)) and
-// friction pyramids (eq. (23)).
+// Variables (columns): alpha (measure only), rho (only with S-points), rdot (D, polytope only:
+// the measure substitutes rdot = alpha rhat), qdot (M), tau_max, tau_min, qdot_max, qdot_min
+// (M each, sec. 3; with one polygon for all quadrants these collapse exactly to T and W with
+// |tau| <= T, |qdot| <= W), and per REFS block b the contact force variables (F: f_i in R^d;
+// N and S: lambda_i >= 0; D: none).
+// Rows: contact velocity rows (eqs. (10)-(12)), A_rvd rdot <= 0 (polytope), the joint speed
+// bounds, the TVS polygons (eq. (2)), and per block the equilibrium (eq. (19)), torque bounds
+// with tau = J^T f + g_f substituted (eq. (18)) and friction pyramids (eq. (23)).
 //
 // Blocks: the plain measure uses one block whose REFS vertex changes between LPs; the robust
 // measure and the polytope use one block per REFS vertex with shared motion and torque bounds.
@@ -52,7 +53,9 @@ class LiftedProgram {
   Mode mode_ = Mode::kMeasure;
   int D_ = 0;
   int col_alpha_ = -1, col_rho_ = -1, col_rdot_ = 0;
-  int row_coupling_ = 0;  // first of the D rows rdot - alpha rhat = 0
+  int row_velocity_ = 0;     // first contact velocity row
+  MatrixXd velocity_twist_;  // their rdot coefficients, -H G^T (one row per velocity row)
+  VectorXd direction_;       // measure mode: the current rhat
   std::vector<int> row_equilibrium_;  // first equilibrium row per block
   // Triplet scratch, reused between loads.
   std::vector<int> tr_row_, tr_col_;

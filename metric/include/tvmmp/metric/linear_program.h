@@ -28,6 +28,12 @@ struct LpSolveOptions {
   bool exact = false;            ///< re-solve with GLPK's exact rational simplex (glp_exact)
 };
 
+/// A simplex basis: GLPK's status (GLP_BS, GLP_NL, ...) of every row and column.
+struct Basis {
+  std::vector<signed char> row, col;
+  bool empty() const { return row.empty(); }
+};
+
 class LinearProgram {
  public:
   LinearProgram();
@@ -59,6 +65,12 @@ class LinearProgram {
   /// scaling, then with the dual simplex, then with the presolver.
   LpOutcome Solve(const LpSolveOptions& options = {});
   double col_value(int j) const;
+  /// Saves / restores the basis (a basis of another size is ignored). A restored basis that
+  /// no longer suits the data is repaired by Solve()'s retries.
+  void GetBasis(Basis* basis) const;
+  void SetBasis(const Basis& basis);
+  /// Simplex iterations spent on this problem so far (all solves).
+  int iterations() const;
 
  private:
   glp_prob* lp_ = nullptr;

@@ -63,6 +63,9 @@ class MeasureWorkspace {
  private:
   LiftedProgram program_;
   int rebuilds_ = 0;
+  // The optimal basis of every (REFS, RVDS) pair of the last grasp: the next grasp of the same
+  // structure starts each pair from its own previous optimum.
+  std::vector<Basis> bases_;
 };
 
 /// One-shot convenience: a fresh workspace.
