@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages this project builds against.
-# As root it runs apt-get; as a normal user it prints the command to run.
+# As root it runs apt-get; as a normal user it checks the packages and, if some are missing,
+# prints the apt-get command to run and exits 1.
 set -euo pipefail
 
 PACKAGES=(
@@ -21,9 +22,16 @@ PACKAGES=(
 )
 
 if [ "$(id -u)" -ne 0 ]; then
-  echo "Run as root (or with sudo):"
-  echo "  apt-get update && apt-get install -y --no-install-recommends ${PACKAGES[*]}"
-  exit 0
+  missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    exit 0
+  fi
+  echo "Missing packages. Run as root (or with sudo):" >&2
+  echo "  apt-get update && apt-get install -y --no-install-recommends ${missing[*]}" >&2
+  exit 1
 fi
 
 export DEBIAN_FRONTEND=noninteractive

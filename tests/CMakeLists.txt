@@ -3,7 +3,8 @@ add_executable(metric_tests
   metric/operating_range_test.cpp
   metric/analytic_test.cpp
   metric/property_test.cpp
-  metric/instance_io_test.cpp)
+  metric/instance_io_test.cpp
+  metric/examples_test.cpp)
 target_include_directories(metric_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(metric_tests PRIVATE tvmmp::metric_io GTest::gtest_main tvmmp_warnings)
 target_compile_definitions(metric_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -15,8 +16,8 @@ target_link_libraries(dependency_tests PRIVATE tvmmp::ompl fcl ccd NLopt::nlopt 
 gtest_discover_tests(dependency_tests DISCOVERY_TIMEOUT 60)
 
 # The command line: exit codes and output of the tvmmp tool.
-add_test(NAME cli.measure_example COMMAND tvmmp measure --json
-         ${PROJECT_SOURCE_DIR}/configs/instances/planar_two_finger.yaml)
+add_test(NAME cli.tvmmp_measure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+         $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
 
 add_executable(make_paper_instance support/make_paper_instance.cpp)
 target_include_directories(make_paper_instance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
