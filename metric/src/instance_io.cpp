@@ -248,6 +248,16 @@ GraspSystem Parse(const YAML::Node& root) {
   return s;
 }
 
+// Names as double-quoted YAML scalars, so any name reads back as itself.
+std::string Quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
 std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.17g", v);
@@ -303,7 +313,7 @@ std::string FormatInstance(const GraspSystem& s) {
   o << "operating_ranges:\n";
   for (size_t r = 0; r < s.ranges.size(); ++r) {
     const OperatingRange& range = s.ranges[r];
-    o << "  " << s.range_names[r] << ":\n";
+    o << "  " << Quote(s.range_names[r]) << ":\n";
     if (range.uniform()) {
       o << "    vertices: " << PolygonText(range.polygon(Quadrant::kPP)) << "\n";
     } else {
@@ -316,12 +326,12 @@ std::string FormatInstance(const GraspSystem& s) {
   }
   o << "joints:\n";
   for (const Joint& j : s.joints) {
-    o << "  - {name: " << j.name << ", range: " << s.range_names[j.range]
+    o << "  - {name: " << Quote(j.name) << ", range: " << Quote(s.range_names[j.range])
       << ", gravity_torque: " << Num(j.gravity_torque) << "}\n";
   }
   o << "contacts:\n";
   for (const Contact& c : s.contacts) {
-    o << "  - name: " << c.name << "\n";
+    o << "  - name: " << Quote(c.name) << "\n";
     o << "    state: " << ToString(c.state) << "\n";
     o << "    position: " << Row(c.position) << "\n";
     o << "    normal: " << Row(c.normal) << "\n";

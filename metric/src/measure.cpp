@@ -39,8 +39,20 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   const int outer = options.robust ? 1 : K;
   for (int k = 0; k < outer; ++k) {
     if (!options.robust) program_.SetRefs(0, s.refs[k]);
+    bool held = true;
     for (int l = 0; l < R; ++l) {
       if (s.rvds[l].isZero(0.0)) continue;  // Remark 3
+      if (!held) {
+        // Whether w_k can be held does not depend on the direction (alpha = 0 with any joint
+        // speed bound is always admissible), so the remaining pairs of k are infeasible too.
+        PairResult p;
+        p.refs = options.robust ? -1 : k;
+        p.rvds = l;
+        p.status = LpStatus::kInfeasible;
+        p.reason = out->pairs.back().reason;
+        out->pairs.push_back(p);
+        continue;
+      }
       program_.SetDirection(s.rvds[l]);
       Basis& basis = bases_[static_cast<size_t>(k) * R + l];
       if (!basis.empty()) program_.lp().SetBasis(basis);
@@ -63,6 +75,7 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
       } else {
         p.reason = o.reason;
       }
+      held = p.status != LpStatus::kInfeasible;
       out->pairs.push_back(p);
     }
   }
@@ -110,11 +123,12 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
     return;
   }
   out->tvmmp = best->alpha;
-  out->binding_refs = best->refs;
-  out->binding_rvds = best->rvds;
   out->status = std::isinf(best->alpha) ? LpStatus::kUnbounded : LpStatus::kOptimal;
   if (out->status == LpStatus::kUnbounded) {
     out->reason = "the hand does not limit the object's velocity along any RVDS vertex";
+  } else {
+    out->binding_refs = best->refs;
+    out->binding_rvds = best->rvds;
   }
   out->distribution.assign(R, VectorXd::Zero(s.twist_dim()));
   std::vector<double> min_alpha(R, kInf);

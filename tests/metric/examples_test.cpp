@@ -35,3 +35,20 @@ TEST(Examples, PlanarTwoFingerIsBoundedEverywhere) {
 
 }  // namespace
 }  // namespace tvmmp
+
+namespace tvmmp {
+namespace {
+
+// GLPK's own failures are a status with GLPK's reason, never a crash or terminal output.
+TEST(Examples, IterationLimitIsReportedAsFailedWithTheReason) {
+  const GraspSystem s = testing::PaperCase2(ContactState::kS);
+  MeasureOptions o;
+  o.iteration_limit = 1;
+  const MeasureResult r = ComputeTvmmp(s, o);
+  EXPECT_EQ(r.status, LpStatus::kFailed);
+  EXPECT_NE(r.reason.find("iteration limit exceeded (GLP_EITLIM)"), std::string::npos) << r.reason;
+  EXPECT_TRUE(std::isnan(r.tvmmp));
+}
+
+}  // namespace
+}  // namespace tvmmp

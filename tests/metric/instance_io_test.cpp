@@ -92,8 +92,10 @@ TEST_F(InstanceIo, ValidFileLoads) {
 }
 
 TEST_F(InstanceIo, RoundTripGivesTheSameMeasure) {
-  const GraspSystem s = LoadInstance(Write(kValid));
+  GraspSystem s = LoadInstance(Write(kValid));
+  s.contacts[0].name = "left: tip \"1\" \\ #";  // YAML-special characters survive
   const GraspSystem t = ParseInstance(FormatInstance(s), "round-trip");
+  EXPECT_EQ(t.contacts[0].name, s.contacts[0].name);
   const MeasureResult a = ComputeTvmmp(s), b = ComputeTvmmp(t);
   ASSERT_EQ(a.status, LpStatus::kOptimal) << a.reason;
   EXPECT_EQ(a.tvmmp, b.tvmmp);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -212,6 +213,40 @@ TEST(Property, WarmWorkspaceMatchesColdEvaluation) {
     }
   }
   EXPECT_EQ(warm.rebuilds(), 1);  // one structure: built once, then coefficients only
+}
+
+}  // namespace
+}  // namespace tvmmp
+
+namespace tvmmp {
+namespace {
+
+// One workspace per thread: GLPK's environment is thread-local, so two threads evaluating the
+// same grasps concurrently get the single-threaded answers.
+TEST(Property, WorkspacesInTwoThreadsAgreeWithOneThread) {
+  std::mt19937 rng(kSeed + 8);
+  std::vector<GraspSystem> grasps;
+  for (int n = 0; n < 20; ++n) grasps.push_back(RandomSpatialGrasp(rng));
+  std::vector<double> serial;
+  for (const GraspSystem& g : grasps) serial.push_back(ComputeTvmmp(g).tvmmp);
+  std::vector<double> a(grasps.size()), b(grasps.size());
+  auto run = [&](std::vector<double>* out) {
+    MeasureWorkspace ws;
+    for (int rep = 0; rep < 5; ++rep) {
+      for (size_t i = 0; i < grasps.size(); ++i) (*out)[i] = ws.Evaluate(grasps[i]).tvmmp;
+    }
+  };
+  std::thread t1(run, &a), t2(run, &b);
+  t1.join();
+  t2.join();
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    if (std::isnan(serial[i])) {
+      EXPECT_TRUE(std::isnan(a[i]) && std::isnan(b[i]));
+    } else {
+      EXPECT_NEAR(a[i], serial[i], kTol * (1 + serial[i]));
+      EXPECT_NEAR(b[i], serial[i], kTol * (1 + serial[i]));
+    }
+  }
 }
 
 }  // namespace
