@@ -25,14 +25,26 @@ namespace {
 // GLPK's terminal output goes nowhere: a library must not write what the user did not ask for.
 int SilentTerminal(void*, const char*) { return 1; }
 
-void SilenceGlpk() {
-  // Per thread: GLPK's environment is thread-local in Debian's build.
-  thread_local bool silenced = false;
-  if (!silenced) {
+// GLPK keeps one environment per thread (thread-local storage in Debian's build) and never
+// frees it on its own: a planner's worker threads would each leak it. This per-thread guard
+// silences the environment when the thread's first problem is made and frees it when the thread
+// ends, unless a problem of that thread is still alive then (it is left as it is).
+struct GlpkThreadEnvironment {
+  int live = 0;
+  GlpkThreadEnvironment() {
     glp_term_out(GLP_OFF);
     glp_term_hook(SilentTerminal, nullptr);
-    silenced = true;
   }
+  ~GlpkThreadEnvironment() {
+    if (live == 0) {
+      glp_free_env();
+    }
+  }
+};
+
+GlpkThreadEnvironment& ThreadEnvironment() {
+  thread_local GlpkThreadEnvironment env;
+  return env;
 }
 
 const char* SimplexCode(int ret) {
@@ -94,12 +106,15 @@ void SetBounds(glp_prob* lp, bool row, int k, double lo, double hi) {
 }  // namespace
 
 LinearProgram::LinearProgram() {
-  SilenceGlpk();
+  ++ThreadEnvironment().live;
   lp_ = glp_create_prob();
 }
 
 LinearProgram::~LinearProgram() {
-  if (lp_ != nullptr) glp_delete_prob(lp_);
+  if (lp_ != nullptr) {
+    glp_delete_prob(lp_);
+    --ThreadEnvironment().live;
+  }
 }
 
 LinearProgram::LinearProgram(LinearProgram&& o) noexcept

@@ -1,8 +1,9 @@
 // A thin owner of one GLPK problem: the only place the metric talks to GLPK. Every GLPK return
 // code is turned into an LpOutcome here; GLPK never prints to the terminal.
 //
-// Thread safety: one LinearProgram per thread. Debian's GLPK 5.0 keeps its environment in
-// thread-local storage, so distinct problems in distinct threads are independent.
+// Thread safety: one LinearProgram per thread, made and destroyed in that thread. Debian's
+// GLPK 5.0 keeps its environment in thread-local storage, so distinct problems in distinct
+// threads are independent; the environment is freed when its thread ends.
 #pragma once
 
 #include <string>
