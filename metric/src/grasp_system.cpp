@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 
 #include "tvmmp/error.h"
 
@@ -229,12 +230,6 @@ void GraspSystem::Finalize() {
     CheckSize("rvds_cone[" + std::to_string(l) + "]", rvds_cone[l], D);
   }
 }
-
-}  // namespace tvmmp
-
-#include <Eigen/QR>
-
-namespace tvmmp {
 
 void SetSlipFromIntendedTwist(GraspSystem* s, const VectorXd& rdot) {
   const int d = s->dimension, M = s->num_joints();

@@ -159,7 +159,6 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
 
   // ---- velocity rows, eqs. (10)-(12): H (J qdot - G^T rdot) [= 0 | <= 0 | = -rho phat]
   row_velocity_ = r;
-  velocity_twist_.resize(0, D);
   {
     int nvel = 0;
     for (const Contact& c : s.contacts) {

@@ -187,8 +187,6 @@ void LinearProgram::SetBasis(const Basis& b) {
 
 double LinearProgram::col_value(int j) const { return glp_get_col_prim(lp_, j + 1); }
 
-int LinearProgram::iterations() const { return glp_get_it_cnt(lp_); }
-
 LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
   LpOutcome out;
   glp_smcp parm;
@@ -211,7 +209,7 @@ LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
       switch (glp_get_status(lp_)) {
         case GLP_OPT: {
           const double kkt = KktError(lp_);
-                if (kkt > kKktTol) {
+          if (kkt > kKktTol) {
             reasons += reasons.empty() ? "" : "; ";
             reasons += "optimality conditions violated (relative error " + std::to_string(kkt) + ")";
             return false;
@@ -233,14 +231,11 @@ LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
     return false;
   };
   bool done = classify(glp_simplex(lp_, &parm), false);
-  if (done && out.status != LpStatus::kOptimal) {
-    // GLPK's simplex can end a warm start on a stale basis with a wrong "no feasible solution"
-    // (seen on the paper's Case 2: the exact simplex then finds the optimum). A verdict other
-    // than optimal is believed only when a cold start from a fresh basis repeats it.
-    glp_adv_basis(lp_, 0);
-    done = classify(glp_simplex(lp_, &parm), false);
-  }
-  if (!done) {  // numerical trouble: a fresh, well-conditioned basis
+  if (!done || out.status != LpStatus::kOptimal) {
+    // Numerical trouble, or a verdict other than optimal: GLPK's simplex can end a warm start
+    // on a stale basis with a wrong "no feasible solution" (seen on the paper's Case 2: the
+    // exact simplex then finds the optimum). Such a verdict is believed only when a cold start
+    // from a fresh, well-conditioned basis repeats it.
     glp_adv_basis(lp_, 0);
     done = classify(glp_simplex(lp_, &parm), false);
   }

@@ -93,9 +93,10 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   }
   if (options.robust && infeasible != nullptr) {
     // Say which REFS vertex fails: the first one that cannot be held on its own.
-    program_.Load(s, LiftedProgram::Mode::kMeasure, 1);
-    ++rebuilds_;
-    bases_.clear();
+    if (program_.Load(s, LiftedProgram::Mode::kMeasure, 1)) {
+      ++rebuilds_;
+      bases_.clear();
+    }
     int first_rvds = 0;
     while (s.rvds[first_rvds].isZero(0.0)) ++first_rvds;
     program_.SetDirection(s.rvds[first_rvds]);

@@ -74,10 +74,6 @@ MatrixXd GraspBlock(const VectorXd& p_i, const VectorXd& p_O);
 MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides,
                          FrictionCone cone);
 
-}  // namespace tvmmp
-
-namespace tvmmp {
-
 /// The paper's rule for S-point slip (spec section 2, Sec. V): with the intended object twist
 /// rdot*, qdot* = J_c^+ G_c^T rdot* (least squares over the F rows and the N/S normal rows), and
 /// every S-point gets s_i = G_i^T rdot* - J_i qdot* projected on its tangent plane. Throws Error

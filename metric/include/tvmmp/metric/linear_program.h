@@ -62,16 +62,15 @@ class LinearProgram {
   /// Replaces column j's coefficients (0-based rows, no duplicates).
   void SetColumn(int j, int n, const int* rows, const double* values);
 
-  /// Solves from the current basis; on GLPK failure retries from an advanced basis with
-  /// scaling, then with the dual simplex, then with the presolver.
+  /// Solves from the current basis. An "optimal" verdict must pass a KKT check; any other
+  /// verdict or a GLPK failure is re-solved from an advanced basis, then with the dual simplex,
+  /// then with the presolver. The problem is never scaled.
   LpOutcome Solve(const LpSolveOptions& options = {});
   double col_value(int j) const;
   /// Saves / restores the basis (a basis of another size is ignored). A restored basis that
   /// no longer suits the data is repaired by Solve()'s retries.
   void GetBasis(Basis* basis) const;
   void SetBasis(const Basis& basis);
-  /// Simplex iterations spent on this problem so far (all solves).
-  int iterations() const;
 
  private:
   glp_prob* lp_ = nullptr;
