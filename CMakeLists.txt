@@ -50,6 +50,7 @@ if(TVMMP_SANITIZE)
 endif()
 
 add_subdirectory(metric)
+add_subdirectory(geometry)
 add_subdirectory(apps)
 
 if(BUILD_TESTING)

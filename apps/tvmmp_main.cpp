@@ -1,6 +1,9 @@
 // tvmmp: the metric's command-line front end.
 //   tvmmp measure [--robust] [--json] FILE...   TVMMP (Problem 2) of instance files
+//   tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] FILE
+//                                                 TVMP and TVMM (Problem 1) of one instance
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <sstream>
@@ -9,8 +12,11 @@
 
 #include "json_writer.h"
 #include "tvmmp/error.h"
+#include "tvmmp/geometry/mesh_export.h"
+#include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/measure.h"
+#include "tvmmp/metric/polytope.h"
 
 namespace {
 
@@ -21,12 +27,23 @@ using apps::JsonString;
 
 const char* kUsage =
     "usage: tvmmp measure [--robust] [--json] FILE...\n"
+    "       tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] FILE\n"
     "\n"
     "  measure   TVMMP (the joint torque-velocity pair based manipulability measure\n"
     "            parameter, Watanabe IROS 2008, Problem 2) of each instance file\n"
     "            (format: tvmmp-instance/1, SI units).\n"
     "  --robust  one shared joint motion for every REFS vertex\n"
     "  --json    one JSON object per file per line instead of a table\n"
+    "\n"
+    "  polytope  TVMP, the set of object twists the hand can generate while holding every\n"
+    "            REFS vertex (Problem 1), and its volume TVMM: affine hull (dimension,\n"
+    "            orthonormal basis), vertices, LP-verified facets, D-dim and relative volume.\n"
+    "  --obj F   also write the hull of the vertices projected on three twist axes as a\n"
+    "            triangle mesh (.obj, .stl, .ply, .glb) for any mesh viewer\n"
+    "  --axes    the three axes for --obj, 0-based (default 0,1,2: vx, vy, vz; planar:\n"
+    "            vx, vy, w)\n"
+    "  --tolerance T  facet tolerance relative to the polytope's radius (default 1e-4):\n"
+    "            every vertex is within T * radius of S_ov, every facet supports it exactly\n"
     "\n"
     "Exit status: 0 when every file was evaluated (whatever its status), 2 on invalid input\n"
     "(one line on stderr, nothing on stdout), 1 on an internal error.\n";
@@ -142,6 +159,164 @@ int Measure(const std::vector<std::string>& args) {
   return 0;
 }
 
+
+std::string Json(const std::vector<VectorXd>& rows) {
+  std::string o = "[";
+  for (size_t i = 0; i < rows.size(); ++i) o += (i ? ", " : "") + JsonArray(rows[i]);
+  return o + "]";
+}
+
+std::string PolytopeJson(const PolytopeResult& r) {
+  std::ostringstream o;
+  o << "{\"status\": " << JsonString(ToString(r.status));
+  o << ", \"affine_dimension\": "
+    << (r.affine_dimension >= 0 ? std::to_string(r.affine_dimension) : "null");
+  o << ", \"origin\": " << JsonArray(r.origin);
+  std::vector<VectorXd> basis;
+  for (Eigen::Index i = 0; i < r.basis.rows(); ++i) basis.push_back(r.basis.row(i).transpose());
+  o << ", \"basis\": " << Json(basis);
+  o << ", \"vertices\": " << Json(r.vertices);
+  o << ", \"facets\": [";
+  for (size_t i = 0; i < r.facets.size(); ++i) {
+    o << (i ? ", " : "") << "{\"normal\": " << JsonArray(r.facets[i].normal)
+      << ", \"offset\": " << JsonNumber(r.facets[i].offset) << "}";
+  }
+  o << "]";
+  o << ", \"volume\": " << JsonNumber(r.volume);
+  o << ", \"relative_volume\": " << JsonNumber(r.relative_volume);
+  o << ", \"lp_count\": " << r.stats.lp_count;
+  o << ", \"unbounded_direction\": "
+    << (r.unbounded_direction.size() > 0 ? JsonArray(r.unbounded_direction) : "null");
+  o << ", \"failed_refs\": " << (r.failed_refs >= 0 ? std::to_string(r.failed_refs) : "null");
+  o << ", \"reason\": " << (r.reason.empty() ? "null" : JsonString(r.reason));
+  o << ", \"tolerance\": " << JsonNumber(r.tolerance);
+  const PolytopeStats& st = r.stats;
+  o << ", \"stats\": {\"rounds\": " << st.rounds << ", \"hull_calls\": " << st.hull_calls
+    << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": "
+    << st.grazing_vertices << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)
+    << ", \"hull_seconds\": " << JsonNumber(st.hull_seconds) << ", \"volume_seconds\": "
+    << JsonNumber(st.volume_seconds) << ", \"total_seconds\": " << JsonNumber(st.total_seconds)
+    << "}}";
+  return o.str();
+}
+
+std::string PolytopeTable(const std::string& file, const PolytopeResult& r) {
+  std::ostringstream o;
+  o << file << "\n";
+  o << "  status            " << ToString(r.status) << "\n";
+  if (!r.reason.empty()) o << "  reason            " << r.reason << "\n";
+  if (r.affine_dimension >= 0) {
+    o << "  affine dimension  " << r.affine_dimension << " of " << r.origin.size() << "\n";
+  }
+  if (r.status == PolytopeStatus::kOk || r.status == PolytopeStatus::kLimit) {
+    o << "  volume (TVMM)     " << Fixed(r.volume) << "   (D-dimensional)\n";
+    o << "  relative volume   " << Fixed(r.relative_volume) << "   (" << r.affine_dimension
+      << "-dimensional, in the affine hull)\n";
+    o << "  vertices          " << r.vertices.size() << "\n";
+    o << "  facets            " << r.facets.size() << "\n";
+    if (r.basis.rows() > 0 && r.basis.rows() < r.basis.cols()) {
+      o << "  basis (rows; [v m/s, w rad/s])\n";
+      for (Eigen::Index i = 0; i < r.basis.rows(); ++i) {
+        o << "    [";
+        for (Eigen::Index m = 0; m < r.basis.cols(); ++m) o << (m ? ", " : "") << Fixed(r.basis(i, m));
+        o << "]\n";
+      }
+    }
+  }
+  if (r.unbounded_direction.size() > 0) {
+    o << "  unbounded along   [";
+    for (Eigen::Index m = 0; m < r.unbounded_direction.size(); ++m) {
+      o << (m ? ", " : "") << Fixed(r.unbounded_direction[m]);
+    }
+    o << "]\n";
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "  LPs               %d in %d rounds; oracle %.3f s, hulls %.3f s, volume %.3f s, "
+                "total %.3f s\n",
+                r.stats.lp_count, r.stats.rounds, r.stats.oracle_seconds, r.stats.hull_seconds,
+                r.stats.volume_seconds, r.stats.total_seconds);
+  o << buf;
+  return o.str();
+}
+
+std::vector<int> ParseAxes(const std::string& text, int D) {
+  std::vector<int> axes;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 0 || v >= D) {
+      throw Error("tvmmp polytope: --axes '" + text + "': expected three axes in 0.." +
+                  std::to_string(D - 1) + ", e.g. 0,1,2");
+    }
+    axes.push_back(static_cast<int>(v));
+  }
+  if (axes.size() != 3 || axes[0] == axes[1] || axes[0] == axes[2] || axes[1] == axes[2]) {
+    throw Error("tvmmp polytope: --axes '" + text + "': expected three distinct axes, e.g. 0,1,2");
+  }
+  return axes;
+}
+
+int Polytope(const std::vector<std::string>& args) {
+  PolytopeOptions options;
+  bool json = false;
+  std::string obj, axes_text = "0,1,2";
+  std::vector<std::string> files;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw Error("tvmmp polytope: " + a + " needs a value");
+      return args[++i];
+    };
+    if (a == "--json") {
+      json = true;
+    } else if (a == "--obj") {
+      obj = value();
+    } else if (a == "--axes") {
+      axes_text = value();
+    } else if (a == "--tolerance") {
+      const std::string& t = value();
+      char* end = nullptr;
+      options.tolerance = std::strtod(t.c_str(), &end);
+      if (t.empty() || *end != '\0' || !(options.tolerance > 0.0) || !(options.tolerance < 1.0)) {
+        throw Error("tvmmp polytope: --tolerance '" + t + "': expected a number in (0, 1)");
+      }
+    } else if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      throw Error("tvmmp polytope: unknown option '" + a + "' (see tvmmp --help)");
+    } else {
+      files.push_back(a);
+    }
+  }
+  if (files.size() != 1) throw Error("tvmmp polytope: expected one instance file (see tvmmp --help)");
+  const GraspSystem system = LoadInstance(files[0]);
+  const std::vector<int> axes = ParseAxes(axes_text, system.twist_dim());
+  const PolytopeResult r = ComputeTvmp(system, options);
+  if (!obj.empty()) {
+    if (r.vertices.empty()) {
+      throw Error(obj + ": no vertices to mesh (polytope status " + ToString(r.status) + ")");
+    }
+    Matrix3Xd projected(3, static_cast<Eigen::Index>(r.vertices.size()));
+    for (size_t i = 0; i < r.vertices.size(); ++i) {
+      for (int a = 0; a < 3; ++a) projected(a, static_cast<Eigen::Index>(i)) = r.vertices[i][axes[a]];
+    }
+    TriangleMesh3 mesh;
+    try {
+      mesh = HullMesh(projected);
+    } catch (const Error& e) {
+      throw Error(obj + ": the polytope projected on axes " + axes_text + ": " + e.what() +
+                  "; choose other --axes");
+    }
+    geometry::WriteMeshes(obj, {{"tvmp", mesh.vertices, mesh.triangles}});
+  }
+  std::cout << (json ? PolytopeJson(r) + "\n" : PolytopeTable(files[0], r)) << std::flush;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,7 +329,9 @@ int main(int argc, char** argv) {
     const std::string command = args[0];
     args.erase(args.begin());
     if (command == "measure") return Measure(args);
-    throw Error("tvmmp: unknown command '" + command + "' (expected measure; see tvmmp --help)");
+    if (command == "polytope") return Polytope(args);
+    throw Error("tvmmp: unknown command '" + command +
+                "' (expected measure or polytope; see tvmmp --help)");
   } catch (const tvmmp::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

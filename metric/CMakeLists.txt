@@ -4,10 +4,12 @@ add_library(tvmmp_metric
   src/grasp_system.cpp
   src/linear_program.cpp
   src/lifted_program.cpp
-  src/measure.cpp)
+  src/measure.cpp
+  src/convex_hull.cpp
+  src/polytope.cpp)
 target_include_directories(tvmmp_metric PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(tvmmp_metric PUBLIC Eigen3::Eigen PRIVATE GLPK::glpk tvmmp_warnings)
+target_link_libraries(tvmmp_metric PUBLIC Eigen3::Eigen PRIVATE GLPK::glpk Qhull::qhullcpp Qhull::qhull_r tvmmp_warnings)
 add_library(tvmmp::metric ALIAS tvmmp_metric)
 
 # tvmmp::metric_io: the instance file format (spec section 6), YAML through yaml-cpp.

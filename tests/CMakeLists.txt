@@ -4,7 +4,8 @@ add_executable(metric_tests
   metric/analytic_test.cpp
   metric/property_test.cpp
   metric/instance_io_test.cpp
-  metric/examples_test.cpp)
+  metric/examples_test.cpp
+  metric/polytope_test.cpp)
 target_include_directories(metric_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(metric_tests PRIVATE tvmmp::metric_io GTest::gtest_main Threads::Threads tvmmp_warnings)
 target_compile_definitions(metric_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -16,7 +17,7 @@ target_link_libraries(dependency_tests PRIVATE tvmmp::ompl fcl ccd NLopt::nlopt 
 gtest_discover_tests(dependency_tests DISCOVERY_TIMEOUT 60)
 
 # The command line: exit codes and output of the tvmmp tool.
-add_test(NAME cli.tvmmp_measure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+add_test(NAME cli.tvmmp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
          $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
 
 add_executable(make_paper_instance support/make_paper_instance.cpp)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Command-line contract of `tvmmp measure`: output formats and exit codes.
+# Command-line contract of `tvmmp measure` and `tvmmp polytope`: output formats and exit codes.
 #   cli_test.sh TVMMP_BINARY SOURCE_DIR
 set -u
 tvmmp=$1
@@ -38,5 +38,29 @@ check "one line on stderr naming file and field" bash -c "test \$(wc -l <'$tmp/e
 check "missing file exits 2" test $? -eq 2
 "$tvmmp" frobnicate >"$tmp/out" 2>"$tmp/err"
 check "unknown command exits 2" test $? -eq 2
+
+# ---- tvmmp polytope
+"$tvmmp" polytope --json --obj "$tmp/p.obj" "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "polytope exits 0" test $? -eq 0
+check "polytope JSON keys in order" grep -q '^{"status": "ok", "affine_dimension": 3, "origin": \[.*\], "basis": \[\[1, 0, 0\], \[0, 1, 0\], \[0, 0, 1\]\], "vertices": \[\[.*\], "facets": \[{"normal": \[.*\], "offset": .*}.*\], "volume": [0-9.e-]*, "relative_volume": [0-9.e-]*, "lp_count": [0-9]*, "unbounded_direction": null, "failed_refs": null' "$tmp/out"
+check "polytope nothing on stderr" test ! -s "$tmp/err"
+check "--obj writes vertices and faces" bash -c "grep -q '^v ' '$tmp/p.obj' && grep -q '^f ' '$tmp/p.obj'"
+check "--obj leaves no temporary file" test -z "$(ls -A "$tmp" | grep part)"
+
+"$tvmmp" polytope "$ex/paper_case2_s.yaml" >"$tmp/out" 2>&1
+check "polytope table by default" grep -q "volume (TVMM)" "$tmp/out"
+
+sed 's/  - \[0, -1.0, 0\]/  - [0, -1000.0, 0]/' "$ex/planar_two_finger.yaml" >"$tmp/heavy.yaml"
+"$tvmmp" polytope --json "$tmp/heavy.yaml" >"$tmp/out" 2>"$tmp/err"
+check "empty polytope is a result (exit 0)" test $? -eq 0
+check "empty polytope names the REFS vertex" grep -q '"status": "infeasible".*"failed_refs": 0' "$tmp/out"
+
+"$tvmmp" polytope --json --axes 0,1 --obj "$tmp/q.obj" "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "bad --axes exits 2" test $? -eq 2
+check "bad --axes prints nothing and writes nothing" bash -c "test ! -s '$tmp/out' && test ! -e '$tmp/q.obj' && test \$(wc -l <'$tmp/err') -eq 1"
+"$tvmmp" polytope --obj "$tmp/q.xyz" "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "unknown mesh extension exits 2" bash -c "test $? -eq 2 && grep -q 'unknown mesh extension' '$tmp/err' && test ! -s '$tmp/out'"
+"$tvmmp" polytope --tolerance nan "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "bad --tolerance exits 2" test $? -eq 2
 
 exit $fail

@@ -75,6 +75,7 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   // Measure mode substitutes rdot = alpha rhat (the alpha column carries -H G^T rhat).
   col_rdot_ = explicit_twist ? col : -1;
   if (explicit_twist) col += D;
+  col_ray_ = explicit_twist ? col++ : -1;
   const int col_qdot = col;
   col += M;
   // col_bound[tau|qdot][max|min]; min_sign: the bound is min_sign * column (uniform: -T, -W).
@@ -107,6 +108,7 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   col_hi_.assign(ncols, kInf);
   if (col_alpha_ >= 0) col_lo_[col_alpha_] = 0.0;
   if (col_rho_ >= 0) col_lo_[col_rho_] = 0.0;
+  if (col_ray_ >= 0) col_lo_[col_ray_] = col_hi_[col_ray_] = 0.0;  // support LPs: t = 0
   for (int j = 0; j < M; ++j) {
     col_lo_[col_bound[0][0] + j] = 0.0;  // tau_max >= 0 (T >= 0)
     col_lo_[col_bound[1][0] + j] = 0.0;  // qdot_max >= 0 (W >= 0)
@@ -194,6 +196,13 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
       if (c.state == ContactState::kS) ++k;
     }
   }
+
+  // ---- polytope: rdot - t d = x0, free rows until a gauge LP is set
+  if (explicit_twist) {
+    row_ray_ = r;
+    for (int m = 0; m < D; ++m) AddCoef(new_row(-kInf, kInf), col_rdot_ + m, 1.0);
+  }
+  gauge_ = false;
 
   // ---- polytope: A_rvd rdot <= 0 (eq. (4))
   if (explicit_twist) {
@@ -314,12 +323,32 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   for (int c = 0; c < ncols; ++c) lp_.SetColBounds(c, col_lo_[c], col_hi_[c]);
   for (int i = 0; i < nrows; ++i) lp_.SetRowBounds(i, row_lo_[i], row_hi_[i]);
   lp_.LoadMatrix(tr_row_, tr_col_, tr_val_);
+  if (col_ray_ >= 0) lp_.SetObjective(col_ray_, 0.0);
   return rebuild;
 }
 
 void LiftedProgram::SetRefs(int block, const VectorXd& w) {
   const int r0 = row_equilibrium_.at(block);
-  for (int m = 0; m < D_; ++m) lp_.SetRowBounds(r0 + m, -w[m], -w[m]);
+  for (int m = 0; m < D_; ++m) {
+    row_lo_[r0 + m] = row_hi_[r0 + m] = -w[m];
+    lp_.SetRowBounds(r0 + m, -w[m], -w[m]);
+  }
+}
+
+void LiftedProgram::SetRecession(bool on) {
+  if (mode_ != Mode::kPolytope) throw Error("LiftedProgram::SetRecession: polytope mode only");
+  if (gauge_) SetTwistObjective(VectorXd::Zero(D_));
+  auto homogeneous = [on](double v) { return on && std::isfinite(v) ? 0.0 : v; };
+  for (int i = 0; i < lp_.rows(); ++i) {
+    lp_.SetRowBounds(i, homogeneous(row_lo_[i]), homogeneous(row_hi_[i]));
+  }
+  for (int c = 0; c < lp_.cols(); ++c) {
+    if (on && c >= col_rdot_ && c < col_rdot_ + D_) {
+      lp_.SetColBounds(c, -1.0, 1.0);
+    } else {
+      lp_.SetColBounds(c, homogeneous(col_lo_[c]), homogeneous(col_hi_[c]));
+    }
+  }
 }
 
 void LiftedProgram::SetDirection(const VectorXd& rhat) {
@@ -337,7 +366,40 @@ void LiftedProgram::SetDirection(const VectorXd& rhat) {
 }
 
 void LiftedProgram::SetTwistObjective(const VectorXd& c) {
+  if (mode_ != Mode::kPolytope) throw Error("LiftedProgram::SetTwistObjective: polytope mode only");
+  if (gauge_) {
+    for (int m = 0; m < D_; ++m) lp_.SetRowBounds(row_ray_ + m, -kInf, kInf);
+    lp_.SetColBounds(col_ray_, 0.0, 0.0);
+    lp_.SetObjective(col_ray_, 0.0);
+    gauge_ = false;
+  }
   for (int m = 0; m < D_; ++m) lp_.SetObjective(col_rdot_ + m, c[m]);
+}
+
+void LiftedProgram::SetGauge(const VectorXd& x0, const VectorXd& d) {
+  if (mode_ != Mode::kPolytope) throw Error("LiftedProgram::SetGauge: polytope mode only");
+  if (!gauge_) {
+    for (int m = 0; m < D_; ++m) lp_.SetObjective(col_rdot_ + m, 0.0);
+    lp_.SetColBounds(col_ray_, 0.0, kInf);
+    lp_.SetObjective(col_ray_, 1.0);
+    gauge_ = true;
+  }
+  idx_.clear();
+  val_.clear();
+  for (int m = 0; m < D_; ++m) {
+    lp_.SetRowBounds(row_ray_ + m, x0[m], x0[m]);
+    if (d[m] != 0.0) {
+      idx_.push_back(row_ray_ + m);
+      val_.push_back(-d[m]);
+    }
+  }
+  lp_.SetColumn(col_ray_, static_cast<int>(idx_.size()), idx_.data(), val_.data());
+}
+
+VectorXd LiftedProgram::RayDual() const {
+  VectorXd pi(D_);
+  for (int m = 0; m < D_; ++m) pi[m] = lp_.row_dual(row_ray_ + m);
+  return pi;
 }
 
 VectorXd LiftedProgram::Twist() const {

@@ -186,9 +186,12 @@ void LinearProgram::SetBasis(const Basis& b) {
 }
 
 double LinearProgram::col_value(int j) const { return glp_get_col_prim(lp_, j + 1); }
+double LinearProgram::row_dual(int i) const { return glp_get_row_dual(lp_, i + 1); }
 
 LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
   LpOutcome out;
+  const int it0 = glp_get_it_cnt(lp_);
+  struct ItGuard { glp_prob* lp; int it0; LpOutcome* out; ~ItGuard() { out->iterations = glp_get_it_cnt(lp) - it0; } } guard{lp_, it0, &out};
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;

@@ -134,4 +134,49 @@ inline GraspSystem PaperCase2(ContactState side_state, double lift = 0.0, double
   return s;
 }
 
+
+/// A grasp for benchmarks and tests: `fingers` copies of the paper's finger (4 joints, RE 25)
+/// standing evenly around the z axis at 0.15 m, each holding a ball of radius 0.1 m centred at
+/// (0, 0, 0.12) by its fingertip (F-point, mu) 0.2 rad below the equator; the weight mg is the
+/// one REFS vertex; pyramids of `sides` sides.
+inline GraspSystem RingGrasp(int fingers, int sides, double mu = 0.3, double mg = 1.0) {
+  const Eigen::Vector3d center(0, 0, 0.12);
+  GraspSystem s;
+  s.dimension = 3;
+  s.object_origin = center;
+  s.friction_cone_sides = sides;
+  s.ranges = {OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.25}, {0, 25.03}})};
+  s.range_names = {"re25_g40"};
+  const int M = 4 * fingers;
+  for (int f = 0; f < fingers; ++f) {
+    const double az = 2.0 * M_PI * f / fingers;
+    const Eigen::Vector3d radial(std::cos(az), std::sin(az), 0.0);
+    const PaperFinger finger{0.15 * radial, -radial};
+    const double el = -0.2;
+    const Eigen::Vector3d target = center + 0.1 * (std::cos(el) * radial + std::sin(el) * Eigen::Vector3d::UnitZ());
+    const Eigen::Vector4d q = finger.Solve(target, 2, PaperFinger::kLink, Eigen::Vector4d(0, 0.9, 1.6, 1.4));
+    const Eigen::Vector4d g = finger.GravityTorque(q);
+    for (int j = 0; j < 4; ++j) {
+      s.joints.push_back({"f" + std::to_string(f + 1) + "_j" + std::to_string(j + 1), 0, g[j]});
+    }
+    Contact c;
+    c.name = "f" + std::to_string(f + 1);
+    c.state = ContactState::kF;
+    c.mu = mu;
+    c.position = finger.Point(q, 2, PaperFinger::kLink);
+    c.normal = (center - c.position).normalized();
+    c.jacobian = MatrixXd::Zero(3, M);
+    c.jacobian.block<3, 4>(0, 4 * f) = finger.Jacobian(q, 2, PaperFinger::kLink);
+    s.contacts.push_back(c);
+  }
+  VectorXd w = VectorXd::Zero(6);
+  w[2] = -mg;
+  s.refs = {w};
+  VectorXd up = VectorXd::Zero(6);
+  up[2] = 1.0;
+  s.rvds = {up};
+  s.Finalize();
+  return s;
+}
+
 }  // namespace tvmmp::testing

@@ -34,8 +34,18 @@ class LiftedProgram {
   void SetRefs(int block, const VectorXd& w);
   /// Measure mode: rdot = alpha * rhat, objective max alpha.
   void SetDirection(const VectorXd& rhat);
-  /// Polytope mode: objective max c . rdot.
+  /// Polytope mode, support LP: objective max c . rdot.
   void SetTwistObjective(const VectorXd& c);
+  /// Polytope mode, gauge LP: max t s.t. rdot = x0 + t d, t >= 0 (back to support LPs with
+  /// SetTwistObjective). At the optimum, RayDual() is d t* / d x0, whose opposite is the outer
+  /// normal of a hyperplane supporting S_ov at x0 + t* d.
+  void SetGauge(const VectorXd& x0, const VectorXd& d);
+  double RayLength() const { return lp_.col_value(col_ray_); }
+  VectorXd RayDual() const;
+  /// Polytope mode: switches to the recession cone of the lifted polyhedron (every finite bound
+  /// replaced by 0) with the twist boxed to [-1, 1]^D, and back. A positive optimum of c . rdot
+  /// there is a ray of S_ov along which c grows without bound.
+  void SetRecession(bool on);
 
   LpOutcome Solve(const LpSolveOptions& options = {}) { return lp_.Solve(options); }
   /// Twist part of the last solution.
@@ -54,6 +64,8 @@ class LiftedProgram {
   int D_ = 0;
   int col_alpha_ = -1, col_rho_ = -1, col_rdot_ = 0;
   int row_velocity_ = 0;     // first contact velocity row
+  int col_ray_ = -1, row_ray_ = -1;  // polytope: t and the rows rdot - t d = x0
+  bool gauge_ = false;               // polytope: gauge LP loaded (else support LP)
   MatrixXd velocity_twist_;  // their rdot coefficients, -H G^T (one row per velocity row)
   VectorXd direction_;       // measure mode: the current rhat
   std::vector<int> row_equilibrium_;  // first equilibrium row per block

@@ -21,6 +21,7 @@ struct LpOutcome {
   LpStatus status = LpStatus::kFailed;
   double objective = 0.0;
   int attempts = 0;    ///< 1 when the warm start succeeded at once
+  int iterations = 0;  ///< simplex iterations over all attempts
   std::string reason;  ///< set when status is kFailed: what GLPK reported
 };
 
@@ -67,6 +68,8 @@ class LinearProgram {
   /// then with the presolver. The problem is never scaled.
   LpOutcome Solve(const LpSolveOptions& options = {});
   double col_value(int j) const;
+  /// Dual value of row i at the last optimum: d objective / d (row bound).
+  double row_dual(int i) const;
   /// Saves / restores the basis (a basis of another size is ignored). A restored basis that
   /// no longer suits the data is repaired by Solve()'s retries.
   void GetBasis(Basis* basis) const;

@@ -12,5 +12,7 @@ using VectorXd = Eigen::VectorXd;
 using Matrix3d = Eigen::Matrix3d;
 using MatrixXd = Eigen::MatrixXd;
 using Vector2i = Eigen::Vector2i;
+using Vector3i = Eigen::Vector3i;
+using Matrix3Xd = Eigen::Matrix3Xd;
 
 }  // namespace tvmmp

@@ -1,0 +1,502 @@
+#include "tvmmp/metric/polytope.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include "tvmmp/error.h"
+#include "tvmmp/metric/convex_hull.h"
+
+namespace tvmmp {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Absolute floor of the facet tolerance [m/s, rad/s]: below this a twist is standing still.
+constexpr double kAbsoluteFloor = 1e-12;
+
+double Seconds(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string Format(const VectorXd& v) {
+  std::string s = "[";
+  char buf[32];
+  for (int i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), "%s%.6g", i ? ", " : "", std::abs(v[i]) < 1e-12 ? 0.0 : v[i]);
+    s += buf;
+  }
+  return s + "]";
+}
+
+// A canonical orthonormal basis (columns) of the span of U's columns: Gram-Schmidt with
+// pivoting over the columns of the projector U U^T, so it does not depend on the order in which
+// points were found; the full space gives the identity.
+MatrixXd CanonicalBasis(const MatrixXd& U) {
+  const int D = static_cast<int>(U.rows()), k = static_cast<int>(U.cols());
+  MatrixXd P = U * U.transpose();
+  MatrixXd B(D, k);
+  for (int i = 0; i < k; ++i) {
+    // The first column within rounding of the largest: ties go to the lower axis.
+    const VectorXd norms = P.colwise().norm();
+    const double top = norms.maxCoeff();
+    int best = 0;
+    while (norms[best] < top * (1.0 - 1e-9)) ++best;
+    const VectorXd b = P.col(best).normalized();
+    B.col(i) = b;
+    P -= b * (b.transpose() * P);
+  }
+  return B;
+}
+
+struct Plane {
+  VectorXd a;  // unit, basis coordinates
+  double b;    // a . y <= b, y = basis^T rdot
+};
+
+
+// Number of singular values of A above `threshold`.
+int Rank(const MatrixXd& A, double threshold) {
+  if (A.size() == 0) return 0;
+  const Eigen::JacobiSVD<MatrixXd> svd(A);
+  int rank = 0;
+  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()[i] > threshold;
+  return rank;
+}
+
+}  // namespace
+
+const char* ToString(PolytopeStatus s) {
+  switch (s) {
+    case PolytopeStatus::kOk: return "ok";
+    case PolytopeStatus::kInfeasible: return "infeasible";
+    case PolytopeStatus::kUnbounded: return "unbounded";
+    case PolytopeStatus::kLimit: return "limit";
+    case PolytopeStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+double PolytopeResult::Support(const VectorXd& c) const {
+  double best = -kInf;
+  for (const VectorXd& v : vertices) best = std::max(best, c.dot(v));
+  return best;
+}
+
+double PolytopeResult::Gauge(const VectorXd& r) const {
+  if (r.norm() == 0.0) return kInf;
+  const VectorXd rr = basis * r;
+  if ((r - basis.transpose() * rr).norm() > 1e-9 * r.norm()) return 0.0;  // leaves the hull
+  const VectorXd yo = basis * origin;
+  double t = kInf;
+  for (const PolytopeFacet& f : facets) {
+    const double s = f.normal.dot(rr);
+    if (s > 0.0) t = std::min(t, (f.offset + f.normal.dot(yo)) / s);
+  }
+  return std::max(t, 0.0);
+}
+
+PolytopeResult PolytopeWorkspace::Compute(const GraspSystem& system, const PolytopeOptions& options) {
+  PolytopeResult r;
+  Compute(system, options, &r);
+  return r;
+}
+
+PolytopeResult ComputeTvmp(const GraspSystem& system, const PolytopeOptions& options) {
+  PolytopeWorkspace workspace;
+  return workspace.Compute(system, options);
+}
+
+void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
+                                PolytopeResult* out) {
+  const auto t_start = Clock::now();
+  PolytopeResult& r = *out;
+  r = PolytopeResult();
+  PolytopeStats& st = r.stats;
+  const int D = s.twist_dim();
+  const int K = static_cast<int>(s.refs.size());
+  r.origin = VectorXd::Zero(D);
+  r.basis.resize(0, D);
+  LpSolveOptions lp_options;
+  lp_options.iteration_limit = o.iteration_limit;
+  program_.Load(s, LiftedProgram::Mode::kPolytope, K);
+
+  auto finish = [&](PolytopeStatus status, const std::string& reason) {
+    r.status = status;
+    r.reason = reason;
+    st.total_seconds = Seconds(t_start);
+  };
+  struct SupportPoint {
+    LpOutcome lp;
+    VectorXd x;  // the twist of the LP's optimum
+  };
+  auto support = [&](const VectorXd& c) {
+    const auto t0 = Clock::now();
+    program_.SetTwistObjective(c);
+    SupportPoint sp{program_.Solve(lp_options), {}};
+    ++st.lp_count;
+    st.support_iterations += sp.lp.iterations;
+    if (sp.lp.status == LpStatus::kOptimal) sp.x = program_.Twist();
+    st.oracle_seconds += Seconds(t0);
+    return sp;
+  };
+  auto glpk_failed = [&](const SupportPoint& sp, const std::string& what) {
+    finish(PolytopeStatus::kFailed, "GLPK could not solve " + what + ": " + sp.lp.reason);
+  };
+
+  // ---- 1. Feasibility: rdot = 0 is in S_ov as soon as every REFS vertex can be held.
+  {
+    const SupportPoint sp = support(VectorXd::Zero(D));
+    if (sp.lp.status == LpStatus::kInfeasible) {
+      probe_.Load(s, LiftedProgram::Mode::kPolytope, 1);
+      probe_.SetTwistObjective(VectorXd::Zero(D));
+      for (int k = 0; k < K; ++k) {
+        probe_.SetRefs(0, s.refs[k]);
+        const LpOutcome lo = probe_.Solve(lp_options);
+        ++st.lp_count;
+        if (lo.status == LpStatus::kInfeasible) {
+          r.failed_refs = k;
+          finish(PolytopeStatus::kInfeasible,
+                 "REFS vertex " + std::to_string(k) + " " + Format(s.refs[k]) +
+                     " cannot be held within the joints' torque limits, so S_ov is empty");
+          return;
+        }
+      }
+      finish(PolytopeStatus::kInfeasible,
+             "every REFS vertex can be held alone but not all with one set of joint torque and "
+             "speed bounds, so S_ov is empty");
+      return;
+    }
+    if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "the feasibility LP");
+  }
+
+  // ---- 2. Bounding box: support along +-e_m. Any ray of S_ov has a non-zero coordinate, so
+  // these 2 D LPs decide boundedness; they also fix the scale of the tolerance.
+  std::vector<VectorXd> found;
+  double radius = 0.0;
+  for (int m = 0; m < D; ++m) {
+    for (double sign : {1.0, -1.0}) {
+      const VectorXd c = sign * VectorXd::Unit(D, m);
+      SupportPoint sp = support(c);
+      if (sp.lp.status == LpStatus::kUnbounded) {
+        const auto t0 = Clock::now();
+        program_.SetRecession(true);
+        program_.SetTwistObjective(c);
+        const LpOutcome lo = program_.Solve(lp_options);
+        ++st.lp_count;
+        VectorXd ray = lo.status == LpStatus::kOptimal ? program_.Twist() : VectorXd();
+        program_.SetRecession(false);
+        st.oracle_seconds += Seconds(t0);
+        if (lo.status != LpStatus::kOptimal || !(lo.objective > 0.0) || ray.norm() == 0.0) {
+          finish(PolytopeStatus::kFailed, "the support LP along " + Format(c) +
+                                              " is unbounded but the recession-cone LP found no "
+                                              "ray (" + ToString(lo.status) + ")");
+          return;
+        }
+        r.unbounded_direction = ray.normalized();
+        finish(PolytopeStatus::kUnbounded,
+               "S_ov is unbounded: the joints do not limit the object twist along " +
+                   Format(r.unbounded_direction));
+        return;
+      }
+      if (sp.lp.status != LpStatus::kOptimal) {
+        return glpk_failed(sp, "the support LP along " + Format(c));
+      }
+      radius = std::max(radius, sp.x.norm());
+      found.push_back(std::move(sp.x));
+    }
+  }
+  const double tol = std::max(o.tolerance * radius, kAbsoluteFloor);
+  r.tolerance = tol;
+
+  // ---- 3. Affine hull (a linear subspace, since 0 is in S_ov). The span of the box points
+  // first, then every direction orthogonal to what is known: a point off the span grows it,
+  // two support values within tol of 0 prove the direction orthogonal to S_ov.
+  MatrixXd U(D, 0), N(D, 0);
+  auto grow = [](MatrixXd& X, const VectorXd& v) {
+    X.conservativeResize(Eigen::NoChange, X.cols() + 1);
+    X.col(X.cols() - 1) = v;
+  };
+  auto off_span = [&](const VectorXd& x) {
+    VectorXd e = x - U * (U.transpose() * x);
+    return VectorXd(e - N * (N.transpose() * e));
+  };
+  for (;;) {  // greedy: the box point farthest off the span, while one is farther than tol
+    double best = tol;
+    VectorXd pick;
+    for (const VectorXd& x : found) {
+      const VectorXd e = off_span(x);
+      if (e.norm() > best) {
+        best = e.norm();
+        pick = e;
+      }
+    }
+    if (pick.size() == 0) break;
+    grow(U, pick.normalized());
+  }
+  while (U.cols() + N.cols() < D) {
+    MatrixXd Q(D, U.cols() + N.cols());
+    Q << U, N;
+    const MatrixXd R = MatrixXd::Identity(D, D) - Q * Q.transpose();
+    Eigen::Index axis = 0;
+    R.colwise().norm().maxCoeff(&axis);
+    const VectorXd c = R.col(axis).normalized();
+    VectorXd pick;
+    double best = tol;
+    for (double sign : {1.0, -1.0}) {
+      SupportPoint sp = support(sign * c);
+      if (sp.lp.status != LpStatus::kOptimal) {
+        return glpk_failed(sp, "the affine-hull LP along " + Format(sign * c));
+      }
+      const VectorXd e = off_span(sp.x);
+      if (e.norm() > best) {
+        best = e.norm();
+        pick = e;
+      }
+      found.push_back(std::move(sp.x));
+    }
+    if (pick.size() > 0) {
+      grow(U, pick.normalized());
+    } else {
+      grow(N, c);
+    }
+  }
+  const int k = static_cast<int>(U.cols());
+  const MatrixXd B = k == D ? MatrixXd::Identity(D, D) : CanonicalBasis(U);  // D x k
+  r.affine_dimension = k;
+  r.basis = B.transpose();
+
+  if (k == 0) {  // only standing still
+    r.vertices = {VectorXd::Zero(D)};
+    r.volume = r.relative_volume = 0.0;
+    finish(PolytopeStatus::kOk, "");
+    return;
+  }
+  if (k == 1) {
+    const VectorXd u = B.col(0);
+    const SupportPoint hi = support(u);
+    if (hi.lp.status != LpStatus::kOptimal) return glpk_failed(hi, "the support LP along the hull");
+    const SupportPoint lo = support(-u);
+    if (lo.lp.status != LpStatus::kOptimal) return glpk_failed(lo, "the support LP along the hull");
+    const double y_max = hi.lp.objective, y_min = -lo.lp.objective;
+    r.vertices = {u * y_max, u * y_min};
+    r.origin = u * (0.5 * (y_max + y_min));
+    const double half = 0.5 * (y_max - y_min);
+    r.facets = {{VectorXd::Constant(1, 1.0), half}, {VectorXd::Constant(1, -1.0), half}};
+    r.relative_volume = y_max - y_min;
+    r.volume = 0.0;
+    finish(PolytopeStatus::kOk, "");
+    return;
+  }
+
+  // ---- 4. Outer approximation in the k basis coordinates y = B^T rdot. P_out = {y : a.y <= b}
+  // over the verified planes, starting from the box of the support values along +-basis.
+  // Its vertices come from qhull's hull of the dual points a / (b - a.c) around an interior
+  // point c. Every vertex v is tested by the gauge LP along c -> v: reaching v confirms it as a
+  // vertex of S_ov; stopping short at b gives, from the LP's duals, a hyperplane supporting S_ov
+  // at b that cuts v off, and one support LP along its normal verifies its offset.
+  std::vector<Plane> planes;
+  VectorXd c = VectorXd::Zero(k);
+  for (int i = 0; i < k; ++i) {
+    for (double sign : {1.0, -1.0}) {
+      const SupportPoint sp = support(sign * B.col(i));
+      if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a support LP along the basis");
+      planes.push_back({sign * VectorXd::Unit(k, i), sp.lp.objective});
+      c += B.transpose() * sp.x / (2.0 * k);
+    }
+  }
+  const VectorXd x0 = B * c;  // interior: the centroid of 2 k support points spanning k dims
+
+  struct OuterVertex {
+    VectorXd y;
+    std::vector<int> planes;  // the planes through it
+  };
+  std::vector<OuterVertex> outer;
+  const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
+  std::vector<VectorXd> confirmed;  // vertices of S_ov reached by a gauge LP
+  auto is_confirmed = [&](const VectorXd& y) {
+    for (const VectorXd& v : confirmed) {
+      if ((v - y).norm() <= tol) return true;
+    }
+    return false;
+  };
+  bool converged = false;
+  std::string limit_reason;
+  int open_vertices = 0;
+  for (int round = 0;; ++round) {
+    if (round >= o.max_rounds) {
+      limit_reason = "max_rounds (" + std::to_string(o.max_rounds) + ") reached";
+      break;
+    }
+    st.rounds = round + 1;
+    // Vertices of P_out: the facets of the dual hull.
+    {
+      MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
+      for (size_t i = 0; i < planes.size(); ++i) {
+        const double slack = planes[i].b - planes[i].a.dot(c);
+        if (!(slack > 0.0)) {
+          finish(PolytopeStatus::kFailed, "the interior point lies on a verified facet (slack " +
+                                              std::to_string(slack) + "); the hull is too thin");
+          return;
+        }
+        Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / slack;
+      }
+      const auto t0 = Clock::now();
+      ConvexHull dual;
+      try {
+        dual = ComputeConvexHull(Q);
+      } catch (const Error& e) {
+        st.hull_seconds += Seconds(t0);
+        finish(PolytopeStatus::kFailed, e.what());
+        return;
+      }
+      st.hull_seconds += Seconds(t0);
+      ++st.hull_calls;
+      st.joggled_hulls += dual.joggled;
+      outer.clear();
+      for (const HullFacet& f : dual.facets) {
+        if (!(f.offset > 0.0)) {
+          finish(PolytopeStatus::kFailed, "the outer approximation is unbounded (dual facet "
+                                          "through the interior point)");
+          return;
+        }
+        const VectorXd y = c + f.normal / f.offset;
+        bool merged = false;
+        for (OuterVertex& v : outer) {
+          if ((v.y - y).norm() <= tol) {  // a joggled hull splits a degenerate vertex
+            v.planes.insert(v.planes.end(), f.vertices.begin(), f.vertices.end());
+            merged = true;
+            break;
+          }
+        }
+        if (!merged) outer.push_back({y, f.vertices});
+      }
+      for (OuterVertex& v : outer) {
+        std::sort(v.planes.begin(), v.planes.end());
+        v.planes.erase(std::unique(v.planes.begin(), v.planes.end()), v.planes.end());
+      }
+    }
+    std::vector<const OuterVertex*> open;
+    for (const OuterVertex& v : outer) {
+      if (!is_confirmed(v.y)) open.push_back(&v);
+    }
+    open_vertices = static_cast<int>(open.size());
+    // Neighbours share planes: in the lexicographic order of their plane sets, consecutive gauge
+    // LPs start from a nearby optimal basis.
+    std::sort(open.begin(), open.end(), [](const OuterVertex* a, const OuterVertex* b) {
+      return a->planes < b->planes;
+    });
+    if (open.empty()) {
+      converged = true;
+      break;
+    }
+    std::vector<Plane> cuts;
+    bool out_of_lps = false;
+    for (const OuterVertex* v : open) {
+      // A vertex that a cut found in this round already removes: no LP for it.
+      bool doomed = false;
+      for (const Plane& p : cuts) doomed |= p.a.dot(v->y) > p.b + min_cut;
+      if (doomed) continue;
+      if (st.lp_count + 2 > o.max_lps) {
+        out_of_lps = true;
+        break;
+      }
+      const VectorXd d = v->y - c;
+      const auto t0 = Clock::now();
+      program_.SetGauge(x0, B * d);
+      const LpOutcome g = program_.Solve(lp_options);
+      ++st.lp_count;
+      st.gauge_iterations += g.iterations;
+      st.gauge_attempts += g.attempts;
+      const VectorXd pi = g.status == LpStatus::kOptimal ? program_.RayDual() : VectorXd();
+      st.oracle_seconds += Seconds(t0);
+      if (g.status != LpStatus::kOptimal) {
+        finish(PolytopeStatus::kFailed,
+               std::string("GLPK could not solve a gauge LP (") + ToString(g.status) + "): " + g.reason);
+        return;
+      }
+      const double t = g.objective;
+      if ((1.0 - t) * d.norm() <= tol) {
+        confirmed.push_back(v->y);
+        continue;
+      }
+      VectorXd a = -(B.transpose() * pi);
+      if (!(a.norm() > 0.0)) {
+        finish(PolytopeStatus::kFailed, "a gauge LP stopped short of an outer vertex without a "
+                                        "supporting hyperplane (zero duals)");
+        return;
+      }
+      a.normalize();
+      const SupportPoint sp = support(B * a);
+      if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a facet's support LP");
+      // A ray nearly parallel to the facet it leaves through cuts v off by less than the
+      // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
+      // features below the tolerance: v counts as on S_ov's boundary.
+      const double separation = a.dot(v->y) - sp.lp.objective;
+      if (separation <= min_cut) {
+        ++st.grazing_vertices;
+        confirmed.push_back(v->y);
+        continue;
+      }
+      cuts.push_back({a, sp.lp.objective});
+    }
+    planes.insert(planes.end(), cuts.begin(), cuts.end());
+    if (out_of_lps) {
+      limit_reason = "max_lps (" + std::to_string(o.max_lps) + ") reached";
+      break;
+    }
+  }
+  st.points_kept = static_cast<int>(outer.size());
+
+  // ---- 5. Vertices, facets (planes through vertices spanning k - 1 dimensions), volumes.
+  const int nv = static_cast<int>(outer.size());
+  MatrixXd V(k, nv);
+  for (int i = 0; i < nv; ++i) V.col(i) = outer[i].y;
+  const VectorXd ybar = V.rowwise().mean();
+  r.origin = B * ybar;
+  for (int i = 0; i < nv; ++i) r.vertices.push_back(B * V.col(i));
+  // Facets: the verified planes whose vertices (within 2 tol) span k - 1 dimensions, one per
+  // vertex set. Volume: qhull's, of the vertices.
+  std::vector<std::vector<int>> seen;
+  for (const Plane& p : planes) {
+    std::vector<int> on;
+    for (int i = 0; i < nv; ++i) {
+      if (std::abs(p.a.dot(V.col(i)) - p.b) <= 2.0 * tol) on.push_back(i);
+    }
+    if (static_cast<int>(on.size()) < k) continue;
+    if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
+    MatrixXd E(k, static_cast<Eigen::Index>(on.size()) - 1);
+    for (size_t j = 1; j < on.size(); ++j) {
+      E.col(static_cast<Eigen::Index>(j) - 1) = V.col(on[j]) - V.col(on[0]);
+    }
+    if (Rank(E, 10.0 * tol) < k - 1) continue;  // touches S_ov in a lower-dimensional face only
+    seen.push_back(on);
+    r.facets.push_back({p.a, p.b - p.a.dot(ybar)});
+  }
+  if (o.volume) {
+    const auto t0 = Clock::now();
+    try {
+      r.relative_volume = ComputeConvexHull(V, true).volume;
+    } catch (const Error& e) {
+      st.volume_seconds += Seconds(t0);
+      finish(PolytopeStatus::kFailed, std::string("volume: ") + e.what());
+      return;
+    }
+    st.volume_seconds += Seconds(t0);
+    r.volume = k == D ? r.relative_volume : 0.0;
+  }
+  if (converged) {
+    finish(PolytopeStatus::kOk, "");
+  } else {
+    finish(PolytopeStatus::kLimit, limit_reason + " with " + std::to_string(open_vertices) +
+                                       " vertices unconfirmed; the vertices, facets and volume "
+                                       "are those of the outer approximation found so far");
+  }
+}
+
+}  // namespace tvmmp

@@ -1,0 +1,57 @@
+// TVMP and TVMM (Problem 1) of spatial grasps: 3, 4 or 5 of the paper's fingers (4 joints each,
+// RE 25 + 1:40, gravity torques) standing around a ball of radius 0.1 m and holding it by their
+// fingertips (F-points, mu 0.3), one REFS vertex (the weight, 1 N), friction pyramids of 8 or 16
+// sides (testing::RingGrasp), and the paper's Case 2 grasp with all F-points lifted 2 cm.
+// Arguments: fingers, pyramid sides, -log10 of the tolerance. Counters: LPs, vertices, facets,
+// rounds and the seconds spent in the LP oracle, in qhull's dual hulls and in the volume.
+//   polytope_benchmark --benchmark_filter=Ring/4/8/3
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "support/paper_hand.h"
+#include "tvmmp/metric/polytope.h"
+
+namespace {
+
+using namespace tvmmp;
+
+// One polytope per iteration with tolerance 10^-exponent; the counters of the last one.
+void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent) {
+  PolytopeOptions o;
+  o.tolerance = std::pow(10.0, -static_cast<double>(exponent));
+  PolytopeWorkspace ws;
+  PolytopeResult r;
+  for (auto _ : state) ws.Compute(s, o, &r);
+  if (r.status != PolytopeStatus::kOk) {
+    state.SkipWithError(("polytope " + std::string(ToString(r.status)) + ": " + r.reason).c_str());
+    return;
+  }
+  state.counters["lps"] = r.stats.lp_count;
+  state.counters["vertices"] = static_cast<double>(r.vertices.size());
+  state.counters["facets"] = static_cast<double>(r.facets.size());
+  state.counters["rounds"] = r.stats.rounds;
+  state.counters["oracle_s"] = r.stats.oracle_seconds;
+  state.counters["hull_s"] = r.stats.hull_seconds;
+  state.counters["volume_s"] = r.stats.volume_seconds;
+}
+
+void BM_Ring(benchmark::State& state) {
+  Run(state, testing::RingGrasp(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))),
+      state.range(2));
+}
+BENCHMARK(BM_Ring)
+    ->ArgsProduct({{3, 4, 5}, {8, 16}, {3}})
+    ->Args({3, 8, 4})
+    ->Args({3, 16, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void BM_PaperCase2AllF(benchmark::State& state) {
+  Run(state, testing::PaperCase2(ContactState::kF, 0.02), state.range(0));
+}
+BENCHMARK(BM_PaperCase2AllF)->DenseRange(3, 5)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,371 @@
+// The velocity polytope TVMP and its volume TVMM (Problem 1; issue: polytope).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "metric/test_instances.h"
+#include "support/paper_hand.h"
+#include "tvmmp/metric/measure.h"
+#include "tvmmp/metric/polytope.h"
+
+namespace tvmmp {
+namespace {
+
+using testing::BoxRange;
+using testing::Vec;
+
+constexpr double kW = 2.0;  // joint speed limit of the box ranges [rad/s]
+
+Contact FingerContact(const std::string& name, ContactState state, const VectorXd& p,
+                      const VectorXd& n, const MatrixXd& jacobian) {
+  Contact c;
+  c.name = name;
+  c.state = state;
+  c.position = p;
+  c.normal = n.normalized();
+  c.mu = 0.5;
+  c.jacobian = jacobian;
+  return c;
+}
+
+// An analytic case: qdot = K rdot with K square, box ranges |qdot| <= kW, no load, so
+// S_ov = {rdot : ||K rdot||_inf <= kW}, a parallelepiped of volume (2 kW)^D / |det K|.
+struct AnalyticBox {
+  GraspSystem system;
+  MatrixXd K;
+};
+
+AnalyticBox BoxSkeleton(int d, const VectorXd& origin) {
+  AnalyticBox b;
+  GraspSystem& s = b.system;
+  s.dimension = d;
+  s.object_origin = origin;
+  s.ranges = {BoxRange(5.0, kW)};
+  s.range_names = {"box"};
+  const int D = s.twist_dim();
+  for (int j = 0; j < D; ++j) s.joints.push_back({"j" + std::to_string(j), 0, 0.0});
+  b.K = MatrixXd::Zero(D, D);
+  return b;
+}
+
+// Planar: a 2R finger's F-point and a 1-joint finger's N-point (8 vertices).
+AnalyticBox MakePlanarBox() {
+  AnalyticBox b = BoxSkeleton(2, Vec({0.0, 0.05}));
+  GraspSystem& s = b.system;
+  Eigen::Matrix2d JA;
+  JA << -0.12, -0.05, 0.09, 0.07;
+  MatrixXd J0 = MatrixXd::Zero(2, 3);
+  J0.leftCols(2) = JA;
+  const VectorXd pA = Vec({-0.05, 0.05}), pB = Vec({0.04, 0.08});
+  s.contacts.push_back(FingerContact("a", ContactState::kF, pA, Vec({1.0, 0.0}), J0));
+  MatrixXd J1 = MatrixXd::Zero(2, 3);
+  J1.col(2) = Vec({-0.06, -0.08});
+  const VectorXd nB = (s.object_origin - pB).normalized();
+  s.contacts.push_back(FingerContact("b", ContactState::kN, pB, nB, J1));
+  s.refs = {Vec({0, 0, 0})};
+  s.Finalize();
+  b.K.topRows(2) = JA.inverse() * GraspBlock(pA, s.object_origin).transpose();
+  b.K.row(2) = (nB.transpose() * GraspBlock(pB, s.object_origin).transpose()) /
+               nB.dot(J1.col(2));
+  return b;
+}
+
+// Spatial: a 3-joint finger's F-point and three 1-joint fingers' N-points (64 vertices).
+AnalyticBox MakeSpatialBox() {
+  AnalyticBox b = BoxSkeleton(3, Vec({0.01, -0.02, 0.1}));
+  GraspSystem& s = b.system;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  Eigen::Matrix3d JA;
+  for (int i = 0; i < 9; ++i) JA(i / 3, i % 3) = u(rng);
+  JA += 0.1 * Eigen::Matrix3d::Identity();
+  MatrixXd J = MatrixXd::Zero(3, 6);
+  J.leftCols(3) = JA;
+  const VectorXd pA = Vec({-0.05, 0.0, 0.1});
+  s.contacts.push_back(FingerContact("a", ContactState::kF, pA, Vec({1, 0, 0}), J));
+  b.K.topRows(3) = JA.inverse() * GraspBlock(pA, s.object_origin).transpose();
+  const VectorXd p[3] = {Vec({0.05, 0.01, 0.1}), Vec({0.0, 0.05, 0.12}), Vec({0.01, -0.03, 0.15})};
+  for (int i = 0; i < 3; ++i) {
+    MatrixXd Ji = MatrixXd::Zero(3, 6);
+    Ji.col(3 + i) = Vec({u(rng), u(rng), u(rng)});
+    // Normals off the centre: with all of them through p_O the ball could spin about the
+    // line from p_A through p_O.
+    const VectorXd n = (s.object_origin - p[i] + Vec({0.02 * i, -0.03, 0.01 * i})).normalized();
+    if (n.dot(Ji.col(3 + i)) < 0) Ji.col(3 + i) *= -1.0;
+    Ji.col(3 + i) += 0.05 * n;
+    s.contacts.push_back(FingerContact("n" + std::to_string(i), ContactState::kN, p[i], n, Ji));
+    b.K.row(3 + i) = (n.transpose() * GraspBlock(p[i], s.object_origin).transpose()) /
+                     n.dot(Ji.col(3 + i));
+  }
+  s.refs = {Vec({0, 0, 0, 0, 0, 0})};
+  s.Finalize();
+  return b;
+}
+
+// Every vertex of the analytic box lies on D of the faces |(K v)_i| = kW.
+void ExpectBoxVertices(const PolytopeResult& r, const MatrixXd& K) {
+  for (const VectorXd& v : r.vertices) {
+    const VectorXd kv = K * v;
+    for (int i = 0; i < kv.size(); ++i) EXPECT_NEAR(std::abs(kv[i]), kW, 1e-6) << v.transpose();
+  }
+}
+
+TEST(Polytope, PlanarAnalyticVolume) {
+  const AnalyticBox b = MakePlanarBox();
+  const PolytopeResult r = ComputeTvmp(b.system);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  EXPECT_EQ(r.affine_dimension, 3);
+  EXPECT_EQ(r.vertices.size(), 8u);
+  EXPECT_EQ(r.facets.size(), 6u);
+  const double expected = std::pow(2 * kW, 3) / std::abs(b.K.determinant());
+  EXPECT_NEAR(r.volume / expected, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.volume, r.relative_volume);
+  EXPECT_TRUE(r.basis.isApprox(MatrixXd::Identity(3, 3)));
+  ExpectBoxVertices(r, b.K);
+}
+
+TEST(Polytope, SpatialAnalyticVolume) {
+  const AnalyticBox b = MakeSpatialBox();
+  const PolytopeResult r = ComputeTvmp(b.system);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  EXPECT_EQ(r.affine_dimension, 6);
+  EXPECT_EQ(r.vertices.size(), 64u);
+  EXPECT_EQ(r.facets.size(), 12u);
+  const double expected = std::pow(2 * kW, 6) / std::abs(b.K.determinant());
+  EXPECT_NEAR(r.volume / expected, 1.0, 1e-9);
+  ExpectBoxVertices(r, b.K);
+}
+
+// Every reported facet is tight: the LP support value along it equals its offset, and every
+// vertex satisfies every facet.
+void ExpectFacetsTight(const GraspSystem& s, const PolytopeResult& r) {
+  LiftedProgram lp;
+  lp.Load(s, LiftedProgram::Mode::kPolytope, static_cast<int>(s.refs.size()));
+  for (const PolytopeFacet& f : r.facets) {
+    const VectorXd c = r.basis.transpose() * f.normal;
+    lp.SetTwistObjective(c);
+    const LpOutcome o = lp.Solve();
+    ASSERT_EQ(o.status, LpStatus::kOptimal);
+    EXPECT_NEAR(o.objective - c.dot(r.origin), f.offset, 10 * r.tolerance);
+    for (const VectorXd& v : r.vertices) {
+      EXPECT_LE(f.normal.dot(r.basis * (v - r.origin)), f.offset + 10 * r.tolerance);
+    }
+  }
+}
+
+// With one REFS vertex, the polytope's gauge along each RVDS vertex is the measure's alpha, and
+// the support over the vertices along any direction is the LP's support value. The paper's
+// Case 2 grasp (4 fingers x 4 joints, RE 25, 16-sided pyramids), N-points at F2/F4, at a tight
+// tolerance.
+TEST(Polytope, AgreesWithMeasureAndSupportLp) {
+  std::mt19937 rng(2024);
+  for (double lift : {0.0, 0.03}) {
+    const GraspSystem s = testing::PaperCase2(ContactState::kN, lift);
+    const MeasureResult m = ComputeTvmmp(s);
+    PolytopeOptions o;
+    o.tolerance = 1e-8;
+    const PolytopeResult p = ComputeTvmp(s, o);
+    ASSERT_EQ(p.status, PolytopeStatus::kOk) << p.reason;
+    ASSERT_EQ(m.status, LpStatus::kOptimal) << m.reason;
+    EXPECT_EQ(p.affine_dimension, 6);
+    for (const PairResult& pr : m.pairs) {
+      const double g = p.Gauge(s.rvds[pr.rvds]);
+      EXPECT_NEAR(g / pr.alpha, 1.0, 1e-6) << "lift " << lift << " rvds " << pr.rvds;
+    }
+    LiftedProgram lp;
+    lp.Load(s, LiftedProgram::Mode::kPolytope, 1);
+    std::normal_distribution<double> n01;
+    for (int i = 0; i < 20; ++i) {
+      VectorXd c(6);
+      for (int m6 = 0; m6 < 6; ++m6) c[m6] = n01(rng);
+      lp.SetTwistObjective(c);
+      const LpOutcome o2 = lp.Solve();
+      ASSERT_EQ(o2.status, LpStatus::kOptimal);
+      EXPECT_NEAR(p.Support(c), o2.objective, 1e-6 * std::abs(o2.objective));
+    }
+    ExpectFacetsTight(s, p);
+  }
+}
+
+// A coarser tolerance resolves fewer vertices and gives nearly the same volume (the all-F
+// Case 2 grasp; tighter than 1e-5 the vertex count grows past a unit test's budget).
+TEST(Polytope, ToleranceShrinksTheOuterApproximation) {
+  const GraspSystem s = testing::PaperCase2(ContactState::kF, 0.02);
+  PolytopeOptions c;
+  c.tolerance = 1e-3;
+  const PolytopeResult coarse = ComputeTvmp(s, c);
+  PolytopeOptions o;
+  o.tolerance = 1e-4;
+  const PolytopeResult tight = ComputeTvmp(s, o);
+  ASSERT_EQ(coarse.status, PolytopeStatus::kOk) << coarse.reason;
+  ASSERT_EQ(tight.status, PolytopeStatus::kOk) << tight.reason;
+  EXPECT_GE(coarse.vertices.size(), 20u);
+  EXPECT_GT(tight.vertices.size(), coarse.vertices.size());  // finer features resolved
+  EXPECT_NEAR(coarse.volume / tight.volume, 1.0, 1e-4);
+  ExpectFacetsTight(s, coarse);
+}
+
+// An environment N-point (a table under the object, frictionless) takes one direction away:
+// a 2-D polytope in the planar 3-D twist space, with volume 0 and a positive area.
+TEST(Polytope, LowerDimensional) {
+  AnalyticBox b = MakePlanarBox();
+  Contact table;
+  table.name = "table";
+  table.state = ContactState::kF;
+  table.environment = true;
+  table.position = Vec({0.0, 0.0});
+  table.normal = Vec({0.0, 1.0});
+  table.mu = 0.5;
+  table.jacobian = MatrixXd::Zero(2, 3);
+  // Two F-points on the fixed world: only standing still, k = 0.
+  GraspSystem s1 = b.system;
+  s1.contacts.push_back(table);
+  s1.contacts.back().name = "table2";
+  s1.contacts.back().position = Vec({0.03, 0.0});
+  s1.contacts.push_back(table);
+  s1.Finalize();
+  const PolytopeResult r1 = ComputeTvmp(s1);
+  ASSERT_EQ(r1.status, PolytopeStatus::kOk) << r1.reason;
+  EXPECT_EQ(r1.affine_dimension, 0);
+  ASSERT_EQ(r1.vertices.size(), 1u);
+  EXPECT_EQ(r1.vertices[0].norm(), 0.0);
+  EXPECT_EQ(r1.volume, 0.0);
+  EXPECT_EQ(r1.relative_volume, 0.0);
+
+  // One fixed F-point: the object may only turn about it, k = 1; its extent is where the
+  // first joint of either finger reaches its speed limit.
+  GraspSystem s2 = b.system;
+  s2.contacts.push_back(table);
+  s2.Finalize();
+  const PolytopeResult r2 = ComputeTvmp(s2);
+  ASSERT_EQ(r2.status, PolytopeStatus::kOk) << r2.reason;
+  EXPECT_EQ(r2.affine_dimension, 1);
+  // Turning about p = (0, 0) with the origin at (0, 0.05): v = w x (p_O - p) = (-0.05 w, 0).
+  const VectorXd dir = Vec({-0.05, 0.0, 1.0}).normalized();
+  EXPECT_NEAR(std::abs(r2.basis.row(0).dot(dir)), 1.0, 1e-9);
+  EXPECT_EQ(r2.vertices.size(), 2u);
+  const double w_max = kW / (b.K * dir).cwiseAbs().maxCoeff();  // speed along dir
+  EXPECT_NEAR(r2.relative_volume, 2 * w_max, 1e-7 * w_max);
+  EXPECT_EQ(r2.volume, 0.0);
+  EXPECT_NEAR(r2.Gauge(dir), w_max, 1e-7 * w_max);
+
+  // A fixed N-point instead: the object may not move into the table: n^T G^T rdot = 0 -> k = 2.
+  GraspSystem s3 = b.system;
+  table.state = ContactState::kN;
+  s3.contacts.push_back(table);
+  s3.Finalize();
+  const PolytopeResult r3 = ComputeTvmp(s3);
+  ASSERT_EQ(r3.status, PolytopeStatus::kOk) << r3.reason;
+  EXPECT_EQ(r3.affine_dimension, 2);
+  EXPECT_EQ(r3.volume, 0.0);
+  EXPECT_GT(r3.relative_volume, 0.0);
+  const VectorXd normal = GraspBlock(table.position, s3.object_origin) * table.normal;
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(r3.basis.row(i).dot(normal), 0.0, 1e-9);
+  for (const VectorXd& v : r3.vertices) EXPECT_NEAR(normal.dot(v), 0.0, 1e-9);
+  // The parallelogram is the box cut by the plane: its area is the box's section.
+  EXPECT_GE(r3.vertices.size(), 4u);
+  ExpectFacetsTight(s3, r3);
+}
+
+TEST(Polytope, EmptyWhenARefsVertexCannotBeHeld) {
+  AnalyticBox b = MakePlanarBox();
+  b.system.refs = {Vec({0, 0, 0}), Vec({0, -500.0, 0})};
+  b.system.Finalize();
+  const PolytopeResult r = ComputeTvmp(b.system);
+  EXPECT_EQ(r.status, PolytopeStatus::kInfeasible);
+  EXPECT_EQ(r.failed_refs, 1);
+  EXPECT_NE(r.reason.find("REFS vertex 1"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.vertices.empty());
+}
+
+TEST(Polytope, UnboundedDirectionIsReported) {
+  // The F finger alone: the object may turn about the contact point at any speed.
+  AnalyticBox b = MakePlanarBox();
+  b.system.contacts.pop_back();
+  b.system.Finalize();
+  const PolytopeResult r = ComputeTvmp(b.system);
+  ASSERT_EQ(r.status, PolytopeStatus::kUnbounded) << r.reason;
+  ASSERT_EQ(r.unbounded_direction.size(), 3);
+  // Turning about p_A = (-0.05, 0.05) with p_O = (0, 0.05): v = w x (p_O - p_A) = (0, 0.05 w).
+  const VectorXd dir = Vec({0.0, 0.05, 1.0}).normalized();
+  EXPECT_NEAR(std::abs(r.unbounded_direction.dot(dir)), 1.0, 1e-9);
+}
+
+// The S-point's slip may only go one way: the half-space through 0 halves the symmetric box,
+// and every vertex slips the right way.
+TEST(Polytope, SlidingPointHalvesTheBox) {
+  const AnalyticBox b = MakePlanarBox();
+  const PolytopeResult full = ComputeTvmp(b.system);
+  GraspSystem s = b.system;
+  Contact& c = s.contacts[1];
+  c.state = ContactState::kS;
+  const MatrixXd T = ContactTangents(c, 2);
+  c.slip = T.row(0).transpose();
+  s.Finalize();
+  const PolytopeResult r = ComputeTvmp(s);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  EXPECT_NEAR(r.volume / full.volume, 0.5, 1e-9);
+  // Slip of the object's point relative to the finger along t: t^T (G^T v - J K v) >= 0.
+  const MatrixXd G = GraspBlock(c.position, s.object_origin);
+  const VectorXd t = T.row(0).transpose();
+  double centroid_slip = 0.0;
+  for (const VectorXd& v : r.vertices) {
+    const double slip = t.dot(G.transpose() * v - c.jacobian * (b.K * v));
+    EXPECT_GE(slip, -1e-9);
+    centroid_slip += slip / static_cast<double>(r.vertices.size());
+  }
+  EXPECT_GT(centroid_slip, 1e-3);  // shifted towards the slip direction
+  ExpectFacetsTight(s, r);
+}
+
+TEST(Polytope, RvdsConeCutsIt) {
+  const AnalyticBox b = MakePlanarBox();
+  const PolytopeResult full = ComputeTvmp(b.system);
+  GraspSystem s = b.system;
+  s.rvds_cone = {Vec({0.0, -1.0, 0.0})};  // vy >= 0 only
+  s.Finalize();
+  const PolytopeResult r = ComputeTvmp(s);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  EXPECT_NEAR(r.volume / full.volume, 0.5, 1e-9);
+  for (const VectorXd& v : r.vertices) EXPECT_GE(v[1], -1e-9);
+  EXPECT_NEAR(r.Gauge(Vec({0, -1, 0})), 0.0, 1e-12);
+  EXPECT_NEAR(r.Gauge(Vec({0, 1, 0})), full.Gauge(Vec({0, 1, 0})), 1e-9);
+}
+
+// A rigid motion of the whole scene rotates the polytope: same volume, same vertex count.
+TEST(Polytope, InvariantUnderRigidMotion) {
+  const AnalyticBox b = MakeSpatialBox();
+  const PolytopeResult r0 = ComputeTvmp(b.system);
+  const Matrix3d R = Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const PolytopeResult r1 = ComputeTvmp(testing::Transformed(b.system, R, Vector3d(0.3, -0.1, 0.2)));
+  ASSERT_EQ(r1.status, PolytopeStatus::kOk) << r1.reason;
+  EXPECT_NEAR(r1.volume / r0.volume, 1.0, 1e-9);
+  EXPECT_EQ(r1.vertices.size(), r0.vertices.size());
+}
+
+// One workspace reused across grasps gives the fresh answers.
+TEST(Polytope, WorkspaceReuse) {
+  PolytopeWorkspace ws;
+  for (double lift : {0.02, 0.025, 0.03}) {
+    const GraspSystem s = testing::PaperCase2(ContactState::kF, lift);
+    const PolytopeResult a = ws.Compute(s);
+    const PolytopeResult fresh = ComputeTvmp(s);
+    ASSERT_EQ(a.status, PolytopeStatus::kOk);
+    EXPECT_NEAR(a.volume / fresh.volume, 1.0, 1e-4);
+  }
+}
+
+TEST(Polytope, LpBudgetIsReported) {
+  std::mt19937 rng(3);
+  const GraspSystem s = testing::RandomSpatialGrasp(rng);
+  PolytopeOptions o;
+  o.max_lps = 40;
+  const PolytopeResult r = ComputeTvmp(s, o);
+  EXPECT_EQ(r.status, PolytopeStatus::kLimit);
+  EXPECT_NE(r.reason.find("max_lps (40)"), std::string::npos) << r.reason;
+  EXPECT_LE(r.stats.lp_count, 40);
+}
+
+}  // namespace
+}  // namespace tvmmp
