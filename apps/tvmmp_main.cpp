@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "json_writer.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/mesh_export.h"
@@ -124,22 +125,16 @@ std::string MeasureTable(const std::string& file, const MeasureResult& r) {
 
 int Measure(const std::vector<std::string>& args) {
   MeasureOptions options;
-  bool json = false;
-  std::vector<std::string> files;
-  for (const std::string& a : args) {
-    if (a == "--robust") {
-      options.robust = true;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      throw Error("tvmmp measure: unknown option '" + a + "' (see tvmmp --help)");
-    } else {
-      files.push_back(a);
-    }
-  }
+  bool json = false, help = false;
+  const std::vector<std::string> files = apps::ParseOptions(
+      args, "tvmmp measure", kUsage,
+      [&](const std::string& a, const std::function<std::string()>&) {
+        if (a == "--robust") return options.robust = true;
+        if (a == "--json") return json = true;
+        return false;
+      },
+      &help);
+  if (help) return 0;
   if (files.empty()) throw Error("tvmmp measure: no instance file given (see tvmmp --help)");
   // Validate every file before printing anything: invalid input prints nothing on stdout.
   std::vector<GraspSystem> systems;
@@ -261,37 +256,20 @@ std::vector<int> ParseAxes(const std::string& text, int D) {
 
 int Polytope(const std::vector<std::string>& args) {
   PolytopeOptions options;
-  bool json = false;
+  bool json = false, help = false;
   std::string obj, axes_text = "0,1,2";
-  std::vector<std::string> files;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error("tvmmp polytope: " + a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--json") {
-      json = true;
-    } else if (a == "--obj") {
-      obj = value();
-    } else if (a == "--axes") {
-      axes_text = value();
-    } else if (a == "--tolerance") {
-      const std::string& t = value();
-      char* end = nullptr;
-      options.tolerance = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !(options.tolerance > 0.0) || !(options.tolerance < 1.0)) {
-        throw Error("tvmmp polytope: --tolerance '" + t + "': expected a number in (0, 1)");
-      }
-    } else if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      throw Error("tvmmp polytope: unknown option '" + a + "' (see tvmmp --help)");
-    } else {
-      files.push_back(a);
-    }
-  }
+  const std::vector<std::string> files = apps::ParseOptions(
+      args, "tvmmp polytope", kUsage,
+      [&](const std::string& a, const std::function<std::string()>& value) {
+        if (a == "--json") return json = true;
+        if (a == "--obj") obj = value();
+        else if (a == "--axes") axes_text = value();
+        else if (a == "--tolerance") options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0);
+        else return false;
+        return true;
+      },
+      &help);
+  if (help) return 0;
   if (files.size() != 1) throw Error("tvmmp polytope: expected one instance file (see tvmmp --help)");
   const GraspSystem system = LoadInstance(files[0]);
   const std::vector<int> axes = ParseAxes(axes_text, system.twist_dim());
@@ -321,7 +299,7 @@ int Polytope(const std::vector<std::string>& args) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  try {
+  return tvmmp::apps::RunMain([&]() {
     if (args.empty() || args[0] == "-h" || args[0] == "--help") {
       std::cout << kUsage;
       return args.empty() ? 2 : 0;
@@ -332,11 +310,5 @@ int main(int argc, char** argv) {
     if (command == "polytope") return Polytope(args);
     throw Error("tvmmp: unknown command '" + command +
                 "' (expected measure or polytope; see tvmmp --help)");
-  } catch (const tvmmp::Error& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

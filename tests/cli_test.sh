@@ -5,13 +5,7 @@ set -u
 tvmmp=$1
 src=$2
 ex=$src/configs/instances
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fail=1; fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 
 "$tvmmp" measure --json "$ex/planar_two_finger.yaml" "$ex/paper_case2_s.yaml" >"$tmp/out" 2>"$tmp/err"
 rc=$?

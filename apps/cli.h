@@ -1,0 +1,74 @@
+// Shared by the command-line tools: one error convention (bad input: exit 2 and one line on
+// stderr, nothing on stdout; internal error: exit 1) and one option loop.
+#pragma once
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tvmmp/error.h"
+
+namespace tvmmp::apps {
+
+/// Runs `body`, turning tvmmp::Error into exit 2 and any other exception into exit 1.
+template <typename Body>
+int RunMain(Body&& body) {
+  try {
+    return body();
+  } catch (const tvmmp::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+/// Reads `args`: "-h"/"--help" prints `usage` and sets *help; an option the handler accepts
+/// may take its value through the `value` callback; an unknown option is an Error naming
+/// `tool`; everything else is returned as a positional argument.
+using OptionHandler = std::function<bool(const std::string& option,
+                                         const std::function<std::string()>& value)>;
+inline std::vector<std::string> ParseOptions(const std::vector<std::string>& args,
+                                             const std::string& tool, const char* usage,
+                                             const OptionHandler& handler, bool* help) {
+  std::vector<std::string> positional;
+  *help = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const std::function<std::string()> value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw Error(tool + ": " + a + " needs a value");
+      return args[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::cout << usage;
+      *help = true;
+      return positional;
+    }
+    if (handler(a, value)) continue;
+    if (!a.empty() && a[0] == '-') {
+      throw Error(tool + ": unknown option '" + a + "' (see " + tool.substr(0, tool.find(' ')) +
+                  " --help)");
+    }
+    positional.push_back(a);
+  }
+  return positional;
+}
+
+/// A number in (lo, hi) from an option's text, or an Error naming the tool and option.
+inline double NumberIn(const std::string& tool, const std::string& option,
+                       const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v > lo) || !(v < hi)) {
+    throw Error(tool + ": " + option + " '" + text + "': expected a number in (" +
+                std::to_string(lo) + ", " + std::to_string(hi) + ")");
+  }
+  return v;
+}
+
+}  // namespace tvmmp::apps

@@ -1,0 +1,100 @@
+// mesh-info: what the planner will see of an object mesh.
+//   mesh-info [--scale S] [--up y|z] [--json] FILE
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "json_writer.h"
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/mesh.h"
+
+namespace {
+
+using namespace tvmmp;
+using apps::JsonArray;
+using apps::JsonNumber;
+
+const char* kUsage =
+    "usage: mesh-info [--scale S] [--up y|z] [--json] FILE\n"
+    "\n"
+    "Loads a mesh (any format assimp reads: OBJ, STL, PLY, OFF, glTF/GLB, COLLADA, ...),\n"
+    "merges its meshes with their node transforms, welds duplicate vertices, drops degenerate\n"
+    "triangles, and prints vertex and triangle counts, area [m^2], whether it is closed\n"
+    "(watertight) and consistently oriented, volume [m^3], centre of mass [m] (closed meshes\n"
+    "only) and bounding box [m].\n"
+    "  --scale S  multiply coordinates by S (0.001 for millimetre files; default 1)\n"
+    "  --up y|z   the file's up axis (default z; y turns the file's +y into +z)\n"
+    "  --json     one JSON object instead of a table\n"
+    "\n"
+    "Exit status: 0 on success, 2 on unusable input (one line on stderr), 1 on an internal error.\n";
+
+int Run(const std::vector<std::string>& args) {
+  geometry::MeshLoadOptions options;
+  bool json = false, help = false;
+  const std::vector<std::string> files = apps::ParseOptions(
+      args, "mesh-info", kUsage,
+      [&](const std::string& a, const std::function<std::string()>& value) {
+        if (a == "--json") return json = true;
+        if (a == "--scale") {
+          options.scale = apps::NumberIn("mesh-info", a, value(), 0.0, 1e9);
+        } else if (a == "--up") {
+          const std::string v = value();
+          if (v != "y" && v != "z") throw Error("mesh-info: --up '" + v + "': expected y or z");
+          options.up = v == "y" ? geometry::UpAxis::kY : geometry::UpAxis::kZ;
+        } else {
+          return false;
+        }
+        return true;
+      },
+      &help);
+  if (help) return 0;
+  if (files.size() != 1) throw Error("mesh-info: expected one mesh file (see mesh-info --help)");
+  geometry::MeshLoadReport report;
+  const geometry::TriangleMesh mesh = geometry::LoadMesh(files[0], options, &report);
+  const geometry::MeshProperties p = geometry::Analyze(mesh);
+  std::ostringstream o;
+  if (json) {
+    o << "{\"vertices\": " << p.vertices << ", \"triangles\": " << p.triangles
+      << ", \"degenerate_dropped\": " << report.degenerate_dropped
+      << ", \"area\": " << JsonNumber(p.area) << ", \"closed\": " << (p.closed ? "true" : "false")
+      << ", \"volume\": " << JsonNumber(p.volume)
+      << ", \"center_of_mass\": " << (p.oriented ? JsonArray(p.center_of_mass) : "null")
+      << ", \"bbox_min\": " << JsonArray(p.bbox_min) << ", \"bbox_max\": " << JsonArray(p.bbox_max)
+      << ", \"oriented\": " << (p.oriented ? "true" : "false")
+      << ", \"welded_vertices\": " << report.welded_vertices
+      << ", \"source_meshes\": " << report.source_meshes << "}\n";
+  } else {
+    auto vec = [](const Eigen::Vector3d& v) {
+      char buf[96];
+      std::snprintf(buf, sizeof(buf), "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
+      return std::string(buf);
+    };
+    char buf[64];
+    o << files[0] << "\n";
+    o << "  vertices            " << p.vertices << " (" << report.welded_vertices << " duplicates welded)\n";
+    o << "  triangles           " << p.triangles << " (" << report.degenerate_dropped << " degenerate dropped)\n";
+    std::snprintf(buf, sizeof(buf), "%.6g", p.area);
+    o << "  area                " << buf << " m^2\n";
+    o << "  closed              " << (p.closed ? "yes" : "no")
+      << (p.closed && !p.oriented ? " (but not consistently oriented)" : "") << "\n";
+    if (p.oriented) {
+      std::snprintf(buf, sizeof(buf), "%.6g", p.volume);
+      o << "  volume              " << buf << " m^3\n";
+      o << "  centre of mass      " << vec(p.center_of_mass) << " m\n";
+    } else {
+      o << "  volume              not closed: no volume or centre of mass\n";
+    }
+    o << "  bounding box        " << vec(p.bbox_min) << " .. " << vec(p.bbox_max) << " m\n";
+  }
+  std::cout << o.str() << std::flush;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return tvmmp::apps::RunMain([&]() { return Run(std::vector<std::string>(argv + 1, argv + argc)); });
+}

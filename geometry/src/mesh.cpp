@@ -1,0 +1,211 @@
+#include "tvmmp/geometry/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include "tvmmp/error.h"
+
+namespace tvmmp::geometry {
+
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+void Collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
+             std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3i>* triangles,
+             int* meshes) {
+  const aiMatrix4x4 transform = parent * node->mTransformation;
+  for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+    if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    ++*meshes;
+    const int base = static_cast<int>(points->size());
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D p = transform * mesh->mVertices[v];
+      points->emplace_back(p.x, p.y, p.z);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines
+      triangles->emplace_back(base + static_cast<int>(face.mIndices[0]),
+                              base + static_cast<int>(face.mIndices[1]),
+                              base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) {
+    Collect(scene, node->mChildren[c], transform, points, triangles, meshes);
+  }
+}
+
+}  // namespace
+
+TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoadReport* report) {
+  MeshLoadReport local;
+  MeshLoadReport& rep = report ? *report : local;
+  rep = MeshLoadReport();
+  if (!(o.scale > 0.0) || !std::isfinite(o.scale)) {
+    throw Error(path + ": scale " + Num(o.scale) + " must be a positive number");
+  }
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw Error(path + ": cannot open the mesh file (missing or unreadable)");
+  }
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw Error(path + ": assimp cannot read the mesh: " + importer.GetErrorString());
+  }
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3i> raw;
+  Collect(scene, scene->mRootNode, aiMatrix4x4(), &points, &raw, &rep.source_meshes);
+  if (raw.empty()) throw Error(path + ": the file has no triangles");
+  for (Eigen::Vector3d& p : points) {
+    if (!p.allFinite()) throw Error(path + ": a vertex has a NaN or infinite coordinate");
+    if (o.up == UpAxis::kY) p = Eigen::Vector3d(p.x(), -p.z(), p.y());
+    p *= o.scale;
+  }
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const Eigen::Vector3d& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double diag = (hi - lo).norm();
+  if (diag > o.max_size || diag < o.min_size) {
+    throw Error(path + ": bounding-box diagonal " + Num(diag) + " m after scale " + Num(o.scale) +
+                " is outside [" + Num(o.min_size) + ", " + Num(o.max_size) + "] m; " +
+                (diag > o.max_size ? "a millimetre file? try --scale 0.001"
+                                   : "a file in kilometres or a speck? check --scale"));
+  }
+  // Weld by position: a grid of cells the size of the tolerance, neighbours checked.
+  const double h = std::max(o.weld_tolerance * diag, 1e-300);
+  std::unordered_map<long long, std::vector<int>> grid;
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const long long x = static_cast<long long>(std::floor((p.x() - lo.x()) / h)) + dx;
+    const long long y = static_cast<long long>(std::floor((p.y() - lo.y()) / h)) + dy;
+    const long long z = static_cast<long long>(std::floor((p.z() - lo.z()) / h)) + dz;
+    return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL);
+  };
+  std::vector<int> remap(points.size());
+  std::vector<Eigen::Vector3d> kept;
+  for (size_t i = 0; i < points.size(); ++i) {
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx) {
+      for (int dy = -1; dy <= 1 && found < 0; ++dy) {
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          const auto it = grid.find(key(points[i], dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (int j : it->second) {
+            if ((kept[j] - points[i]).norm() <= h) {
+              found = j;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (found < 0) {
+      found = static_cast<int>(kept.size());
+      kept.push_back(points[i]);
+      grid[key(points[i], 0, 0, 0)].push_back(found);
+    }
+    remap[i] = found;
+  }
+  rep.welded_vertices = static_cast<int>(points.size() - kept.size());
+  TriangleMesh mesh;
+  const double min_area = 1e-14 * diag * diag;
+  for (const Eigen::Vector3i& t : raw) {
+    const Eigen::Vector3i w(remap[t[0]], remap[t[1]], remap[t[2]]);
+    const double area2 = (kept[w[1]] - kept[w[0]]).cross(kept[w[2]] - kept[w[0]]).norm();
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || area2 <= 2.0 * min_area) {
+      ++rep.degenerate_dropped;
+      continue;
+    }
+    mesh.triangles.push_back(w);
+  }
+  if (mesh.triangles.empty()) throw Error(path + ": every triangle is degenerate (zero area)");
+  // Keep only referenced vertices.
+  std::vector<int> index(kept.size(), -1);
+  int n = 0;
+  for (Eigen::Vector3i& t : mesh.triangles) {
+    for (int c = 0; c < 3; ++c) {
+      if (index[t[c]] < 0) index[t[c]] = n++;
+      t[c] = index[t[c]];
+    }
+  }
+  mesh.vertices.resize(3, n);
+  for (size_t i = 0; i < kept.size(); ++i) {
+    if (index[i] >= 0) mesh.vertices.col(index[i]) = kept[i];
+  }
+  return mesh;
+}
+
+MeshProperties Analyze(const TriangleMesh& mesh) {
+  MeshProperties p;
+  p.vertices = static_cast<int>(mesh.vertices.cols());
+  p.triangles = static_cast<int>(mesh.triangles.size());
+  if (p.vertices > 0) {
+    p.bbox_min = mesh.vertices.rowwise().minCoeff();
+    p.bbox_max = mesh.vertices.rowwise().maxCoeff();
+  }
+  // Directed edge counts: closed when every undirected edge has two triangles, oriented when
+  // they traverse it in opposite directions.
+  std::map<std::pair<int, int>, int> directed;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices.col(t[0]), b = mesh.vertices.col(t[1]),
+                          c = mesh.vertices.col(t[2]);
+    p.area += 0.5 * (b - a).cross(c - a).norm();
+    for (int e = 0; e < 3; ++e) ++directed[{t[e], t[(e + 1) % 3]}];
+  }
+  bool closed = true, oriented = true;
+  for (const auto& [edge, count] : directed) {
+    const auto back = directed.find({edge.second, edge.first});
+    const int reverse = back == directed.end() ? 0 : back->second;
+    if (count + reverse != 2) closed = false;
+    if (count != 1) oriented = false;
+  }
+  p.closed = closed;
+  p.oriented = closed && oriented;
+  if (!p.oriented) return p;
+  // Divergence theorem over the tetrahedra (origin, a, b, c): volume, first and second moments.
+  const Eigen::Vector3d o = 0.5 * (p.bbox_min + p.bbox_max);  // conditioning
+  double volume = 0.0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // integral of x x^T
+  Eigen::Matrix3d canonical;
+  canonical << 2, 1, 1, 1, 2, 1, 1, 1, 2;
+  canonical /= 120.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    Eigen::Matrix3d A;
+    A << mesh.vertices.col(t[0]) - o, mesh.vertices.col(t[1]) - o, mesh.vertices.col(t[2]) - o;
+    const double det = A.determinant();
+    volume += det / 6.0;
+    first += det / 24.0 * A.rowwise().sum();
+    second += det * A * canonical * A.transpose();
+  }
+  p.outward = volume > 0.0;
+  const double sign = p.outward ? 1.0 : -1.0;  // an inward-oriented mesh: same body
+  volume *= sign;
+  first *= sign;
+  second *= sign;
+  p.volume = volume;
+  const Eigen::Vector3d com = first / volume;
+  p.center_of_mass = com + o;
+  const Eigen::Matrix3d C = second - volume * com * com.transpose();  // about the centre of mass
+  p.inertia_per_density = C.trace() * Eigen::Matrix3d::Identity() - C;
+  return p;
+}
+
+}  // namespace tvmmp::geometry
