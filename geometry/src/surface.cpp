@@ -1,0 +1,135 @@
+#include "tvmmp/geometry/surface.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/error.h"
+
+namespace tvmmp::geometry {
+
+namespace {
+
+// Closest point of triangle (a, b, c) to p as barycentric weights (Ericson, Real-Time Collision
+// Detection, 5.1.5).
+Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+}  // namespace
+
+Surface::Surface(const TriangleMesh& mesh) : mesh_(mesh) {
+  const MeshProperties p = Analyze(mesh_);
+  if (!p.oriented) {
+    throw Error(std::string("surface: the mesh is ") +
+                (p.closed ? "closed but not consistently oriented" : "not closed") +
+                "; surface normals need a closed, oriented mesh");
+  }
+  if (!p.outward) {
+    for (Eigen::Vector3i& t : mesh_.triangles) std::swap(t[1], t[2]);
+  }
+  const int nt = static_cast<int>(mesh_.triangles.size());
+  face_normals_.resize(3, nt);
+  vertex_normals_ = Eigen::Matrix3Xd::Zero(3, mesh_.vertices.cols());
+  double total = 0.0;
+  for (int i = 0; i < nt; ++i) {
+    const Eigen::Vector3i& t = mesh_.triangles[i];
+    const Eigen::Vector3d a = mesh_.vertices.col(t[0]), b = mesh_.vertices.col(t[1]),
+                          c = mesh_.vertices.col(t[2]);
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    face_normals_.col(i) = n.normalized();
+    total += 0.5 * n.norm();
+    cumulative_.push_back(total);
+    // Angle-weighted vertex normals: independent of how a face is split into triangles.
+    const Eigen::Vector3d corner[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d e1 = (corner[(k + 1) % 3] - corner[k]).normalized();
+      const Eigen::Vector3d e2 = (corner[(k + 2) % 3] - corner[k]).normalized();
+      const double angle = std::acos(std::clamp(e1.dot(e2), -1.0, 1.0));
+      vertex_normals_.col(t[k]) += angle * face_normals_.col(i);
+    }
+  }
+  vertex_normals_.colwise().normalize();
+}
+
+SurfacePoint Surface::At(int t, const Eigen::Vector3d& w) const {
+  const Eigen::Vector3i& tri = mesh_.triangles.at(t);
+  SurfacePoint s;
+  s.triangle = t;
+  s.barycentric = w;
+  s.position = w[0] * mesh_.vertices.col(tri[0]) + w[1] * mesh_.vertices.col(tri[1]) +
+               w[2] * mesh_.vertices.col(tri[2]);
+  s.face_normal = face_normals_.col(t);
+  s.normal = (w[0] * vertex_normals_.col(tri[0]) + w[1] * vertex_normals_.col(tri[1]) +
+              w[2] * vertex_normals_.col(tri[2])).normalized();
+  return s;
+}
+
+std::vector<SurfacePoint> Surface::Sample(int n, std::mt19937_64& rng) const {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<SurfacePoint> out;
+  out.reserve(std::max(n, 0));
+  for (int i = 0; i < n; ++i) {
+    const double pick = u(rng) * area();
+    const int t = static_cast<int>(std::lower_bound(cumulative_.begin(), cumulative_.end(), pick) -
+                                   cumulative_.begin());
+    double r1 = u(rng), r2 = u(rng);
+    if (r1 + r2 > 1.0) {  // uniform on the triangle
+      r1 = 1.0 - r1;
+      r2 = 1.0 - r2;
+    }
+    out.push_back(At(std::min(t, static_cast<int>(cumulative_.size()) - 1),
+                     Eigen::Vector3d(1.0 - r1 - r2, r1, r2)));
+  }
+  return out;
+}
+
+SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
+  double best = std::numeric_limits<double>::infinity();
+  int best_t = 0;
+  Eigen::Vector3d best_w(1, 0, 0);
+  for (int t = 0; t < static_cast<int>(mesh_.triangles.size()); ++t) {
+    const Eigen::Vector3i& tri = mesh_.triangles[t];
+    const Eigen::Vector3d a = mesh_.vertices.col(tri[0]), b = mesh_.vertices.col(tri[1]),
+                          c = mesh_.vertices.col(tri[2]);
+    const Eigen::Vector3d w = ClosestOnTriangle(q, a, b, c);
+    const double d = (w[0] * a + w[1] * b + w[2] * c - q).squaredNorm();
+    if (d < best) {
+      best = d;
+      best_t = t;
+      best_w = w;
+    }
+  }
+  return At(best_t, best_w);
+}
+
+}  // namespace tvmmp::geometry
