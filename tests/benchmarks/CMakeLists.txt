@@ -5,3 +5,7 @@ target_link_libraries(measure_benchmark PRIVATE tvmmp::metric benchmark::benchma
 add_executable(polytope_benchmark polytope_benchmark.cpp)
 target_include_directories(polytope_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(polytope_benchmark PRIVATE tvmmp::metric benchmark::benchmark tvmmp_warnings)
+
+add_executable(collision_benchmark collision_benchmark.cpp)
+target_link_libraries(collision_benchmark PRIVATE tvmmp::geometry benchmark::benchmark tvmmp_warnings)
+target_compile_definitions(collision_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
