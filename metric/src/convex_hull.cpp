@@ -53,7 +53,7 @@ ConvexHull RunQhull(const MatrixXd& points, const char* command, bool volume) {
 
 }  // namespace
 
-ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume) {
+ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
   const int k = static_cast<int>(points.rows());
   if (k < 2 || k > 8) throw Error("convex hull: dimension " + std::to_string(k) + " not in 2..8");
   if (points.cols() < k + 1) {
@@ -62,7 +62,7 @@ ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume) {
   }
   if (!points.allFinite()) throw Error("convex hull: a point has a NaN or infinite coordinate");
   try {
-    return RunQhull(points, "", volume);
+    if (!joggle) return RunQhull(points, "", volume);
   } catch (const orgQhull::QhullError&) {
     // A precision error on a nearly degenerate set: joggle (qhull's 'QJ'), which always succeeds
     // for a full-dimensional set, with simplicial facets.

@@ -4,7 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <map>
 
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
@@ -68,6 +71,119 @@ int Rank(const MatrixXd& A, double threshold) {
   for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()[i] > threshold;
   return rank;
 }
+
+
+// Volume of P = {y : a_i . y <= b_i} around an interior point c, by the pyramid decomposition
+// over its faces: vol_j(F) = sum over the facets G of F of dist_F(c_F, G) vol_{j-1}(G) / j,
+// with c_F the centroid of F's vertices and vol_0 = 1. The face lattice comes from one qhull
+// run on the dual points a_i / (b_i - a_i . c) with joggled input: its facets are simplices,
+// so P is taken as simple (every vertex on exactly k planes; a degenerate vertex is split into
+// coincident ones) and a face is a set of planes. Cheap where qhull's own volume of thousands
+// of 6-D vertices lying by hundreds on each facet is not.
+class SimpleVolume {
+ public:
+  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c) : planes_(planes) {
+    const int k = static_cast<int>(c.size());
+    MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
+    for (size_t i = 0; i < planes.size(); ++i) {
+      Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / (planes[i].b - planes[i].a.dot(c));
+    }
+    const ConvexHull dual = ComputeConvexHull(Q, false, true);
+    of_plane_.resize(planes.size());
+    for (const HullFacet& f : dual.facets) {
+      if (!(f.offset > 0.0)) throw Error("face volume: the facets do not bound the polytope");
+      const int v = static_cast<int>(vertices_.size());
+      // The joggled hull places the vertex within its joggle (~1e-8 relative); where its k
+      // planes are independent, their exact intersection replaces it.
+      VectorXd y = c + f.normal / f.offset;
+      MatrixXd A(k, k);
+      VectorXd rhs(k);
+      for (int i = 0; i < k; ++i) {
+        A.row(i) = planes[f.vertices[i]].a.transpose();
+        rhs[i] = planes[f.vertices[i]].b;
+      }
+      const Eigen::FullPivLU<MatrixXd> lu(A);
+      if (lu.rank() == k && std::abs(lu.determinant()) > 1e-9) {
+        const VectorXd exact = lu.solve(rhs);
+        if ((exact - y).norm() <= 1e-6 * (1.0 + y.norm())) y = exact;
+      }
+      vertices_.push_back(y);
+      planes_of_.push_back(f.vertices);  // sorted
+      for (int p : f.vertices) of_plane_[p].push_back(v);
+    }
+    k_ = k;
+  }
+  /// Every vertex of the facet polytope satisfies every plane within `slack`: the facets found
+  /// describe the same polytope as all the planes.
+  bool Consistent(const std::vector<Plane>& all_planes, double slack) const {
+    for (const VectorXd& v : vertices_) {
+      for (const Plane& p : all_planes) {
+        if (p.a.dot(v) > p.b + slack) return false;
+      }
+    }
+    return true;
+  }
+  double Volume() {
+    std::vector<int> all(vertices_.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    return Face({}, all);
+  }
+
+ private:
+  double Face(const std::vector<int>& S, const std::vector<int>& verts) {
+    const int j = k_ - static_cast<int>(S.size());
+    if (j == 0) return 1.0;
+    const auto it = memo_.find(S);
+    if (it != memo_.end()) return it->second;
+    VectorXd centre = VectorXd::Zero(k_);
+    for (int v : verts) centre += vertices_[v];
+    centre /= static_cast<double>(verts.size());
+    std::vector<int> candidates;
+    for (int v : verts) {
+      for (int p : planes_of_[v]) {
+        if (!std::binary_search(S.begin(), S.end(), p)) candidates.push_back(p);
+      }
+    }
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    double vol = 0.0;
+    for (int p : candidates) {
+      std::vector<int> G = S;
+      G.insert(std::upper_bound(G.begin(), G.end(), p), p);
+      std::vector<int> sub;
+      std::set_intersection(verts.begin(), verts.end(), of_plane_[p].begin(), of_plane_[p].end(),
+                            std::back_inserter(sub));
+      if (sub.empty()) continue;
+      vol += Distance(centre, sub, j - 1) * Face(G, sub);
+    }
+    vol /= j;
+    memo_.emplace(S, vol);
+    return vol;
+  }
+
+  // Distance from x to the affine hull of the (dim)-face with vertices `face`, from the vertex
+  // positions themselves: at a degenerate vertex the planes of a face of the joggled hull can be
+  // dependent, its vertices are not. (A face too small for its directions to be resolved has a
+  // volume too small to matter.)
+  double Distance(const VectorXd& x, const std::vector<int>& face, int dim) const {
+    const VectorXd& g0 = vertices_[face[0]];
+    VectorXd e = x - g0;
+    if (dim > 0 && face.size() > 1) {
+      MatrixXd E(k_, static_cast<Eigen::Index>(face.size()) - 1);
+      for (size_t i = 1; i < face.size(); ++i) E.col(static_cast<Eigen::Index>(i) - 1) = vertices_[face[i]] - g0;
+      const Eigen::JacobiSVD<MatrixXd> svd(E, Eigen::ComputeThinU);
+      const MatrixXd U = svd.matrixU().leftCols(std::min<Eigen::Index>(dim, svd.matrixU().cols()));
+      e -= U * (U.transpose() * e);
+    }
+    return e.norm();
+  }
+
+  const std::vector<Plane>& planes_;
+  std::vector<VectorXd> vertices_;
+  std::vector<std::vector<int>> planes_of_, of_plane_;
+  std::map<std::vector<int>, double> memo_;
+  int k_ = 0;
+};
 
 }  // namespace
 
@@ -463,6 +579,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // Facets: the verified planes whose vertices (within 2 tol) span k - 1 dimensions, one per
   // vertex set. Volume: qhull's, of the vertices.
   std::vector<std::vector<int>> seen;
+  std::vector<Plane> facet_planes;
   for (const Plane& p : planes) {
     std::vector<int> on;
     for (int i = 0; i < nv; ++i) {
@@ -477,11 +594,30 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     if (Rank(E, 10.0 * tol) < k - 1) continue;  // touches S_ov in a lower-dimensional face only
     seen.push_back(on);
     r.facets.push_back({p.a, p.b - p.a.dot(ybar)});
+    facet_planes.push_back(p);
   }
   if (o.volume) {
     const auto t0 = Clock::now();
     try {
-      r.relative_volume = ComputeConvexHull(V, true).volume;
+      // From 4-D on, the face decomposition over the facets (qhull's triangulation of thousands
+      // of nearly coplanar 6-D vertices takes seconds); qhull's volume when the facets found do
+      // not close the polytope by themselves.
+      bool done = false;
+      if (k >= 4 && converged && static_cast<int>(facet_planes.size()) > k) {
+        try {
+          SimpleVolume faces(facet_planes, c);
+          if (faces.Consistent(planes, 10.0 * tol)) {
+            r.relative_volume = faces.Volume();
+            done = true;
+          }
+        } catch (const Error&) {
+          // falls back to qhull below
+        }
+      }
+      if (!done) {
+        ++st.qhull_volumes;
+        r.relative_volume = ComputeConvexHull(V, true).volume;
+      }
     } catch (const Error& e) {
       st.volume_seconds += Seconds(t0);
       finish(PolytopeStatus::kFailed, std::string("volume: ") + e.what());

@@ -6,6 +6,7 @@
 
 #include "metric/test_instances.h"
 #include "support/paper_hand.h"
+#include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/measure.h"
 #include "tvmmp/metric/polytope.h"
 
@@ -185,6 +186,12 @@ TEST(Polytope, AgreesWithMeasureAndSupportLp) {
       EXPECT_NEAR(p.Support(c), o2.objective, 1e-6 * std::abs(o2.objective));
     }
     ExpectFacetsTight(s, p);
+    // The face-lattice volume against qhull's triangulation of the vertices (which needs
+    // joggled input on these nearly coplanar sets: agreement to its joggle, ~1e-6).
+    MatrixXd V(6, static_cast<Eigen::Index>(p.vertices.size()));
+    for (size_t i = 0; i < p.vertices.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = p.vertices[i];
+    EXPECT_EQ(p.stats.qhull_volumes, 0);
+    EXPECT_NEAR(p.volume / ComputeConvexHull(V, true).volume, 1.0, 1e-5);
   }
 }
 

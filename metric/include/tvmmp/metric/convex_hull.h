@@ -27,8 +27,9 @@ struct ConvexHull {
 };
 
 /// The hull of the columns of `points`, which must span k dimensions (k + 1 affinely
-/// independent points at least). Throws Error when they do not or qhull fails.
-ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume = false);
+/// independent points at least). Throws Error when they do not or qhull fails. `joggle`: go
+/// straight to joggled input (simplicial facets, as 'QJ').
+ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume = false, bool joggle = false);
 
 /// A closed, outward-oriented triangle mesh of the hull of 3-D points. Flat point sets (rank 2)
 /// give the polygon triangulated as a fan, facing +normal of its plane. Throws Error for point

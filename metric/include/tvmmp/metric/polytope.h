@@ -22,7 +22,10 @@
 //      S_ov: reaching v within the tolerance confirms it; stopping short gives, from the LP's
 //      duals, a hyperplane supporting S_ov that cuts v off, and a support LP along its normal
 //      verifies its offset. Rounds repeat until every vertex is confirmed.
-//   5. Facets: the planes whose vertices span k - 1 dimensions. Volume: qhull's, of the vertices.
+//   5. Facets: the planes whose vertices span k - 1 dimensions. Volume (k >= 4): the pyramid
+//      decomposition over the face lattice of the facets (from one joggled qhull run on their
+//      dual points, distances from the faces' own vertices); qhull's volume of the vertices for
+//      k <= 3 or when the facets found do not close the polytope by themselves.
 // Every loop is bounded (`max_lps`, `max_rounds`); a result that hit a bound says so (kLimit).
 #pragma once
 
@@ -70,7 +73,8 @@ struct PolytopeStats {
   int joggled_hulls = 0;  ///< qhull runs that needed joggled input
   int points_kept = 0;    ///< vertices of the last outer approximation
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
-  int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
+  int grazing_vertices = 0;
+  int qhull_volumes = 0;  ///< 1 when the volume fell back to qhull's (see polytope.h, step 5)  ///< vertices accepted because the best cut missed them by < 1e-3 tol
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
 };
 
