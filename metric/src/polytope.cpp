@@ -434,6 +434,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   };
   std::vector<OuterVertex> outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
+  Basis gauge_basis;
   std::vector<VectorXd> confirmed;  // vertices of S_ov reached by a gauge LP
   auto is_confirmed = [&](const VectorXd& y) {
     for (const VectorXd& v : confirmed) {
@@ -502,11 +503,31 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       if (!is_confirmed(v.y)) open.push_back(&v);
     }
     open_vertices = static_cast<int>(open.size());
-    // Neighbours share planes: in the lexicographic order of their plane sets, consecutive gauge
-    // LPs start from a nearby optimal basis.
-    std::sort(open.begin(), open.end(), [](const OuterVertex* a, const OuterVertex* b) {
-      return a->planes < b->planes;
-    });
+    // Consecutive gauge LPs along nearby rays start from a nearby optimal basis: a greedy
+    // nearest-neighbour tour of the ray directions (quadratic, cheap next to the LPs).
+    {
+      std::vector<VectorXd> dirs;
+      for (const OuterVertex* v : open) dirs.push_back((v->y - c).normalized());
+      std::vector<char> used(open.size(), 0);
+      std::vector<const OuterVertex*> tour;
+      size_t cur = 0;
+      for (size_t step = 0; step < open.size(); ++step) {
+        used[cur] = 1;
+        tour.push_back(open[cur]);
+        double best = -2.0;
+        size_t next = cur;
+        for (size_t j = 0; j < open.size(); ++j) {
+          if (used[j]) continue;
+          const double cosine = dirs[cur].dot(dirs[j]);
+          if (cosine > best) {
+            best = cosine;
+            next = j;
+          }
+        }
+        cur = next;
+      }
+      open.swap(tour);
+    }
     if (open.empty()) {
       converged = true;
       break;
@@ -525,7 +546,10 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       const VectorXd d = v->y - c;
       const auto t0 = Clock::now();
       program_.SetGauge(x0, B * d);
+      // Gauge LPs start from the last gauge LP's basis, not from a support LP's in between.
+      if (!gauge_basis.empty()) program_.lp().SetBasis(gauge_basis);
       const LpOutcome g = program_.Solve(lp_options);
+      program_.lp().GetBasis(&gauge_basis);
       ++st.lp_count;
       st.gauge_iterations += g.iterations;
       st.gauge_attempts += g.attempts;
