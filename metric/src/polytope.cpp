@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <iterator>
 #include <map>
+#include <string>
+#include <unordered_map>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -435,12 +437,35 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   std::vector<OuterVertex> outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
   Basis gauge_basis;
-  std::vector<VectorXd> confirmed;  // vertices of S_ov reached by a gauge LP
+  // Vertices of S_ov reached by a gauge LP, in a hash grid of cells of size tol.
+  std::unordered_map<std::string, std::vector<VectorXd>> confirmed;
+  auto cell_key = [&](const VectorXd& y, const Eigen::VectorXi& shift) {
+    std::string key;
+    for (int i = 0; i < y.size(); ++i) {
+      key += std::to_string(static_cast<long long>(std::floor(y[i] / tol)) + shift[i]);
+      key += ',';
+    }
+    return key;
+  };
   auto is_confirmed = [&](const VectorXd& y) {
-    for (const VectorXd& v : confirmed) {
-      if ((v - y).norm() <= tol) return true;
+    // The 2^k cells around y that a point within tol can fall in.
+    const int n = static_cast<int>(y.size());
+    Eigen::VectorXi shift(n);
+    for (int mask = 0; mask < (1 << n); ++mask) {
+      for (int i = 0; i < n; ++i) {
+        const double f = y[i] / tol - std::floor(y[i] / tol);
+        shift[i] = (mask >> i & 1) ? (f < 0.5 ? -1 : 1) : 0;
+      }
+      const auto it = confirmed.find(cell_key(y, shift));
+      if (it == confirmed.end()) continue;
+      for (const VectorXd& v : it->second) {
+        if ((v - y).norm() <= tol) return true;
+      }
     }
     return false;
+  };
+  auto confirm = [&](const VectorXd& y) {
+    confirmed[cell_key(y, Eigen::VectorXi::Zero(y.size()))].push_back(y);
   };
   bool converged = false;
   std::string limit_reason;
@@ -504,10 +529,13 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     }
     open_vertices = static_cast<int>(open.size());
     // Consecutive gauge LPs along nearby rays start from a nearby optimal basis: a greedy
-    // nearest-neighbour tour of the ray directions (quadratic, cheap next to the LPs).
+    // nearest-neighbour tour of the ray directions. Quadratic, but a quarter of the simplex
+    // pivots of a k-d tree order here, and cheap next to the LPs.
     {
-      std::vector<VectorXd> dirs;
-      for (const OuterVertex* v : open) dirs.push_back((v->y - c).normalized());
+      MatrixXd dirs(k, static_cast<Eigen::Index>(open.size()));
+      for (size_t i = 0; i < open.size(); ++i) {
+        dirs.col(static_cast<Eigen::Index>(i)) = (open[i]->y - c).normalized();
+      }
       std::vector<char> used(open.size(), 0);
       std::vector<const OuterVertex*> tour;
       size_t cur = 0;
@@ -518,7 +546,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
         size_t next = cur;
         for (size_t j = 0; j < open.size(); ++j) {
           if (used[j]) continue;
-          const double cosine = dirs[cur].dot(dirs[j]);
+          const double cosine = dirs.col(static_cast<Eigen::Index>(cur)).dot(dirs.col(static_cast<Eigen::Index>(j)));
           if (cosine > best) {
             best = cosine;
             next = j;
@@ -562,7 +590,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       }
       const double t = g.objective;
       if ((1.0 - t) * d.norm() <= tol) {
-        confirmed.push_back(v->y);
+        confirm(v->y);
         continue;
       }
       VectorXd a = -(B.transpose() * pi);
@@ -580,7 +608,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       const double separation = a.dot(v->y) - sp.lp.objective;
       if (separation <= min_cut) {
         ++st.grazing_vertices;
-        confirmed.push_back(v->y);
+        confirm(v->y);
         continue;
       }
       cuts.push_back({a, sp.lp.objective});
