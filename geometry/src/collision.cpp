@@ -20,9 +20,8 @@ const char* ToString(PairState s) {
 
 struct CollisionWorld::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-  std::vector<bool> is_mesh;
   std::vector<LinkShape> shapes;                // primitives: for the table query
-  std::vector<std::shared_ptr<const Eigen::Matrix3Xd>> points;  // meshes: vertices
+  std::vector<std::shared_ptr<const Eigen::Matrix3Xd>> points;  // meshes: vertices, else null
   std::vector<double> table;                    // height, NaN for other bodies
   // Reused between queries: the planner asks thousands of times per second.
   fcl::DistanceRequestd distance_request;
@@ -35,7 +34,6 @@ struct CollisionWorld::Impl {
           double table_height = std::numeric_limits<double>::quiet_NaN()) {
     objects.push_back(std::make_unique<fcl::CollisionObjectd>(geometry, pose));
     objects.back()->computeAABB();
-    is_mesh.push_back(vertices != nullptr);
     shapes.push_back(shape);
     points.push_back(std::move(vertices));
     table.push_back(table_height);
@@ -211,7 +209,7 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
   // FCL's signed distance is 0 (or -1) for a mesh in collision (fcl issues #221, #491): the
   // penetration depth then comes from the contacts of a collision query, the deepest one.
   // (It returns a denormal, not 0, in some cases: anything below 1 nm is treated as touching.)
-  if (p.distance < 1e-9 && (w.is_mesh[a] || w.is_mesh[b])) {
+  if (p.distance < 1e-9 && (w.points[a] || w.points[b])) {
     w.collision_result.clear();
     fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
     if (w.collision_result.isCollision()) {

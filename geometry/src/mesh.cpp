@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <unordered_map>
 
 #include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
@@ -13,6 +12,7 @@
 #include <assimp/scene.h>
 
 #include "tvmmp/error.h"
+#include "tvmmp/metric/point_grid.h"
 
 namespace tvmmp::geometry {
 
@@ -89,37 +89,17 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
                 (diag > o.max_size ? "a millimetre file? try --scale 0.001"
                                    : "a file in kilometres or a speck? check --scale"));
   }
-  // Weld by position: a grid of cells the size of the tolerance, neighbours checked.
+  // Weld by position: the first vertex within the tolerance keeps its place.
   const double h = std::max(o.weld_tolerance * diag, 1e-300);
-  std::unordered_map<long long, std::vector<int>> grid;
-  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
-    const long long x = static_cast<long long>(std::floor((p.x() - lo.x()) / h)) + dx;
-    const long long y = static_cast<long long>(std::floor((p.y() - lo.y()) / h)) + dy;
-    const long long z = static_cast<long long>(std::floor((p.z() - lo.z()) / h)) + dz;
-    return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL);
-  };
+  PointGrid grid(h);
   std::vector<int> remap(points.size());
   std::vector<Eigen::Vector3d> kept;
   for (size_t i = 0; i < points.size(); ++i) {
-    int found = -1;
-    for (int dx = -1; dx <= 1 && found < 0; ++dx) {
-      for (int dy = -1; dy <= 1 && found < 0; ++dy) {
-        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-          const auto it = grid.find(key(points[i], dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (int j : it->second) {
-            if ((kept[j] - points[i]).norm() <= h) {
-              found = j;
-              break;
-            }
-          }
-        }
-      }
-    }
+    int found = grid.Find(points[i]);
     if (found < 0) {
       found = static_cast<int>(kept.size());
       kept.push_back(points[i]);
-      grid[key(points[i], 0, 0, 0)].push_back(found);
+      grid.Insert(points[i], found);
     }
     remap[i] = found;
   }

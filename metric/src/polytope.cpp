@@ -7,7 +7,6 @@
 #include <iterator>
 #include <map>
 #include <string>
-#include <unordered_map>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -15,6 +14,7 @@
 
 #include "tvmmp/error.h"
 #include "tvmmp/metric/convex_hull.h"
+#include "tvmmp/metric/point_grid.h"
 
 namespace tvmmp {
 
@@ -437,36 +437,11 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   std::vector<OuterVertex> outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
   Basis gauge_basis;
-  // Vertices of S_ov reached by a gauge LP, in a hash grid of cells of size tol.
-  std::unordered_map<std::string, std::vector<VectorXd>> confirmed;
-  auto cell_key = [&](const VectorXd& y, const Eigen::VectorXi& shift) {
-    std::string key;
-    for (int i = 0; i < y.size(); ++i) {
-      key += std::to_string(static_cast<long long>(std::floor(y[i] / tol)) + shift[i]);
-      key += ',';
-    }
-    return key;
-  };
-  auto is_confirmed = [&](const VectorXd& y) {
-    // The 2^k cells around y that a point within tol can fall in.
-    const int n = static_cast<int>(y.size());
-    Eigen::VectorXi shift(n);
-    for (int mask = 0; mask < (1 << n); ++mask) {
-      for (int i = 0; i < n; ++i) {
-        const double f = y[i] / tol - std::floor(y[i] / tol);
-        shift[i] = (mask >> i & 1) ? (f < 0.5 ? -1 : 1) : 0;
-      }
-      const auto it = confirmed.find(cell_key(y, shift));
-      if (it == confirmed.end()) continue;
-      for (const VectorXd& v : it->second) {
-        if ((v - y).norm() <= tol) return true;
-      }
-    }
-    return false;
-  };
-  auto confirm = [&](const VectorXd& y) {
-    confirmed[cell_key(y, Eigen::VectorXi::Zero(y.size()))].push_back(y);
-  };
+  // Vertices of S_ov reached by a gauge LP.
+  PointGrid confirmed(tol);
+  int n_confirmed = 0;
+  auto is_confirmed = [&](const VectorXd& y) { return confirmed.Find(y) >= 0; };
+  auto confirm = [&](const VectorXd& y) { confirmed.Insert(y, n_confirmed++); };
   bool converged = false;
   std::string limit_reason;
   int open_vertices = 0;
@@ -501,6 +476,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       ++st.hull_calls;
       st.joggled_hulls += dual.joggled;
       outer.clear();
+      PointGrid seen_vertices(tol);  // a joggled hull splits a degenerate vertex: merge them
       for (const HullFacet& f : dual.facets) {
         if (!(f.offset > 0.0)) {
           finish(PolytopeStatus::kFailed, "the outer approximation is unbounded (dual facet "
@@ -508,15 +484,13 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
           return;
         }
         const VectorXd y = c + f.normal / f.offset;
-        bool merged = false;
-        for (OuterVertex& v : outer) {
-          if ((v.y - y).norm() <= tol) {  // a joggled hull splits a degenerate vertex
-            v.planes.insert(v.planes.end(), f.vertices.begin(), f.vertices.end());
-            merged = true;
-            break;
-          }
+        const int same = seen_vertices.Find(y);
+        if (same >= 0) {
+          outer[same].planes.insert(outer[same].planes.end(), f.vertices.begin(), f.vertices.end());
+        } else {
+          seen_vertices.Insert(y, static_cast<int>(outer.size()));
+          outer.push_back({y, f.vertices});
         }
-        if (!merged) outer.push_back({y, f.vertices});
       }
       for (OuterVertex& v : outer) {
         std::sort(v.planes.begin(), v.planes.end());
@@ -629,7 +603,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   r.origin = B * ybar;
   for (int i = 0; i < nv; ++i) r.vertices.push_back(B * V.col(i));
   // Facets: the verified planes whose vertices (within 2 tol) span k - 1 dimensions, one per
-  // vertex set. Volume: qhull's, of the vertices.
+  // vertex set.
   std::vector<std::vector<int>> seen;
   std::vector<Plane> facet_planes;
   for (const Plane& p : planes) {
