@@ -22,6 +22,8 @@ find_package(fcl REQUIRED)
 find_package(ccd REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(assimp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
 find_package(Threads REQUIRED)
 
 # GLPK ships no CMake config: find its header and library and wrap them in a target.

@@ -1,0 +1,183 @@
+// Hands as kinematic trees: revolute, prismatic and fixed joints with limits, link frames, link
+// masses and centres of mass, collision geometry per link, an operating range per joint.
+// Loaded from the project's YAML (`format: tvmmp-hand/1`, configs/hands/) or from URDF
+// (liburdfdom), see LoadHand().
+//
+// Frames and units: SI (m, kg, rad, N m, rad/s). Every link has a frame; a joint's `origin` is
+// the pose of the joint frame in its parent link's frame at q = 0 (URDF's convention), the
+// child link's frame is the joint frame moved by q about (revolute) or along (prismatic) the
+// joint's unit `axis`, given in the joint frame. The root link sits at the hand's base pose in
+// the world: fixed for a hand mounted on the table, chosen by the planner for a free hand.
+// Gravity is 9.81 m/s^2 along world -z.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/geometry/collision.h"
+#include "tvmmp/metric/operating_range.h"
+#include "tvmmp/metric/types.h"
+
+namespace tvmmp::geometry {
+
+constexpr double kGravity = 9.81;  ///< [m/s^2], along world -z
+
+enum class JointType { kRevolute, kPrismatic, kFixed };
+const char* ToString(JointType t);
+
+/// One collision body of a link: a shape placed in the link frame.
+struct LinkCollision {
+  LinkShape shape;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< shape frame in the link frame
+};
+
+/// A visual mesh of a link (for scene export; not loaded by the hand loader).
+struct LinkVisual {
+  std::string mesh_path;  ///< absolute, or relative to the working directory
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+};
+
+struct HandLink {
+  std::string name;
+  int parent_joint = -1;  ///< index into Hand::joints; -1 for the root
+  double mass = 0.0;      ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          ///< centre of mass, link frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      ///< about the com, link axes [kg m^2]
+  std::vector<LinkCollision> collision;
+  std::vector<LinkVisual> visual;
+};
+
+struct HandJoint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  int parent_link = -1, child_link = -1;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< joint frame in the parent link frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();            ///< unit, joint frame
+  int dof = -1;               ///< index into q; -1 for a fixed joint
+  double lower = 0.0, upper = 0.0;       ///< limits [rad or m]
+  double effort = 0.0, velocity = 0.0;   ///< URDF limits [N m or N, rad/s or m/s]; 0: not given
+  std::string actuator;       ///< actuator name; empty: the box range of effort and velocity
+  OperatingRange range;       ///< the joint's torque-velocity operating range
+  std::string range_source;   ///< where the range came from, for reports
+};
+
+/// A finger: the chain from the root to its tip link, and a tip point on that link.
+struct Finger {
+  std::string name;
+  int tip_link = -1;
+  Eigen::Vector3d tip_point = Eigen::Vector3d::Zero();  ///< link frame [m]
+  std::vector<int> dofs;                                ///< q indices on the chain, root first
+};
+
+enum class Mount { kFixed, kFree };
+
+class Hand {
+ public:
+  std::string name;
+  std::string source;  ///< file it was loaded from
+  Mount mount = Mount::kFixed;
+  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  ///< root link in the world
+  std::vector<HandLink> links;    ///< links[0] is the root
+  std::vector<HandJoint> joints;  ///< parents before children
+  std::vector<int> dof_joint;     ///< joint index of each q entry
+  std::vector<Finger> fingers;
+  std::vector<std::string> notes;  ///< what the loader assumed (e.g. box ranges), one line each
+
+  int num_dofs() const { return static_cast<int>(dof_joint.size()); }
+  const HandJoint& dof(int i) const { return joints[dof_joint[i]]; }
+  /// Index of a link, or -1.
+  int FindLink(const std::string& link_name) const;
+  /// Index of a link; throws Error "hand '<name>' has no link '<link>' (links: ...)".
+  int LinkIndex(const std::string& link_name) const;
+  int FindFinger(const std::string& finger_name) const;
+  Eigen::VectorXd LowerLimits() const;
+  Eigen::VectorXd UpperLimits() const;
+  /// q clamped into the limits.
+  Eigen::VectorXd Clamp(const Eigen::VectorXd& q) const;
+  /// The dofs on the chain from the root to `link`, root first.
+  std::vector<int> ChainDofs(int link) const;
+
+  /// Checks the tree (one root, every link reached once, unique names, limits lower <= upper,
+  /// unit axes, non-negative masses, finite numbers), numbers the dofs, and derives fingers'
+  /// dofs. Throws Error naming the offending joint or link. Called by the loaders.
+  void Finalize();
+};
+
+/// World poses of every link for joint values q (size num_dofs) and a base pose.
+struct HandState {
+  Eigen::VectorXd q;
+  std::vector<Eigen::Isometry3d> link_pose;    ///< link frame in the world
+  std::vector<Eigen::Vector3d> joint_origin;   ///< joint frame origin in the world
+  std::vector<Eigen::Vector3d> joint_axis;     ///< joint axis in the world (unit)
+};
+
+/// Forward kinematics. Throws Error when q has the wrong size or is not finite.
+HandState ForwardKinematics(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base);
+inline HandState ForwardKinematics(const Hand& hand, const Eigen::VectorXd& q) {
+  return ForwardKinematics(hand, q, hand.base_pose);
+}
+
+/// 3 x num_dofs world-frame Jacobian of the material point of `link` now at `point_world`:
+/// its velocity is J qdot (the base held still).
+MatrixXd PointJacobian(const Hand& hand, const HandState& state, int link, const Eigen::Vector3d& point_world);
+/// 3 x num_dofs angular-velocity Jacobian of `link`.
+MatrixXd AngularJacobian(const Hand& hand, const HandState& state, int link);
+/// Gravitational potential energy of the links, sum m g z_com [J].
+double PotentialEnergy(const Hand& hand, const HandState& state);
+/// g_f: the joint torques that hold the links against gravity (the gradient of the potential
+/// energy), num_dofs entries [N m or N].
+Eigen::VectorXd GravityTorque(const Hand& hand, const HandState& state);
+
+/// One IK task: the material point `point` (link frame) of `link` reaches `target` (world). With
+/// `offset` > 0 the point is placed `offset` behind the target along the object normal, so a
+/// sphere (or capsule) of that radius around it touches the object at the target. Optionally the
+/// link's `tangent_axis` (link frame) is made perpendicular to the object normal (a capsule or
+/// segment lies tangent to the surface), or the link's outward `surface_normal` (link frame) is
+/// aligned with the object normal (a flat face lies on the surface).
+struct IkTarget {
+  int link = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  Eigen::Vector3d object_normal = Eigen::Vector3d::Zero();  ///< unit, into the object; zero: none
+  double offset = 0.0;
+  bool tangent = false;
+  Eigen::Vector3d tangent_axis = Eigen::Vector3d::UnitZ();
+  bool align = false;
+  Eigen::Vector3d surface_normal = Eigen::Vector3d::UnitZ();
+};
+
+struct IkOptions {
+  int max_iterations = 300;
+  double position_tolerance = 1e-6;  ///< [m]
+  double angle_tolerance = 1e-5;     ///< [rad]
+  double angle_weight = 0.05;        ///< [m per rad]: how orientation rows weigh against positions
+  double initial_damping = 1e-4;     ///< Levenberg-Marquardt lambda [m^2]
+};
+
+struct IkResult {
+  bool reached = false;
+  Eigen::VectorXd q;            ///< best joint values found, within limits
+  double position_error = 0.0;  ///< max over targets [m]
+  double angle_error = 0.0;     ///< max over orientation rows [rad]
+  int worst_target = -1;        ///< index of the target with the largest error
+  int iterations = 0;
+  std::string reason;           ///< empty when reached, else which target is out of reach by how much
+};
+
+/// Damped least squares (Levenberg-Marquardt with step acceptance) within the joint limits, from
+/// q0; all targets at once. Not reaching is a result (reached = false with the reason), not an
+/// error; a bad link index or q0 size throws Error.
+IkResult SolveIk(const Hand& hand, const Eigen::Isometry3d& base, const std::vector<IkTarget>& targets,
+                 const Eigen::VectorXd& q0, const IkOptions& options = {});
+
+/// Loads a hand: `.urdf` through liburdfdom (every joint gets the box range of its URDF effort
+/// and velocity limits, noted in Hand::notes), or `format: tvmmp-hand/1` YAML (inline links and
+/// joints, or `urdf:` plus actuators per joint). Mesh paths are relative to the file. Throws
+/// Error "<file>: <what>" on anything malformed: a missing mesh, a joint without limits, an
+/// unknown actuator, a broken tree.
+Hand LoadHand(const std::string& path);
+
+}  // namespace tvmmp::geometry

@@ -1,0 +1,486 @@
+// Hand files: URDF through liburdfdom, and the project's `tvmmp-hand/1` YAML (inline links and
+// joints, or a URDF plus the actuators of its joints).
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/actuator.h"
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/geometry/mesh.h"
+#include "tvmmp/yaml_fields.h"
+
+namespace tvmmp::geometry {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Resolve(const std::string& base_file, const std::string& relative) {
+  const fs::path p(relative);
+  if (p.is_absolute()) return p.string();
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+Eigen::Isometry3d Pose(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
+  // URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = xyz;
+  return T;
+}
+
+// A collision mesh in link units; `scale` per axis (URDF's mesh scale).
+TriangleMesh LoadLinkMesh(const std::string& path, const Eigen::Vector3d& scale, const std::string& what) {
+  if (!fs::exists(path)) throw Error(what + ": mesh '" + path + "' does not exist");
+  MeshLoadOptions o;
+  o.min_size = 1e-9;
+  o.max_size = 1e9;
+  TriangleMesh m;
+  try {
+    m = LoadMesh(path, o);
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+  m.vertices = scale.asDiagonal() * m.vertices;
+  return m;
+}
+
+// The joint's operating range: its actuator's, or the box of its effort and velocity limits.
+void AssignRange(HandJoint* j, const std::map<std::string, std::pair<Actuator, bool>>& actuators,
+                 const std::string& where, std::vector<std::string>* notes) {
+  if (j->type == JointType::kFixed) return;
+  if (!j->actuator.empty()) {
+    const auto it = actuators.find(j->actuator);
+    if (it == actuators.end()) {
+      std::string known;
+      for (const auto& kv : actuators) known += (known.empty() ? "" : ", ") + kv.first;
+      throw Error(where + ": joint '" + j->name + "' names the unknown actuator '" + j->actuator + "' (known: " +
+                  (known.empty() ? "none" : known) + ")");
+    }
+    const bool short_term = it->second.second;
+    j->range = short_term ? it->second.first.ShortTerm() : it->second.first.Continuous();
+    j->range_source = "actuator " + j->actuator + (short_term ? " (short-term range)" : " (continuous range)");
+    return;
+  }
+  if (!(j->effort > 0.0) || !(j->velocity > 0.0)) {
+    throw Error(where + ": joint '" + j->name + "' has no actuator and no positive effort and velocity limits");
+  }
+  j->range = OperatingRange::Uniform({{0, 0}, {j->effort, 0}, {j->effort, j->velocity}, {0, j->velocity}});
+  std::ostringstream s;
+  s << "joint '" << j->name << "' has no actuator: box range |tau| <= " << j->effort << ", |qdot| <= " << j->velocity
+    << " from its effort and velocity limits";
+  j->range_source = s.str();
+  notes->push_back(s.str());
+}
+
+// ---------------------------------------------------------------- URDF
+
+// Collects liburdfdom's messages (it reports through console_bridge, not exceptions).
+class UrdfLog : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+Eigen::Vector3d V(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
+
+Eigen::Isometry3d Pose(const urdf::Pose& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  T.translation() = V(p.position);
+  return T;
+}
+
+std::string MeshPath(const std::string& urdf_path, std::string filename, const std::string& what) {
+  if (filename.rfind("package://", 0) == 0) {
+    throw Error(what + ": mesh '" + filename + "' uses a package:// URI; give a path relative to the URDF");
+  }
+  if (filename.rfind("file://", 0) == 0) filename = filename.substr(7);
+  return Resolve(urdf_path, filename);
+}
+
+Hand LoadUrdf(const std::string& path) {
+  if (!fs::exists(path)) throw Error(path + ": cannot open the URDF file");
+  static std::mutex mutex;  // console_bridge's handler is global
+  urdf::ModelInterfaceSharedPtr model;
+  std::string error;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    UrdfLog log;
+    console_bridge::useOutputHandler(&log);
+    model = urdf::parseURDFFile(path);
+    console_bridge::restorePreviousOutputHandler();
+    error = log.first_error;
+  }
+  if (!model) throw Error(path + ": not a valid URDF: " + (error.empty() ? "liburdfdom could not parse it" : error));
+  Hand hand;
+  hand.name = model->getName();
+  hand.source = path;
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) throw Error(path + ": the URDF has no root link");
+  std::map<std::string, int> index;
+  // Links depth first from the root, so links[0] is the root, parents come first and each
+  // finger's joints are consecutive dofs.
+  std::vector<urdf::LinkConstSharedPtr> todo = {root};
+  while (!todo.empty()) {
+    const urdf::LinkConstSharedPtr l = todo.back();
+    todo.pop_back();
+    const std::string what = path + ": link '" + l->name + "'";
+    HandLink hl;
+    hl.name = l->name;
+    if (l->inertial) {
+      hl.mass = l->inertial->mass;
+      const Eigen::Isometry3d T = Pose(l->inertial->origin);
+      hl.com = T.translation();
+      Eigen::Matrix3d I;
+      const auto& in = *l->inertial;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      hl.inertia = T.linear() * I * T.linear().transpose();
+    }
+    for (const auto& c : l->collision_array) {
+      if (!c || !c->geometry) continue;
+      LinkCollision lc;
+      lc.origin = Pose(c->origin);
+      switch (c->geometry->type) {
+        case urdf::Geometry::SPHERE:
+          lc.shape.type = LinkShape::Type::kSphere;
+          lc.shape.radius = std::static_pointer_cast<urdf::Sphere>(c->geometry)->radius;
+          break;
+        case urdf::Geometry::BOX:
+          lc.shape.type = LinkShape::Type::kBox;
+          lc.shape.size = V(std::static_pointer_cast<urdf::Box>(c->geometry)->dim);
+          break;
+        case urdf::Geometry::CYLINDER: {
+          const auto cy = std::static_pointer_cast<urdf::Cylinder>(c->geometry);
+          lc.shape.type = LinkShape::Type::kCylinder;
+          lc.shape.radius = cy->radius;
+          lc.shape.length = cy->length;
+          break;
+        }
+        case urdf::Geometry::MESH: {
+          const auto me = std::static_pointer_cast<urdf::Mesh>(c->geometry);
+          lc.shape.type = LinkShape::Type::kMesh;
+          lc.shape.mesh = LoadLinkMesh(MeshPath(path, me->filename, what + " collision"), V(me->scale), what + " collision");
+          break;
+        }
+      }
+      hl.collision.push_back(std::move(lc));
+    }
+    for (const auto& v : l->visual_array) {
+      if (!v || !v->geometry || v->geometry->type != urdf::Geometry::MESH) continue;
+      const auto me = std::static_pointer_cast<urdf::Mesh>(v->geometry);
+      LinkVisual lv;
+      lv.mesh_path = MeshPath(path, me->filename, what + " visual");
+      if (!fs::exists(lv.mesh_path)) throw Error(what + " visual: mesh '" + lv.mesh_path + "' does not exist");
+      lv.scale = V(me->scale);
+      lv.origin = Pose(v->origin);
+      hl.visual.push_back(lv);
+    }
+    index[l->name] = static_cast<int>(hand.links.size());
+    hand.links.push_back(std::move(hl));
+    for (auto it = l->child_links.rbegin(); it != l->child_links.rend(); ++it) todo.push_back(*it);
+  }
+  for (const HandLink& hl : hand.links) {
+    const urdf::LinkConstSharedPtr l = model->getLink(hl.name);
+    const urdf::JointSharedPtr uj = l->parent_joint;
+    if (!uj) continue;
+    const std::string what = path + ": joint '" + uj->name + "'";
+    HandJoint j;
+    j.name = uj->name;
+    j.parent_link = index.at(uj->parent_link_name);
+    j.child_link = index.at(uj->child_link_name);
+    j.origin = Pose(uj->parent_to_joint_origin_transform);
+    j.axis = V(uj->axis);
+    switch (uj->type) {
+      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
+      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
+      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+      case urdf::Joint::CONTINUOUS:
+        throw Error(what + " is continuous (no limits); a hand joint needs lower and upper limits");
+      default:
+        throw Error(what + ": type floating/planar is not a hand joint (revolute, prismatic or fixed)");
+    }
+    if (j.type != JointType::kFixed) {
+      if (!uj->limits) throw Error(what + " has no <limit> (lower, upper, effort, velocity)");
+      if (uj->mimic) throw Error(what + ": mimic joints are not supported");
+      j.lower = uj->limits->lower;
+      j.upper = uj->limits->upper;
+      j.effort = uj->limits->effort;
+      j.velocity = uj->limits->velocity;
+      if (!(j.lower < j.upper)) {
+        std::ostringstream s;
+        s << what << ": limits lower " << j.lower << " and upper " << j.upper << " leave no motion (missing <limit lower upper>?)";
+        throw Error(s.str());
+      }
+    }
+    hand.joints.push_back(j);
+  }
+  // Fingers: one per leaf link below a movable joint, the tip point at the leaf's origin.
+  for (size_t l = 1; l < hand.links.size(); ++l) {
+    const urdf::LinkConstSharedPtr ul = model->getLink(hand.links[l].name);
+    if (!ul->child_links.empty()) continue;
+    Finger f;
+    f.name = hand.links[l].name;
+    f.tip_link = static_cast<int>(l);
+    hand.fingers.push_back(f);
+  }
+  hand.fingers.erase(std::remove_if(hand.fingers.begin(), hand.fingers.end(),
+                                    [&](const Finger& f) {
+                                      for (int j = hand.links[f.tip_link].parent_joint; j >= 0;
+                                           j = hand.links[hand.joints[j].parent_link].parent_joint) {
+                                        if (hand.joints[j].type != JointType::kFixed) return false;
+                                      }
+                                      return true;
+                                    }),
+                     hand.fingers.end());
+  return hand;
+}
+
+// ---------------------------------------------------------------- YAML
+
+using yaml::CheckKeys;
+using yaml::Fail;
+using yaml::Number;
+using yaml::Vector;
+
+Eigen::Isometry3d YamlPose(const YAML::Node& n, const std::string& field) {
+  const Eigen::Vector3d xyz = n["xyz"] ? Eigen::Vector3d(Vector(n["xyz"], field + ".xyz", 3)) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d rpy = n["rpy"] ? Eigen::Vector3d(Vector(n["rpy"], field + ".rpy", 3)) : Eigen::Vector3d::Zero();
+  return Pose(xyz, rpy);
+}
+
+double Positive(const YAML::Node& n, const std::string& field) {
+  if (!n) Fail(field, "missing");
+  const double v = Number(n, field);
+  if (!(v > 0.0)) Fail(field, n.Scalar() + " must be positive");
+  return v;
+}
+
+std::string Text(const YAML::Node& n, const std::string& field) {
+  if (!n) Fail(field, "missing");
+  if (!n.IsScalar()) Fail(field, "expected a name");
+  return n.Scalar();
+}
+
+LinkCollision YamlCollision(const YAML::Node& n, const std::string& field, const std::string& file) {
+  if (!n.IsMap()) Fail(field, "expected {capsule|cylinder|sphere|box|mesh: {...}, xyz, rpy}");
+  CheckKeys(n, field, {"capsule", "cylinder", "sphere", "box", "mesh", "xyz", "rpy"});
+  LinkCollision c;
+  c.origin = YamlPose(n, field);
+  int kinds = 0;
+  if (const YAML::Node s = n["capsule"]) {
+    CheckKeys(s, field + ".capsule", {"radius", "length"});
+    c.shape.type = LinkShape::Type::kCapsule;
+    c.shape.radius = Positive(s["radius"], field + ".capsule.radius");
+    c.shape.length = Positive(s["length"], field + ".capsule.length");
+    ++kinds;
+  }
+  if (const YAML::Node s = n["cylinder"]) {
+    CheckKeys(s, field + ".cylinder", {"radius", "length"});
+    c.shape.type = LinkShape::Type::kCylinder;
+    c.shape.radius = Positive(s["radius"], field + ".cylinder.radius");
+    c.shape.length = Positive(s["length"], field + ".cylinder.length");
+    ++kinds;
+  }
+  if (const YAML::Node s = n["sphere"]) {
+    CheckKeys(s, field + ".sphere", {"radius"});
+    c.shape.type = LinkShape::Type::kSphere;
+    c.shape.radius = Positive(s["radius"], field + ".sphere.radius");
+    ++kinds;
+  }
+  if (const YAML::Node s = n["box"]) {
+    CheckKeys(s, field + ".box", {"size"});
+    c.shape.type = LinkShape::Type::kBox;
+    c.shape.size = Vector(s["size"], field + ".box.size", 3);
+    if (!(c.shape.size.minCoeff() > 0.0)) Fail(field + ".box.size", "edge lengths must be positive");
+    ++kinds;
+  }
+  if (const YAML::Node s = n["mesh"]) {
+    CheckKeys(s, field + ".mesh", {"file", "scale"});
+    c.shape.type = LinkShape::Type::kMesh;
+    const Eigen::Vector3d scale = s["scale"] ? Eigen::Vector3d(Vector(s["scale"], field + ".mesh.scale", 3)) : Eigen::Vector3d::Ones();
+    c.shape.mesh = LoadLinkMesh(Resolve(file, Text(s["file"], field + ".mesh.file")), scale, field + ".mesh");
+    ++kinds;
+  }
+  if (kinds != 1) Fail(field, "give exactly one of capsule, cylinder, sphere, box, mesh");
+  return c;
+}
+
+std::map<std::string, std::pair<Actuator, bool>> YamlActuators(const YAML::Node& n, const std::string& file) {
+  std::map<std::string, std::pair<Actuator, bool>> out;
+  if (!n) return out;
+  if (!n.IsMap()) Fail("actuators", "expected a map name: {file: PATH, range: continuous|short_term}");
+  for (const auto& kv : n) {
+    const std::string name = kv.first.as<std::string>();
+    const std::string field = "actuators." + name;
+    CheckKeys(kv.second, field, {"file", "range"});
+    const std::string range = kv.second["range"] ? Text(kv.second["range"], field + ".range") : "continuous";
+    if (range != "continuous" && range != "short_term") Fail(field + ".range", "'" + range + "': expected continuous or short_term");
+    out[name] = {LoadActuator(Resolve(file, Text(kv.second["file"], field + ".file"))), range == "short_term"};
+  }
+  return out;
+}
+
+std::vector<Finger> YamlFingers(const YAML::Node& n, const Hand& hand) {
+  std::vector<Finger> out;
+  if (!n.IsSequence()) Fail("fingers", "expected a list of {name, link, point}");
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string field = "fingers[" + std::to_string(i) + "]";
+    CheckKeys(n[i], field, {"name", "link", "point"});
+    Finger f;
+    f.name = Text(n[i]["name"], field + ".name");
+    const std::string link = Text(n[i]["link"], field + ".link");
+    f.tip_link = hand.FindLink(link);
+    if (f.tip_link < 0) Fail(field + ".link", "'" + link + "' is not a link of the hand");
+    if (n[i]["point"]) f.tip_point = Vector(n[i]["point"], field + ".point", 3);
+    out.push_back(f);
+  }
+  return out;
+}
+
+Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<std::string>* notes) {
+  if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, links, joints (or urdf)");
+  CheckKeys(root, "", {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf",
+                       "joint_actuators"});
+  if (!root["format"] || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
+  const auto actuators = YamlActuators(root["actuators"], file);
+  Hand hand;
+  if (root["urdf"]) {
+    if (root["links"] || root["joints"]) Fail("urdf", "give either urdf or links and joints, not both");
+    hand = LoadUrdf(Resolve(file, Text(root["urdf"], "urdf")));
+    const YAML::Node ja = root["joint_actuators"];
+    if (ja) {
+      if (!ja.IsMap()) Fail("joint_actuators", "expected a map joint: actuator (\"*\" for every joint)");
+      for (const auto& kv : ja) {
+        const std::string joint = kv.first.as<std::string>();
+        bool found = joint == "*";
+        for (HandJoint& j : hand.joints) {
+          if (j.type == JointType::kFixed) continue;
+          if (joint == "*" ? j.actuator.empty() : j.name == joint) {
+            j.actuator = kv.second.as<std::string>();
+            found = true;
+          }
+        }
+        if (!found) Fail("joint_actuators." + joint, "the URDF has no movable joint of that name");
+      }
+    }
+  } else {
+    if (root["joint_actuators"]) Fail("joint_actuators", "only with urdf (inline joints name their actuator)");
+    const YAML::Node links = root["links"], joints = root["joints"];
+    if (!links || !links.IsSequence() || links.size() == 0) Fail("links", "expected a non-empty list (the first is the root)");
+    if (!joints || !joints.IsSequence()) Fail("joints", "expected a list");
+    for (size_t i = 0; i < links.size(); ++i) {
+      const std::string field = "links[" + std::to_string(i) + "]";
+      const YAML::Node l = links[i];
+      CheckKeys(l, field, {"name", "mass", "com", "inertia", "collision"});
+      HandLink hl;
+      hl.name = Text(l["name"], field + ".name");
+      const std::string f = field + " (" + hl.name + ")";
+      if (l["mass"]) hl.mass = Number(l["mass"], f + ".mass");
+      if (hl.mass < 0.0) Fail(f + ".mass", l["mass"].Scalar() + " must be >= 0");
+      if (l["com"]) hl.com = Vector(l["com"], f + ".com", 3);
+      if (l["inertia"]) {
+        const VectorXd v = Vector(l["inertia"], f + ".inertia", 6);  // ixx ixy ixz iyy iyz izz
+        hl.inertia << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
+      }
+      if (const YAML::Node c = l["collision"]) {
+        if (!c.IsSequence()) Fail(f + ".collision", "expected a list");
+        for (size_t k = 0; k < c.size(); ++k) hl.collision.push_back(YamlCollision(c[k], f + ".collision[" + std::to_string(k) + "]", file));
+      }
+      if (hand.FindLink(hl.name) >= 0) Fail(f + ".name", "'" + hl.name + "' is defined twice");
+      hand.links.push_back(std::move(hl));
+    }
+    for (size_t i = 0; i < joints.size(); ++i) {
+      const std::string field = "joints[" + std::to_string(i) + "]";
+      const YAML::Node n = joints[i];
+      CheckKeys(n, field, {"name", "type", "parent", "child", "xyz", "rpy", "axis", "lower", "upper", "effort", "velocity",
+                           "actuator"});
+      HandJoint j;
+      j.name = Text(n["name"], field + ".name");
+      const std::string f = field + " (" + j.name + ")";
+      const std::string type = Text(n["type"], f + ".type");
+      if (type == "revolute") j.type = JointType::kRevolute;
+      else if (type == "prismatic") j.type = JointType::kPrismatic;
+      else if (type == "fixed") j.type = JointType::kFixed;
+      else Fail(f + ".type", "'" + type + "': expected revolute, prismatic or fixed");
+      for (const char* end : {"parent", "child"}) {
+        const std::string link = Text(n[end], f + "." + end);
+        const int l = hand.FindLink(link);
+        if (l < 0) Fail(f + "." + end, "'" + link + "' is not in links");
+        (std::string(end) == "parent" ? j.parent_link : j.child_link) = l;
+      }
+      j.origin = YamlPose(n, f);
+      if (j.type != JointType::kFixed) {
+        if (!n["axis"]) Fail(f + ".axis", "missing (a " + type + " joint needs its axis)");
+        j.axis = Vector(n["axis"], f + ".axis", 3);
+        if (!n["lower"] || !n["upper"]) Fail(f, "a " + type + " joint needs limits lower and upper");
+        j.lower = Number(n["lower"], f + ".lower");
+        j.upper = Number(n["upper"], f + ".upper");
+        if (!(j.lower < j.upper)) Fail(f, "lower " + n["lower"].Scalar() + " must be below upper " + n["upper"].Scalar());
+        if (n["effort"]) j.effort = Positive(n["effort"], f + ".effort");
+        if (n["velocity"]) j.velocity = Positive(n["velocity"], f + ".velocity");
+        if (n["actuator"]) j.actuator = Text(n["actuator"], f + ".actuator");
+      }
+      hand.joints.push_back(j);
+    }
+  }
+  if (root["name"]) hand.name = Text(root["name"], "name");
+  hand.source = file;
+  if (root["mount"]) {
+    const std::string m = Text(root["mount"], "mount");
+    if (m != "fixed" && m != "free") Fail("mount", "'" + m + "': expected fixed or free");
+    hand.mount = m == "free" ? Mount::kFree : Mount::kFixed;
+  }
+  if (root["base"]) {
+    CheckKeys(root["base"], "base", {"xyz", "rpy"});
+    hand.base_pose = YamlPose(root["base"], "base");
+  }
+  if (root["fingers"]) hand.fingers = YamlFingers(root["fingers"], hand);
+  for (HandJoint& j : hand.joints) AssignRange(&j, actuators, "hand '" + hand.name + "'", notes);
+  return hand;
+}
+
+}  // namespace
+
+Hand LoadHand(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  Hand hand;
+  std::vector<std::string> notes;
+  try {
+    if (ext == ".urdf" || ext == ".URDF") {
+      hand = LoadUrdf(path);
+      for (HandJoint& j : hand.joints) AssignRange(&j, {}, "hand '" + hand.name + "'", &notes);
+    } else {
+      YAML::Node root;
+      try {
+        root = YAML::LoadFile(path);
+      } catch (const YAML::BadFile&) {
+        throw Error("cannot open the hand file");
+      } catch (const YAML::Exception& e) {
+        throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      }
+      hand = ParseHandYaml(root, path, &notes);
+    }
+    hand.notes = notes;
+    hand.Finalize();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(path, 0) == 0) throw;
+    throw Error(path + ": " + what);
+  }
+  return hand;
+}
+
+}  // namespace tvmmp::geometry
