@@ -32,3 +32,12 @@ target_compile_definitions(geometry_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SO
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.mesh_info COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_mesh_info_test.sh
          $<TARGET_FILE:mesh-info> ${PROJECT_SOURCE_DIR})
+
+# The paper's examples (apps/paper_cases) and the reproduce-paper tool.
+add_executable(paper_tests apps/paper_cases_test.cpp)
+target_include_directories(paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(paper_tests PRIVATE tvmmp_paper GTest::gtest_main tvmmp_warnings)
+target_compile_definitions(paper_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(paper_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.reproduce_paper COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_reproduce_paper_test.sh
+         $<TARGET_FILE:reproduce-paper> ${PROJECT_SOURCE_DIR})

@@ -8,6 +8,17 @@
 
 namespace tvmmp::geometry {
 
+ContactSpec EnvironmentContact(const std::string& name, const Eigen::Vector3d& position, const Eigen::Vector3d& normal,
+                               ContactState state) {
+  ContactSpec c;
+  c.name = name;
+  c.environment = true;
+  c.position = position;
+  c.normal = normal;
+  c.state = state;
+  return c;
+}
+
 GraspSystem BuildGraspSystem(const Hand& hand, const GraspSpec& spec) {
   const HandState state = ForwardKinematics(hand, spec.q, spec.base);
   std::vector<int> links(spec.contacts.size(), -1);

@@ -38,13 +38,7 @@ GraspSpec Case2Spec(const Hand& hand, const GraspSystem& reference, ContactState
     c.mu = 0.3;
     g.contacts.push_back(c);
   }
-  ContactSpec base;
-  base.name = "base";
-  base.environment = true;
-  base.position = Eigen::Vector3d::Zero();
-  base.normal = Eigen::Vector3d::UnitZ();
-  base.state = ContactState::kD;
-  g.contacts.push_back(base);
+  g.contacts.push_back(EnvironmentContact("base", Eigen::Vector3d::Zero()));
   g.refs = reference.refs;
   g.rvds = reference.rvds;
   g.intended_twist = VectorXd::Zero(6);

@@ -26,6 +26,11 @@ struct ContactSpec {
   Eigen::Vector3d slip = Eigen::Vector3d::Zero();  ///< S only; zero: from GraspSpec::intended_twist
 };
 
+/// A contact with the fixed environment (the table, the base): a D-point by default.
+ContactSpec EnvironmentContact(const std::string& name, const Eigen::Vector3d& position,
+                               const Eigen::Vector3d& normal = Eigen::Vector3d::UnitZ(),
+                               ContactState state = ContactState::kD);
+
 struct GraspSpec {
   Eigen::VectorXd q;                                            ///< hand joint values [rad, m]
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();       ///< the hand's base (root) pose

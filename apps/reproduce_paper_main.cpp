@@ -1,0 +1,273 @@
+// reproduce-paper: the paper's numerical examples (Sec. V, Figs. 6, 8, 9) on the paper's hand,
+// written as JSON, CSV and PNG plots (gnuplot). See apps/reproduce_paper.md for what comes out
+// and how it compares with the paper.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli.h"
+#include "json_writer.h"
+#include "paper_cases.h"
+#include "report_json.h"
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/metric/convex_hull.h"
+#include "tvmmp/metric/measure.h"
+#include "tvmmp/metric/polytope.h"
+
+namespace {
+
+using namespace tvmmp;
+namespace fs = std::filesystem;
+
+const char* kUsage =
+    "usage: reproduce-paper --out DIR [--hand FILE] [--no-plots]\n"
+    "\n"
+    "Reproduces the numerical examples of Watanabe, IROS 2008 (Sec. V) on the paper's hand\n"
+    "(configs/hands/paper_hand.yaml) and writes into DIR:\n"
+    "  case1.json   Case 1a (all F-points) and 1b (S-point on F3): TVMP affine dimension,\n"
+    "               basis, vertices, facets, D-dimensional and relative volumes\n"
+    "  fig8.csv     z,tvmmp_N,tvmmp_S: TVMMP along the lift, N- or S-points at F2/F4\n"
+    "  fig9a.csv    mu,tvmmp at mg = 2 N;  fig9b.csv  mg,tvmmp at mu = 0.3 (Case 2 start, N)\n"
+    "  fig8_vz.csv, fig9a_vz.csv, fig9b_vz.csv: the same with the single RVDS direction +z\n"
+    "  fig8.png, fig9a.png, fig9b.png, case1a.png, case1b.png (gnuplot; not with --no-plots)\n"
+    "A summary goes to stdout. Files appear only when everything succeeded.\n"
+    "\n"
+    "Exit status: 0 on success, 2 on invalid input (one line on stderr), 1 on an internal error.\n";
+
+const char* kAxisNames[6] = {"v_x [m/s]", "v_y [m/s]", "v_z [m/s]", "w_x [rad/s]", "w_y [rad/s]", "w_z [rad/s]"};
+
+std::string Num(double v) { return apps::JsonNumber(v); }
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw Error(path.string() + ": cannot write");
+}
+
+double Tvmmp(const GraspSystem& s, MeasureWorkspace* ws) {
+  const MeasureResult r = ws->Evaluate(s);
+  if (r.status != LpStatus::kOptimal) throw Error("TVMMP is " + std::string(ToString(r.status)) + ": " + r.reason);
+  return r.tvmmp;
+}
+
+// Projection of the polytope on its three widest twist axes as gnuplot polygons.
+struct View {
+  int axes[3] = {0, 1, 2};
+  std::string data;
+};
+View HullView(const PolytopeResult& r) {
+  View v;
+  const int n = static_cast<int>(r.vertices.size());
+  if (n == 0) return v;
+  MatrixXd V(6, n);
+  for (int i = 0; i < n; ++i) V.col(i) = r.vertices[i];
+  const VectorXd extent = V.rowwise().maxCoeff() - V.rowwise().minCoeff();
+  std::vector<int> order = {0, 1, 2, 3, 4, 5};
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return extent[a] > extent[b]; });
+  std::sort(order.begin(), order.begin() + 3);
+  Matrix3Xd P(3, n);
+  for (int k = 0; k < 3; ++k) {
+    v.axes[k] = order[k];
+    P.row(k) = V.row(order[k]);
+  }
+  std::ostringstream o;
+  try {
+    const TriangleMesh3 m = HullMesh(P, 1e-6);
+    for (const Vector3i& t : m.triangles) {
+      for (int c : {0, 1, 2, 0}) {
+        const Eigen::Vector3d x = m.vertices.col(t[c]);
+        o << x[0] << " " << x[1] << " " << x[2] << "\n";
+      }
+      o << "\n";
+    }
+  } catch (const Error&) {  // a segment or a point: show the vertices
+    for (int i = 0; i < n; ++i) o << P(0, i) << " " << P(1, i) << " " << P(2, i) << "\n\n";
+  }
+  v.data = o.str();
+  return v;
+}
+
+std::string CaseJson(const paper::Case1& c, const PolytopeResult& r) {
+  std::ostringstream o;
+  o << "{\"f1_contact_on_link2_from_elbow\": " << Num(c.f1_s) << ", \"joint_angles\": " << apps::JsonArray(c.q)
+    << ", \"contacts\": [";
+  for (size_t i = 0; i < c.system.contacts.size(); ++i) {
+    const Contact& k = c.system.contacts[i];
+    o << (i ? ", " : "") << "{\"name\": " << apps::JsonString(k.name) << ", \"state\": " << apps::JsonString(ToString(k.state))
+      << ", \"position\": " << apps::JsonArray(k.position) << ", \"normal\": " << apps::JsonArray(k.normal) << "}";
+  }
+  o << "], \"tvmp\": " << apps::PolytopeJson(r) << "}";
+  return o.str();
+}
+
+int Run(const std::vector<std::string>& args) {
+  std::string out_dir, hand_path = std::string(TVMMP_DATA_DIR) + "/configs/hands/paper_hand.yaml";
+  bool plots = true, help = false;
+  const auto pos = apps::ParseOptions(
+      args, "reproduce-paper", kUsage,
+      [&](const std::string& a, const std::function<std::string()>& value) {
+        if (a == "--out") out_dir = value();
+        else if (a == "--hand") hand_path = value();
+        else if (a == "--no-plots") plots = false;
+        else return false;
+        return true;
+      },
+      &help);
+  if (help) return 0;
+  if (!pos.empty()) throw Error("reproduce-paper: unexpected argument '" + pos[0] + "'");
+  if (out_dir.empty()) throw Error("reproduce-paper: --out DIR is required");
+  if (plots && std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    throw Error("reproduce-paper: gnuplot is not installed (apt-get install gnuplot-nox), or use --no-plots");
+  }
+  const geometry::Hand hand = geometry::LoadHand(hand_path);
+  if (hand.num_dofs() != 16 || hand.FindLink("f1_link2") < 0) {
+    throw Error(hand_path + ": not the paper's hand (16 joints, links f1_link1..f4_link3)");
+  }
+
+  // ---- Case 1 (Problem 1)
+  std::ostringstream summary;
+  PolytopeOptions po;
+  std::string case_json[2];
+  View views[2];
+  for (int b = 0; b < 2; ++b) {
+    const paper::Case1 c = paper::BuildCase1(hand, b == 1);
+    const PolytopeResult r = ComputeTvmp(c.system, po);
+    case_json[b] = CaseJson(c, r);
+    views[b] = HullView(r);
+    summary << "Case 1" << (b ? "b (S-point on F3, rotations held)" : "a (all F-points)") << ": " << ToString(r.status)
+            << ", affine dimension " << r.affine_dimension << ", " << r.vertices.size() << " vertices, "
+            << r.facets.size() << " facets, volume " << r.volume << ", relative volume " << r.relative_volume;
+    if (b == 1 && !r.vertices.empty()) {
+      double vx_min = 1e300;
+      for (const VectorXd& v : r.vertices) vx_min = std::min(vx_min, v[0]);
+      summary << ", min v_x " << vx_min;
+    }
+    summary << "\n";
+  }
+
+  // ---- Case 2 (Problem 2): Fig. 8 along the lift, Fig. 9 at the start
+  MeasureWorkspace ws;
+  std::ostringstream fig8, fig8vz;
+  fig8 << "z,tvmmp_N,tvmmp_S\n";
+  fig8vz << "z,tvmmp_N,tvmmp_S\n";
+  Eigen::VectorXd q = paper::Case2StartPose();
+  double z_last = 0.1;
+  std::string stop;
+  const int kSteps = 50;  // lift 0 .. 0.25 m in 5 mm steps while every finger reaches
+  for (int i = 0; i <= kSteps; ++i) {
+    paper::Case2Options o;
+    o.lift = 0.005 * i;
+    double t[2][2];
+    bool ok = true;
+    for (int st = 0; st < 2 && ok; ++st) {
+      o.side = st ? ContactState::kS : ContactState::kN;
+      for (int pyr = 0; pyr < 2 && ok; ++pyr) {
+        o.pyramid_rvds = pyr == 0;
+        const paper::Case2 c = paper::BuildCase2(hand, o, q);
+        if (!c.reachable) {
+          ok = false;
+          stop = c.reason;
+          break;
+        }
+        t[st][pyr] = Tvmmp(c.system, &ws);
+        if (st == 1 && pyr == 1) q = c.q;
+      }
+    }
+    if (!ok) break;
+    z_last = 0.1 + o.lift;
+    fig8 << Num(z_last) << "," << Num(t[0][0]) << "," << Num(t[1][0]) << "\n";
+    fig8vz << Num(z_last) << "," << Num(t[0][1]) << "," << Num(t[1][1]) << "\n";
+  }
+  summary << "Fig. 8: lift from z = 0.1 to " << z_last << " m"
+          << (stop.empty() ? "" : " (the next step is out of reach: " + stop + ")") << "\n";
+  std::ostringstream fig9a, fig9b, fig9avz, fig9bvz;
+  fig9a << "mu,tvmmp\n";
+  fig9b << "mg,tvmmp\n";
+  fig9avz << "mu,tvmmp\n";
+  fig9bvz << "mg,tvmmp\n";
+  for (int pyr = 0; pyr < 2; ++pyr) {
+    paper::Case2Options o;
+    o.pyramid_rvds = pyr == 0;
+    o.mg = 2.0;
+    for (double mu : {0.1, 0.2, 0.3, 0.4, 0.5}) {
+      o.mu = mu;
+      const paper::Case2 c = paper::BuildCase2(hand, o, paper::Case2StartPose());
+      if (!c.reachable) throw Error("Case 2 start: " + c.reason);
+      (pyr ? fig9avz : fig9a) << Num(mu) << "," << Num(Tvmmp(c.system, &ws)) << "\n";
+    }
+    o.mu = 0.3;
+    for (double mg : {0.0, 1.0, 2.0, 3.0}) {
+      o.mg = mg;
+      const paper::Case2 c = paper::BuildCase2(hand, o, paper::Case2StartPose());
+      (pyr ? fig9bvz : fig9b) << Num(mg) << "," << Num(Tvmmp(c.system, &ws)) << "\n";
+    }
+  }
+
+  // ---- write into a temporary folder, then move everything into place
+  fs::create_directories(out_dir);
+  const fs::path tmp = fs::path(out_dir) / (".reproduce-paper." + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  try {
+    WriteText(tmp / "case1.json", "{\"case1a\": " + case_json[0] + ",\n \"case1b\": " + case_json[1] +
+                                      ",\n \"paper\": {\"case1a_affine_dimension\": 4, \"case1a_relative_volume\": 84.2}}\n");
+    WriteText(tmp / "fig8.csv", fig8.str());
+    WriteText(tmp / "fig8_vz.csv", fig8vz.str());
+    WriteText(tmp / "fig9a.csv", fig9a.str());
+    WriteText(tmp / "fig9b.csv", fig9b.str());
+    WriteText(tmp / "fig9a_vz.csv", fig9avz.str());
+    WriteText(tmp / "fig9b_vz.csv", fig9bvz.str());
+    if (plots) {
+      std::ostringstream gp;
+      gp << "set terminal pngcairo size 800,600 font ',11'\nset datafile separator ','\nset key top right\nset grid\n"
+         << "set output 'fig8.png'\nset title 'Fig. 8: TVMMP along the lift (paper hand, RE 25 1:40)'\n"
+         << "set xlabel 'z of the ball centre [m]'\nset ylabel 'TVMMP alpha [m/s]'\n"
+         << "plot 'fig8.csv' using 1:2 with linespoints title 'N-points at F2, F4 (RVDS pyramid)', "
+         << "'' using 1:3 with linespoints dt 2 title 'S-points at F2, F4 (RVDS pyramid)', "
+         << "'fig8_vz.csv' using 1:2 with lines lw 2 title 'N, RVDS +z only', '' using 1:3 with lines dt 3 lw 2 title 'S, RVDS +z only'\n"
+         << "set output 'fig9a.png'\nset title 'Fig. 9a: TVMMP against mu (mg = 2 N, N-points)'\nset xlabel 'mu'\n"
+         << "plot 'fig9a.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9a_vz.csv' using 1:2 with linespoints title 'RVDS +z only'\n"
+         << "set output 'fig9b.png'\nset title 'Fig. 9b: TVMMP against mg (mu = 0.3, N-points)'\nset xlabel 'mg [N]'\n"
+         << "plot 'fig9b.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9b_vz.csv' using 1:2 with linespoints title 'RVDS +z only'\n"
+         << "set datafile separator whitespace\nunset key\nset view 60,30\n";
+      for (int b = 0; b < 2; ++b) {
+        const std::string name = b ? "case1b" : "case1a";
+        WriteText(tmp / (name + "_hull.dat"), views[b].data);
+        gp << "set output '" << name << ".png'\nset title 'Case 1" << (b ? "b: TVMP with the S-point" : "a: TVMP, all F-points")
+           << " (projected on its three widest twist axes)'\n"
+           << "set xlabel '" << kAxisNames[views[b].axes[0]] << "'\nset ylabel '" << kAxisNames[views[b].axes[1]]
+           << "'\nset zlabel '" << kAxisNames[views[b].axes[2]] << "' rotate parallel\n"
+           << "splot '" << name << "_hull.dat' with polygons fs transparent solid 0.35 fc 'skyblue', '' with lines lc 'navy'\n";
+      }
+      WriteText(tmp / "plots.gp", gp.str());
+      const std::string cmd = "cd '" + tmp.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
+      if (std::system(cmd.c_str()) != 0) {
+        std::ifstream log(tmp / "gnuplot.log");
+        std::string line;
+        std::getline(log, line);
+        throw Error("reproduce-paper: gnuplot failed: " + line);
+      }
+      fs::remove(tmp / "gnuplot.log");
+    }
+    for (const auto& entry : fs::directory_iterator(tmp)) fs::rename(entry.path(), fs::path(out_dir) / entry.path().filename());
+    fs::remove_all(tmp);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::cout << summary.str() << "Fig. 8, 9 data and plots: " << out_dir << "\n";
+  std::cout << "fig8.csv:\n" << fig8.str() << "fig9a.csv:\n" << fig9a.str() << "fig9b.csv:\n" << fig9b.str()
+            << "fig9a_vz.csv:\n" << fig9avz.str() << "fig9b_vz.csv:\n" << fig9bvz.str();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return tvmmp::apps::RunMain([&] { return Run(std::vector<std::string>(argv + 1, argv + argc)); });
+}
