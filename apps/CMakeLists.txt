@@ -12,3 +12,6 @@ target_link_libraries(tvmmp_paper PUBLIC tvmmp::geometry PRIVATE tvmmp_warnings)
 add_executable(reproduce-paper reproduce_paper_main.cpp)
 target_link_libraries(reproduce-paper PRIVATE tvmmp_paper tvmmp::metric tvmmp_warnings)
 target_compile_definitions(reproduce-paper PRIVATE TVMMP_DATA_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(hand-info hand_info_main.cpp)
+target_link_libraries(hand-info PRIVATE tvmmp::geometry tvmmp_warnings)

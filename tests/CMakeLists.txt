@@ -41,3 +41,5 @@ target_compile_definitions(paper_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURC
 gtest_discover_tests(paper_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.reproduce_paper COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_reproduce_paper_test.sh
          $<TARGET_FILE:reproduce-paper> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.hand_info COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_hand_info_test.sh
+         $<TARGET_FILE:hand-info> ${PROJECT_SOURCE_DIR})

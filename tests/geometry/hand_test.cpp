@@ -208,6 +208,33 @@ TEST_P(HandDerivatives, JacobiansAndGravityTorqueMatchFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Hands, HandDerivatives, ::testing::Values("paper_hand.yaml", "allegro_right.yaml"));
 
+TEST(Hand, PrismaticJointsMoveAlongTheirAxis) {
+  // A slider carrying a revolute finger: the Jacobian column of a prismatic joint is its axis,
+  // and g_f of a vertical slider is the weight it carries.
+  const std::string path = WriteTemp("slider.yaml", R"(format: tvmmp-hand/1
+name: slider
+links: [{name: base}, {name: carriage, mass: 0.5, com: [0, 0, 0.01]}, {name: arm, mass: 0.2, com: [0.05, 0, 0]}]
+joints:
+  - {name: lift, type: prismatic, parent: base, child: carriage, axis: [0, 0, 2], lower: 0, upper: 0.3, effort: 20, velocity: 0.5}
+  - {name: turn, type: revolute, parent: carriage, child: arm, xyz: [0, 0, 0.02], axis: [0, 1, 0], lower: -2, upper: 2, effort: 2, velocity: 5}
+)");
+  const Hand h = LoadHand(path);
+  ASSERT_EQ(h.num_dofs(), 2);
+  EXPECT_EQ(h.dof(0).type, JointType::kPrismatic);
+  EXPECT_EQ(h.notes.size(), 2u);
+  const Eigen::Vector2d q(0.1, 0.4);
+  const HandState s = ForwardKinematics(h, q);
+  EXPECT_NEAR(s.link_pose[1].translation().z(), 0.1, 1e-15);  // the axis is normalised
+  const Eigen::Vector3d p = s.link_pose[2] * Eigen::Vector3d(0.1, 0, 0);
+  const MatrixXd J = PointJacobian(h, s, 2, p);
+  EXPECT_LT((J.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
+  const Eigen::VectorXd g = GravityTorque(h, s);
+  EXPECT_NEAR(g[0], 0.7 * kGravity, 1e-12);
+  // The arm's com is 0.05 m out along x rotated by 0.4 about +y: moment arm 0.05 cos(0.4),
+  // and a positive turn lowers it, so holding it takes a negative torque.
+  EXPECT_NEAR(g[1], -0.2 * kGravity * 0.05 * std::cos(0.4), 1e-12);
+}
+
 TEST(HandIk, ReachesReachableTargetsWithinLimits) {
   const Hand h = LoadHand(kHands + "allegro_right.yaml");
   std::mt19937_64 rng(5);
