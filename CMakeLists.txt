@@ -53,6 +53,7 @@ endif()
 
 add_subdirectory(metric)
 add_subdirectory(geometry)
+add_subdirectory(planner)
 add_subdirectory(apps)
 
 if(BUILD_TESTING)

@@ -6,7 +6,7 @@ import math
 import pathlib
 
 OUT = pathlib.Path(__file__).resolve().parent.parent / "configs" / "hands"
-L, M, R = 0.1, 0.051, 0.01          # link length [m], link mass [kg], collision radius [m]
+L, M, R = 0.1, 0.051, 0.005         # link length [m], link mass [kg], collision radius [m]
 I_PERP = M * L * L / 12.0           # thin rod about an axis through its centre
 FINGERS = [("f1", (-0.1, 0.0, 0.0), 0.0), ("f2", (0.05, 0.1, 0.0), -math.pi / 2),
            ("f3", (0.05, 0.0, 0.0), 0.0), ("f4", (0.05, -0.1, 0.0), math.pi / 2)]
@@ -35,6 +35,10 @@ def yaml():
            f"# (radius {R} m) are the collision geometry the planner uses.",
            "format: tvmmp-hand/1", "name: paper_hand", "mount: fixed        # fingers stand on the base plane z = 0",
            "base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}",
+           f"table_height: {-R}         # the joint axes stand one capsule radius above the table",
+           "# open pose for the approach, clear of an object standing between the finger bases: F1,",
+           "# F2, F4 folded back flat; F3 flat along +x",
+           "open_pose: [0, 3.141592653589793, 0, 0,  0, 3.141592653589793, 0, 0,  0, 0, 0, 0,  0, 3.141592653589793, 0, 0]",
            "actuators:", "  re25_g40: {file: ../actuators/re25_118752_g40.yaml, range: continuous}",
            "links:", "  - {name: palm}"]
     for f, _, _ in FINGERS:
@@ -55,9 +59,9 @@ def yaml():
             out.append(f"  - {{name: {f}_j{j + 1}, type: revolute, parent: {parents[j]}, child: {child}, "
                        f"xyz: {vec(xyz)}, rpy: {vec(rpy)}, axis: {vec(AXES[j])},")
             out.append(f"     lower: {num(lo)}, upper: {num(hi)}, actuator: re25_g40}}")
-    out.append("fingers:                # tip: the end of link 3")
+    out.append("fingers:                # tip: the end of link 3, touching as the capsule's end cap")
     for f, _, _ in FINGERS:
-        out.append(f"  - {{name: {f}, link: {f}_link3, point: [{L}, 0, 0]}}")
+        out.append(f"  - {{name: {f}, link: {f}_link3, point: [{L}, 0, 0], radius: {R}}}")
     return "\n".join(out) + "\n"
 
 
@@ -101,11 +105,13 @@ mount: fixed
 actuators:
   re25_g40: {file: ../actuators/re25_118752_g40.yaml, range: continuous}
 joint_actuators: {"*": re25_g40}
+table_height: -0.005
+open_pose: [0, 3.141592653589793, 0, 0,  0, 3.141592653589793, 0, 0,  0, 0, 0, 0,  0, 3.141592653589793, 0, 0]
 fingers:
-  - {name: f1, link: f1_link3, point: [0.1, 0, 0]}
-  - {name: f2, link: f2_link3, point: [0.1, 0, 0]}
-  - {name: f3, link: f3_link3, point: [0.1, 0, 0]}
-  - {name: f4, link: f4_link3, point: [0.1, 0, 0]}
+  - {name: f1, link: f1_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f2, link: f2_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f3, link: f3_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f4, link: f4_link3, point: [0.1, 0, 0], radius: 0.005}
 """
 
 if __name__ == "__main__":

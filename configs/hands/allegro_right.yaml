@@ -5,8 +5,9 @@ format: tvmmp-hand/1
 urdf: allegro_hand/allegro_hand_right.urdf
 name: allegro_right
 mount: free
-fingers:                       # tips: the fingertip links' origins (the end of each finger)
-  - {name: index, link: link_3.0_tip}
-  - {name: middle, link: link_7.0_tip}
-  - {name: ring, link: link_11.0_tip}
-  - {name: thumb, link: link_15.0_tip}
+fingers:                       # tips: the centre of each rounded fingertip (its collision mesh is a
+                               # cap of radius 0.012 m there, ending at the tip link's origin)
+  - {name: index, link: link_3.0_tip, point: [0, 0, -0.012], radius: 0.012}
+  - {name: middle, link: link_7.0_tip, point: [0, 0, -0.012], radius: 0.012}
+  - {name: ring, link: link_11.0_tip, point: [0, 0, -0.012], radius: 0.012}
+  - {name: thumb, link: link_15.0_tip, point: [0, 0, -0.012], radius: 0.012}

@@ -8,15 +8,15 @@
   <link name="f1_link0"/>
   <link name="f1_link1">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f1_link2">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f1_link3">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <joint name="f1_j1" type="revolute">
     <parent link="palm"/><child link="f1_link0"/>
@@ -45,15 +45,15 @@
   <link name="f2_link0"/>
   <link name="f2_link1">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f2_link2">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f2_link3">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <joint name="f2_j1" type="revolute">
     <parent link="palm"/><child link="f2_link0"/>
@@ -82,15 +82,15 @@
   <link name="f3_link0"/>
   <link name="f3_link1">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f3_link2">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f3_link3">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <joint name="f3_j1" type="revolute">
     <parent link="palm"/><child link="f3_link0"/>
@@ -119,15 +119,15 @@
   <link name="f4_link0"/>
   <link name="f4_link1">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f4_link2">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <link name="f4_link3">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.051"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="4.25e-05" iyz="0" izz="4.25e-05"/></inertial>
-    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.005" length="0.1"/></geometry></collision>
   </link>
   <joint name="f4_j1" type="revolute">
     <parent link="palm"/><child link="f4_link0"/>

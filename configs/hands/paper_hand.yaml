@@ -5,43 +5,47 @@
 # the finger lies flat along its heading (F1, F3: +x; F2: -y; F4: +y); positive flexion
 # lifts it towards +z. Link frames: x along the link, from its joint to the next.
 # The paper's examples treat links as segments (contacts on the link axes); the capsules
-# (radius 0.01 m) are the collision geometry the planner uses.
+# (radius 0.005 m) are the collision geometry the planner uses.
 format: tvmmp-hand/1
 name: paper_hand
 mount: fixed        # fingers stand on the base plane z = 0
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
+table_height: -0.005         # the joint axes stand one capsule radius above the table
+# open pose for the approach, clear of an object standing between the finger bases: F1,
+# F2, F4 folded back flat; F3 flat along +x
+open_pose: [0, 3.141592653589793, 0, 0,  0, 3.141592653589793, 0, 0,  0, 0, 0, 0,  0, 3.141592653589793, 0, 0]
 actuators:
   re25_g40: {file: ../actuators/re25_118752_g40.yaml, range: continuous}
 links:
   - {name: palm}
   - {name: f1_link0}            # between the abduction and the first flexion joint
   - {name: f1_link1, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f1_link2, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f1_link3, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f2_link0}            # between the abduction and the first flexion joint
   - {name: f2_link1, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f2_link2, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f2_link3, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f3_link0}            # between the abduction and the first flexion joint
   - {name: f3_link1, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f3_link2, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f3_link3, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f4_link0}            # between the abduction and the first flexion joint
   - {name: f4_link1, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f4_link2, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
   - {name: f4_link3, mass: 0.051, com: [0.05, 0, 0], inertia: [1.0e-9, 0, 0, 4.25e-05, 0, 4.25e-05],
-     collision: [{capsule: {radius: 0.01, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
+     collision: [{capsule: {radius: 0.005, length: 0.1}, xyz: [0.05, 0, 0], rpy: [0, 1.5707963267948966, 0]}]}
 joints:
   - {name: f1_j1, type: revolute, parent: palm, child: f1_link0, xyz: [-0.1, 0, 0], rpy: [0, 0, 0], axis: [0, 0, 1],
      lower: -1.5707963267948966, upper: 1.5707963267948966, actuator: re25_g40}
@@ -75,8 +79,8 @@ joints:
      lower: -1.5707963267948966, upper: 2.8, actuator: re25_g40}
   - {name: f4_j4, type: revolute, parent: f4_link2, child: f4_link3, xyz: [0.1, 0, 0], rpy: [0, 0, 0], axis: [0, -1, 0],
      lower: -1.5707963267948966, upper: 2.8, actuator: re25_g40}
-fingers:                # tip: the end of link 3
-  - {name: f1, link: f1_link3, point: [0.1, 0, 0]}
-  - {name: f2, link: f2_link3, point: [0.1, 0, 0]}
-  - {name: f3, link: f3_link3, point: [0.1, 0, 0]}
-  - {name: f4, link: f4_link3, point: [0.1, 0, 0]}
+fingers:                # tip: the end of link 3, touching as the capsule's end cap
+  - {name: f1, link: f1_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f2, link: f2_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f3, link: f3_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f4, link: f4_link3, point: [0.1, 0, 0], radius: 0.005}

@@ -7,8 +7,10 @@ mount: fixed
 actuators:
   re25_g40: {file: ../actuators/re25_118752_g40.yaml, range: continuous}
 joint_actuators: {"*": re25_g40}
+table_height: -0.005
+open_pose: [0, 3.141592653589793, 0, 0,  0, 3.141592653589793, 0, 0,  0, 0, 0, 0,  0, 3.141592653589793, 0, 0]
 fingers:
-  - {name: f1, link: f1_link3, point: [0.1, 0, 0]}
-  - {name: f2, link: f2_link3, point: [0.1, 0, 0]}
-  - {name: f3, link: f3_link3, point: [0.1, 0, 0]}
-  - {name: f4, link: f4_link3, point: [0.1, 0, 0]}
+  - {name: f1, link: f1_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f2, link: f2_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f3, link: f3_link3, point: [0.1, 0, 0], radius: 0.005}
+  - {name: f4, link: f4_link3, point: [0.1, 0, 0], radius: 0.005}

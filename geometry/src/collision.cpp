@@ -1,5 +1,6 @@
 #include "tvmmp/geometry/collision.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -74,6 +75,20 @@ struct CollisionWorld::Impl {
     }
     return c;
   }
+  // A sphere or capsule: its axis segment in the world and radius (spheres: a point).
+  bool Round(int id, Eigen::Vector3d* a, Eigen::Vector3d* b, double* r) {
+    if (points[id] || !std::isnan(table[id])) return false;
+    const LinkShape& sh = shapes[id];
+    if (sh.type != LinkShape::Type::kSphere && sh.type != LinkShape::Type::kCapsule) return false;
+    const fcl::CollisionObjectd& o = *objects[id];
+    const Eigen::Vector3d c = o.getTranslation(), axis = o.getRotation().col(2);
+    const double h = sh.type == LinkShape::Type::kCapsule ? 0.5 * sh.length : 0.0;
+    *a = c - h * axis;
+    *b = c + h * axis;
+    *r = sh.radius;
+    return true;
+  }
+
   fcl::CollisionObjectd& Get(int id) {
     if (id < 0 || id >= static_cast<int>(objects.size())) {
       throw Error("collision world: no body " + std::to_string(id));
@@ -163,12 +178,48 @@ bool CollisionWorld::Collide(int a, int b) {
   w.Get(a);
   w.Get(b);
   if (!std::isnan(w.table[a]) || !std::isnan(w.table[b])) return Query(a, b).distance < 0.0;
+  Eigen::Vector3d a0, a1, b0, b1;
+  double ra, rb;
+  if (w.Round(a, &a0, &a1, &ra) && w.Round(b, &b0, &b1, &rb)) return Query(a, b).distance < 0.0;
   w.collision_result.clear();
   fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
   return w.collision_result.isCollision();
 }
 
 namespace {
+
+// Closest points of segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection 5.1.9).
+void ClosestOnSegments(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                       const Eigen::Vector3d& q2, Eigen::Vector3d* c1, Eigen::Vector3d* c2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  constexpr double kEps = 1e-18;
+  if (a <= kEps && e <= kEps) {
+    s = t = 0.0;
+  } else if (a <= kEps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  *c1 = p1 + s * d1;
+  *c2 = p2 + t * d2;
+}
+
 PairState Classify(double distance, const ContactBand& band) {
   return distance < -band.penetration_tol ? PairState::kPenetrating
          : distance <= band.gap_tol       ? PairState::kContact
@@ -193,6 +244,23 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
     p.point_b = table_first ? low : on_table;
     p.state = Classify(p.distance, band);
     return p;
+  }
+  // Spheres and capsules against each other: exact from their axis segments (FCL's GJK/EPA
+  // through libccd is slow and approximate for deeply overlapping capsules).
+  {
+    Eigen::Vector3d a0, a1, b0, b1, ca, cb;
+    double ra, rb;
+    if (w.Round(a, &a0, &a1, &ra) && w.Round(b, &b0, &b1, &rb)) {
+      ClosestOnSegments(a0, a1, b0, b1, &ca, &cb);
+      const Eigen::Vector3d d = cb - ca;
+      const double len = d.norm();
+      const Eigen::Vector3d u = len > 1e-15 ? Eigen::Vector3d(d / len) : Eigen::Vector3d::UnitZ();
+      p.distance = len - ra - rb;
+      p.point_a = ca + ra * u;
+      p.point_b = cb - rb * u;
+      p.state = Classify(p.distance, band);
+      return p;
+    }
   }
   w.distance_result.clear();
   fcl::distance(&w.Get(a), &w.Get(b), w.distance_request, w.distance_result);

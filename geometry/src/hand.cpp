@@ -153,6 +153,19 @@ void Hand::Finalize() {
     if (f.dofs.empty()) throw Error(where + ": finger '" + f.name + "' has no movable joint");
   }
   if (!base_pose.matrix().allFinite()) throw Error(where + ": non-finite base pose");
+  if (open_pose.size() == 0) open_pose = Clamp(Eigen::VectorXd::Zero(num_dofs()));
+  if (open_pose.size() != num_dofs()) {
+    throw Error(where + ": open_pose has " + std::to_string(open_pose.size()) + " values, the hand has " +
+                std::to_string(num_dofs()) + " joints");
+  }
+  for (int i = 0; i < num_dofs(); ++i) {
+    if (!(open_pose[i] >= dof(i).lower && open_pose[i] <= dof(i).upper)) {
+      throw Error(where + ": open_pose of joint '" + dof(i).name + "' is outside its limits");
+    }
+  }
+  for (const Finger& f : fingers) {
+    if (!std::isfinite(f.tip_radius) || f.tip_radius < 0.0) throw Error(where + ": finger '" + f.name + "': radius must be >= 0");
+  }
 }
 
 HandState ForwardKinematics(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base) {
@@ -222,7 +235,7 @@ namespace {
 struct IkEval {
   VectorXd e;  // weighted residual
   MatrixXd J;  // its Jacobian
-  double position_error = 0.0, angle_error = 0.0;
+  double position_error = 0.0, angle_error = 0.0, floor_error = 0.0;
   int worst = -1;
   double worst_value = -1.0;
 };
@@ -232,6 +245,13 @@ IkEval Evaluate(const Hand& hand, const Eigen::Isometry3d& base, const std::vect
   const HandState s = ForwardKinematics(hand, q, base);
   int rows = 0;
   for (const IkTarget& t : targets) rows += 3 + (t.tangent ? 1 : 0) + (t.align ? 3 : 0);
+  std::vector<std::pair<int, double>> below;  // floor points under the floor, by how much
+  for (size_t k = 0; k < o.floor.size(); ++k) {
+    const IkFloorPoint& f = o.floor[k];
+    const double gap = (s.link_pose[f.link] * f.point).z() - f.radius - o.floor_height;
+    if (gap < 0.0) below.emplace_back(static_cast<int>(k), -gap);
+  }
+  rows += static_cast<int>(below.size());
   IkEval ev;
   ev.e.resize(rows);
   if (with_jacobian) ev.J.resize(rows, hand.num_dofs());
@@ -278,6 +298,13 @@ IkEval Evaluate(const Hand& hand, const Eigen::Isometry3d& base, const std::vect
       ev.worst = static_cast<int>(k);
     }
   }
+  for (const auto& [k, depth] : below) {
+    const IkFloorPoint& f = o.floor[k];
+    ev.e[r] = depth;
+    if (with_jacobian) ev.J.row(r) = PointJacobian(hand, s, f.link, s.link_pose[f.link] * f.point).row(2);
+    ev.floor_error = std::max(ev.floor_error, depth);
+    ++r;
+  }
   return ev;
 }
 
@@ -311,7 +338,8 @@ IkResult SolveIk(const Hand& hand, const Eigen::Isometry3d& base, const std::vec
   double cost = ev.e.squaredNorm();
   double lambda = options.initial_damping;
   auto done = [&](const IkEval& x) {
-    return x.position_error <= options.position_tolerance && x.angle_error <= options.angle_tolerance;
+    return x.position_error <= options.position_tolerance && x.angle_error <= options.angle_tolerance &&
+           x.floor_error <= options.position_tolerance;
   };
   int it = 0;
   for (; it < options.max_iterations && !done(ev); ++it) {
@@ -369,6 +397,7 @@ IkResult SolveIk(const Hand& hand, const Eigen::Isometry3d& base, const std::vec
       if (res.q[i] <= lo[i] + 1e-9 || res.q[i] >= hi[i] - 1e-9) at_limit += (at_limit.empty() ? "" : ", ") + hand.dof(i).name;
     }
     if (!at_limit.empty()) s << " (at a joint limit: " << at_limit << ")";
+    if (ev.floor_error > options.position_tolerance) s << "; a link " << ev.floor_error << " m below the floor";
     res.reason = s.str();
   }
   return res;

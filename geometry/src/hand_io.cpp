@@ -338,13 +338,14 @@ std::vector<Finger> YamlFingers(const YAML::Node& n, const Hand& hand) {
   if (!n.IsSequence()) Fail("fingers", "expected a list of {name, link, point}");
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string field = "fingers[" + std::to_string(i) + "]";
-    CheckKeys(n[i], field, {"name", "link", "point"});
+    CheckKeys(n[i], field, {"name", "link", "point", "radius"});
     Finger f;
     f.name = Text(n[i]["name"], field + ".name");
     const std::string link = Text(n[i]["link"], field + ".link");
     f.tip_link = hand.FindLink(link);
     if (f.tip_link < 0) Fail(field + ".link", "'" + link + "' is not a link of the hand");
     if (n[i]["point"]) f.tip_point = Vector(n[i]["point"], field + ".point", 3);
+    if (n[i]["radius"]) f.tip_radius = Number(n[i]["radius"], field + ".radius");
     out.push_back(f);
   }
   return out;
@@ -353,7 +354,7 @@ std::vector<Finger> YamlFingers(const YAML::Node& n, const Hand& hand) {
 Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<std::string>* notes) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, links, joints (or urdf)");
   CheckKeys(root, "", {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf",
-                       "joint_actuators"});
+                       "joint_actuators", "open_pose", "table_height"});
   if (!root["format"] || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
   const auto actuators = YamlActuators(root["actuators"], file);
   Hand hand;
@@ -448,6 +449,8 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
     hand.base_pose = YamlPose(root["base"], "base");
   }
   if (root["fingers"]) hand.fingers = YamlFingers(root["fingers"], hand);
+  if (root["table_height"]) hand.table_height = Number(root["table_height"], "table_height");
+  if (root["open_pose"]) hand.open_pose = Vector(root["open_pose"], "open_pose", -1);
   for (HandJoint& j : hand.joints) AssignRange(&j, actuators, "hand '" + hand.name + "'", notes);
   return hand;
 }

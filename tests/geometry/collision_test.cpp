@@ -122,3 +122,40 @@ TEST(Collision, BadShapesAreErrors) {
 
 }  // namespace
 }  // namespace tvmmp::geometry
+
+namespace tvmmp::geometry {
+namespace {
+
+// Capsules and spheres against each other are exact from their axis segments.
+TEST(CollisionRound, CapsuleCapsuleAndSphereDistancesAreExact) {
+  CollisionWorld w;
+  LinkShape cap;
+  cap.type = LinkShape::Type::kCapsule;
+  cap.radius = 0.01;
+  cap.length = 0.1;
+  LinkShape ball;
+  ball.type = LinkShape::Type::kSphere;
+  ball.radius = 0.02;
+  Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = Eigen::Isometry3d::Identity();
+  // Crossed capsules: a along z at the origin, b along x at height 0 and 0.015 off in y.
+  b.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  b.translation() << 0, 0.015, 0;
+  const int ia = w.AddLink(cap, a), ib = w.AddLink(cap, b), is = w.AddLink(ball);
+  Proximity p = w.Query(ia, ib);
+  EXPECT_NEAR(p.distance, 0.015 - 0.02, 1e-15);
+  EXPECT_EQ(p.state, PairState::kPenetrating);
+  EXPECT_TRUE(w.Collide(ia, ib));
+  b.translation() << 0, 0.05, 0.3;  // beyond a's end cap: distance from (0,0,0.05) to the x-line at (y 0.05, z 0.3)
+  w.SetPose(ib, b);
+  p = w.Query(ia, ib);
+  EXPECT_NEAR(p.distance, std::hypot(0.05, 0.25) - 0.02, 1e-15);
+  EXPECT_FALSE(w.Collide(ia, ib));
+  w.SetPose(is, Eigen::Isometry3d(Eigen::Translation3d(0.04, 0, 0.02)));
+  p = w.Query(is, ia);
+  EXPECT_NEAR(p.distance, 0.04 - 0.03, 1e-15);
+  EXPECT_NEAR((p.point_a - Eigen::Vector3d(0.02, 0, 0.02)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((p.point_b - Eigen::Vector3d(0.01, 0, 0.02)).norm(), 0.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace tvmmp::geometry

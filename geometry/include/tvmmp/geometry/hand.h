@@ -69,6 +69,9 @@ struct Finger {
   std::string name;
   int tip_link = -1;
   Eigen::Vector3d tip_point = Eigen::Vector3d::Zero();  ///< link frame [m]
+  /// The fingertip touches as a sphere of this radius around tip_point (the capsule's end cap,
+  /// the rounded tip) [m]; 0: a point.
+  double tip_radius = 0.0;
   std::vector<int> dofs;                                ///< q indices on the chain, root first
 };
 
@@ -85,6 +88,11 @@ class Hand {
   std::vector<int> dof_joint;     ///< joint index of each q entry
   std::vector<Finger> fingers;
   std::vector<std::string> notes;  ///< what the loader assumed (e.g. box ranges), one line each
+  /// The open pose the approach to a grasp starts from (default: 0 clamped into the limits).
+  Eigen::VectorXd open_pose;
+  /// Where the table is for a fixed hand, in world z [m] (the paper's hand stands on it with
+  /// its joint axes one link radius above it). Tasks may override it.
+  double table_height = 0.0;
 
   int num_dofs() const { return static_cast<int>(dof_joint.size()); }
   const HandJoint& dof(int i) const { return joints[dof_joint[i]]; }
@@ -149,7 +157,19 @@ struct IkTarget {
   Eigen::Vector3d surface_normal = Eigen::Vector3d::UnitZ();
 };
 
+/// Points of links that IK keeps above a horizontal plane (the table): the point (link frame)
+/// stays at least `radius` above `height` (world z).
+struct IkFloorPoint {
+  int link = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
 struct IkOptions {
+  /// Keep these points above floor_height (empty: no floor). Violations are residual rows of
+  /// the least squares, so IK fails (with the reason) when the targets need the floor crossed.
+  std::vector<IkFloorPoint> floor;
+  double floor_height = 0.0;
   int max_iterations = 300;
   double position_tolerance = 1e-6;  ///< [m]
   double angle_tolerance = 1e-5;     ///< [rad]

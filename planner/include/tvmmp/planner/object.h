@@ -1,0 +1,38 @@
+// An object to grasp: its mesh (assimp), surface queries, mass and friction, from
+// `format: tvmmp-object/1` YAML (configs/objects/) or straight from a mesh file.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tvmmp/geometry/mesh.h"
+#include "tvmmp/geometry/surface.h"
+
+namespace tvmmp::planner {
+
+/// The density an object given only as a mesh gets [kg/m^3] (the tools say so).
+constexpr double kDefaultDensity = 500.0;
+/// Its friction coefficient against the fingers.
+constexpr double kDefaultFriction = 0.5;
+
+struct ObjectModel {
+  std::string name;       ///< file stem
+  std::string source;     ///< the file given (config or mesh)
+  std::string mesh_path;
+  geometry::TriangleMesh mesh;  ///< object frame [m]
+  geometry::MeshProperties properties;
+  std::shared_ptr<const geometry::Surface> surface;
+  double mass = 0.0;      ///< [kg]
+  double friction = 0.0;  ///< mu against the fingers
+  std::vector<std::string> notes;  ///< defaults the loader used
+};
+
+/// Loads `path`: a tvmmp-object/1 YAML (mesh relative to it; mass, or density; friction; scale),
+/// or any mesh assimp reads. A mesh named by a config in `objects_dir` (its mesh resolves to the
+/// same file) takes that config; otherwise the default density and friction, noted. Throws
+/// Error "<file>: ..." for a missing or broken file, an open mesh (no volume, no surface
+/// normals), a non-positive mass or friction.
+ObjectModel LoadObject(const std::string& path, const std::string& objects_dir = "");
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,97 @@
+// plan-grasp's engine. OMPL samples hand configurations (joints, and the wrist pose for a free
+// hand) through a valid-state sampler that picks contact locations on the object's surface
+// and solves IK to touch them with the fingertips; FCL checks that nothing penetrates the
+// object, the table or another finger and that every fingertip is in the contact band; the
+// metric scores each grasp by TVMMP (one workspace per thread, on all cores); the best grasps
+// are followed along the task's trajectory, an OMPL planner finds the approach from the open
+// pose, and NLopt moves the contacts on the surface to raise the minimum TVMMP along the
+// trajectory.
+//
+// Frames and units: world frame, SI units. The table is the plane z = table height; the
+// object starts resting on it.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/geometry/collision.h"
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/metric/grasp_system.h"
+#include "tvmmp/planner/object.h"
+#include "tvmmp/planner/task.h"
+
+namespace tvmmp::planner {
+
+struct PlannerOptions {
+  std::uint64_t seed = 1;
+  int max_candidates = 1000;       ///< candidates sampled (each: contacts, IK, checks, TVMMP)
+  double time_limit = 60.0;        ///< [s] for the whole run; sampling stops when it is reached
+  int threads = 0;                 ///< 0: all cores
+  int profile_candidates = 128;     ///< best-scored grasps followed along the trajectory
+  int refine_evaluations = 60;     ///< NLopt objective evaluations (0: no refinement)
+  double refine_step = 0.01;       ///< [m]: the contacts move within +-2 steps on the surface
+  double approach_time = 0.25;     ///< [s] per OMPL query (per finger for a fixed hand)
+  geometry::ContactBand band;      ///< contact band and penetration tolerance
+  std::ostream* progress = nullptr;  ///< progress lines (candidates, best so far), or none
+};
+
+struct PlannedContact {
+  std::string finger, link;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world, on the object surface [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< world, unit, into the object
+  ContactState state = ContactState::kF;
+  bool environment = false;  ///< a table D-point
+};
+
+struct ProfilePoint {
+  double s = 0.0;      ///< 0..1 along the trajectory
+  double tvmmp = 0.0;  ///< [m/s or rad/s, as the RVDS]
+};
+
+struct PlanResult {
+  bool ok = false;
+  std::string reason;           ///< why no grasp, when not ok
+  /// No candidate could even touch the object (no reachable surface point, or IK failed for
+  /// all): the hand cannot reach it, an input problem rather than a search outcome.
+  bool unreachable = false;
+  std::uint64_t seed = 0;
+  double tvmmp = 0.0;           ///< at the start pose
+  double min_tvmmp = 0.0;       ///< over the trajectory
+  std::vector<ProfilePoint> profile;
+  Eigen::VectorXd q;            ///< joint angles at the start pose
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< the hand's base (wrist) pose
+  Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();
+  std::vector<PlannedContact> contacts;  ///< fingers, then table D-points; start pose
+  std::vector<Eigen::VectorXd> approach_path;        ///< joint waypoints, open pose to grasp
+  std::vector<Eigen::Isometry3d> approach_base;      ///< wrist poses along it (free hands)
+  GraspSystem system;           ///< the start-pose grasp, as scored
+  double object_mass = 0.0;
+  double table_height = 0.0;
+  int sampled = 0, scored = 0;
+  std::map<std::string, int> rejected;  ///< by reason
+  std::string stopped_by;       ///< "max_candidates" or "time_limit"
+  double refine_before = 0.0, refine_after = 0.0;
+  int refine_evaluations = 0;
+  double seconds_to_first_valid = -1.0;
+  std::map<std::string, double> timings;  ///< [s]: sampling, profile, approach, refinement, total
+  std::vector<std::string> notes;
+};
+
+/// Plans a grasp. Bad input (a task naming a finger the hand lacks, an open pose that collides)
+/// throws Error; finding nothing is a result (ok = false with the reason and the counts).
+PlanResult PlanGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task,
+                     const PlannerOptions& options = {});
+
+/// The start pose of the object for a task: resting on the table at the task's xy and yaw.
+Eigen::Isometry3d RestingPose(const ObjectModel& object, const Task& task, double table_height);
+
+/// Where the resting object touches the table: the corners of its support polygon (world).
+std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eigen::Isometry3d& pose,
+                                           double table_height);
+
+}  // namespace tvmmp::planner

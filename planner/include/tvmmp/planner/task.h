@@ -1,0 +1,52 @@
+// What a grasp is for (`format: tvmmp-task/1`, configs/tasks/): where the object rests on the
+// table, the wrenches to hold (REFS), the velocity directions to keep (RVDS), the trajectory of
+// the object, and the contact model. SI units; twists [v; w] and wrenches [f; m] about the
+// object's origin in the world frame.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/metric/grasp_system.h"
+#include "tvmmp/metric/types.h"
+
+namespace tvmmp::planner {
+
+struct Task {
+  std::string name;
+  std::string source;
+  Eigen::Vector2d object_xy = Eigen::Vector2d::Zero();  ///< where the object rests [m]
+  double object_yaw = 0.0;                              ///< about world z [rad]
+  double mass = -1.0;          ///< [kg]; < 0: the object's
+  double friction = -1.0;      ///< mu at the fingers; < 0: the object's
+  bool table_height_given = false;
+  double table_height = 0.0;   ///< world z [m]; default: the hand's (fixed) or 0 (free)
+  bool weight = true;          ///< the weight (0, 0, -m g, 0, 0, 0) is in REFS
+  std::vector<VectorXd> disturbances;  ///< REFS = {weight + d} for each d (6 numbers) [N, N m]
+  std::vector<VectorXd> rvds;          ///< RVDS vertices (6 numbers each)
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< of the object over the trajectory [m]
+  double rotation_z = 0.0;     ///< about world z through the object's origin over the trajectory [rad]
+  int steps = 0;               ///< waypoints after the start (0: the start pose only)
+  ContactState default_state = ContactState::kF;
+  std::map<std::string, ContactState> finger_states;  ///< per finger name
+  bool table_contact = true;   ///< D-points where the resting object touches the table, at the start
+  int friction_cone_sides = 8;
+
+  /// REFS vertices for an object of mass m [kg].
+  std::vector<VectorXd> Refs(double m) const;
+  /// The object pose at s in [0, 1] given the start pose.
+  Eigen::Isometry3d PoseAt(const Eigen::Isometry3d& start, double s) const;
+  ContactState StateOf(const std::string& finger) const;
+};
+
+/// Reads a task file. Throws Error "<file>: <field>: ..." on anything malformed.
+Task LoadTask(const std::string& path);
+
+/// NAME (no '/' and no extension) -> `dir`/NAME.yaml; anything else is a path. Throws Error
+/// "unknown <kind> 'NAME' (known: ...)" for a name without a file.
+std::string ResolveNamed(const std::string& name_or_path, const std::string& dir, const std::string& kind);
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,101 @@
+#include "tvmmp/planner/object.h"
+
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+
+#include "tvmmp/error.h"
+#include "tvmmp/yaml_fields.h"
+
+namespace tvmmp::planner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool IsYaml(const std::string& path) {
+  const std::string e = fs::path(path).extension().string();
+  return e == ".yaml" || e == ".yml";
+}
+
+void Finish(ObjectModel* o, double scale) {
+  geometry::MeshLoadOptions opt;
+  opt.scale = scale;
+  o->mesh = geometry::LoadMesh(o->mesh_path, opt);
+  o->properties = geometry::Analyze(o->mesh);
+  if (!o->properties.closed || !o->properties.oriented) {
+    throw Error(o->mesh_path + ": the mesh is not closed and consistently oriented, so it has no inside (the planner needs "
+                "a volume and outward normals)");
+  }
+  o->surface = std::make_shared<geometry::Surface>(o->mesh);
+}
+
+}  // namespace
+
+ObjectModel LoadObject(const std::string& path, const std::string& objects_dir) {
+  if (!fs::exists(path)) throw Error(path + ": no such object file");
+  ObjectModel o;
+  o.source = path;
+  o.name = fs::path(path).stem().string();
+  std::string config = IsYaml(path) ? path : "";
+  if (config.empty() && !objects_dir.empty() && fs::is_directory(objects_dir)) {
+    // A shipped mesh takes its shipped config.
+    for (const auto& e : fs::directory_iterator(objects_dir)) {
+      if (!IsYaml(e.path().string())) continue;
+      try {
+        const YAML::Node n = YAML::LoadFile(e.path().string());
+        if (!n["mesh"]) continue;
+        const fs::path m = fs::path(e.path()).parent_path() / n["mesh"].as<std::string>();
+        if (fs::exists(m) && fs::equivalent(m, path)) config = e.path().string();
+      } catch (const YAML::Exception&) {
+      }
+      if (!config.empty()) break;
+    }
+  }
+  double scale = 1.0;
+  double density = -1.0;
+  o.mass = -1.0;
+  o.friction = kDefaultFriction;
+  if (config.empty()) {
+    o.mesh_path = path;
+  } else {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(config);
+    } catch (const YAML::Exception& e) {
+      throw Error(config + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    try {
+      yaml::CheckKeys(root, "", {"format", "mesh", "mass", "density", "friction", "scale"});
+      if (!root["format"] || root["format"].Scalar() != "tvmmp-object/1") yaml::Fail("format", "expected 'tvmmp-object/1'");
+      if (!root["mesh"]) yaml::Fail("mesh", "missing");
+      o.mesh_path = (fs::path(config).parent_path() / root["mesh"].as<std::string>()).lexically_normal().string();
+      if (root["mass"] && root["density"]) yaml::Fail("mass", "give mass or density, not both");
+      if (root["mass"]) o.mass = yaml::Number(root["mass"], "mass");
+      if (root["density"]) density = yaml::Number(root["density"], "density");
+      if (root["friction"]) o.friction = yaml::Number(root["friction"], "friction");
+      if (root["scale"]) scale = yaml::Number(root["scale"], "scale");
+      if (root["mass"] && !(o.mass > 0)) yaml::Fail("mass", root["mass"].Scalar() + " must be positive");
+      if (root["density"] && !(density > 0)) yaml::Fail("density", root["density"].Scalar() + " must be positive");
+      if (!(o.friction > 0)) yaml::Fail("friction", root["friction"].Scalar() + " must be positive");
+      if (!(scale > 0)) yaml::Fail("scale", root["scale"].Scalar() + " must be positive");
+      if (!fs::exists(o.mesh_path)) yaml::Fail("mesh", "'" + o.mesh_path + "' does not exist");
+    } catch (const Error& e) {
+      throw Error(config + ": " + e.what());
+    }
+    o.name = fs::path(config).stem().string();
+    if (!root["mass"] && !root["density"]) density = kDefaultDensity;
+    if (!root["friction"]) o.notes.push_back("object '" + o.name + "': no friction given, mu = 0.5");
+  }
+  Finish(&o, scale);
+  if (o.mass < 0) {
+    if (density < 0) {
+      density = kDefaultDensity;
+      o.notes.push_back("object '" + o.name + "': no object config, density 500 kg/m^3 and mu 0.5 assumed");
+    }
+    o.mass = density * o.properties.volume;
+  }
+  return o;
+}
+
+}  // namespace tvmmp::planner

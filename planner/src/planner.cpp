@@ -1,0 +1,977 @@
+#include "tvmmp/planner/planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <ostream>
+#include <random>
+#include <set>
+#include <thread>
+
+#include <nlopt.hpp>
+#include <ompl/base/ValidStateSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include "scene.h"
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/grasp_builder.h"
+#include "tvmmp/metric/measure.h"
+
+namespace tvmmp::planner {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using geometry::Hand;
+using geometry::HandState;
+using Clock = std::chrono::steady_clock;
+
+Eigen::Isometry3d RestingPose(const ObjectModel& object, const Task& task, double table_height) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(task.object_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double z_min = (T.linear() * object.mesh.vertices).row(2).minCoeff();
+  T.translation() << task.object_xy.x(), task.object_xy.y(), table_height - z_min;
+  return T;
+}
+
+std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eigen::Isometry3d& pose, double table_height) {
+  const Eigen::Matrix3Xd V = pose * object.mesh.vertices;
+  const double z_min = V.row(2).minCoeff();
+  const double tol = 1e-6 * std::max(1.0, (V.rowwise().maxCoeff() - V.rowwise().minCoeff()).norm());
+  std::vector<Eigen::Vector2d> pts;
+  for (Eigen::Index i = 0; i < V.cols(); ++i) {
+    if (V(2, i) <= z_min + tol) pts.emplace_back(V(0, i), V(1, i));
+  }
+  // The support polygon: the 2-D convex hull of the lowest vertices (monotone chain).
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end(), [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+              return (a - b).norm() <= tol;
+            }),
+            pts.end());
+  std::vector<Eigen::Vector2d> hull;
+  if (pts.size() <= 2) {
+    hull = pts;
+  } else {
+    auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+    };
+    std::vector<Eigen::Vector2d> h(2 * pts.size());
+    size_t k = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= tol * tol) --k;
+      h[k++] = pts[i];
+    }
+    for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+      while (k >= t && cross(h[k - 2], h[k - 1], pts[i - 1]) <= tol * tol) --k;
+      h[k++] = pts[i - 1];
+    }
+    h.resize(k - 1);
+    hull = h;
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector2d& p : hull) out.emplace_back(p.x(), p.y(), table_height);
+  return out;
+}
+
+namespace {
+
+// A contact on the object in its own frame: the point and the outward surface normal.
+struct LocalContact {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(), outward = Eigen::Vector3d::UnitZ();
+};
+
+// One finger touching the object: its contact and its joints (the finger's dofs, in order).
+struct Placement {
+  LocalContact contact;
+  Eigen::VectorXd q;
+};
+
+struct Candidate {
+  std::string reject;  // empty: valid
+  Eigen::VectorXd q;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  std::vector<LocalContact> contacts;  // one per finger
+  std::vector<int> placement;          // fixed hands: the library entry of each finger
+  double tvmmp = 0.0;
+};
+
+std::uint64_t Mix(std::uint64_t x) {  // splitmix64
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Everything the workers share, read-only.
+struct Problem {
+  const Hand& hand;
+  const ObjectModel& object;
+  const Task& task;
+  const PlannerOptions& options;
+  Eigen::Isometry3d start;  // object pose at s = 0
+  double table_height = 0.0;
+  double mass = 0.0, mu = 0.0;
+  std::vector<Eigen::Vector3d> table_points;
+  std::vector<geometry::SurfacePoint> pool;  // object frame
+  std::vector<double> reach;                 // per finger: max distance first joint -> tip centre
+  Eigen::Vector3d grasp_center_local;        // free hands: mean fingertip at mid pose, base frame
+  double object_radius = 0.0;
+  Eigen::Vector3d object_center_local;       // bounding-box centre, object frame
+  bool free_hand = false;
+  std::vector<std::vector<Placement>> library;  // fixed hands: valid placements per finger
+  std::vector<geometry::IkFloorPoint> floor;    // link points IK keeps above the table
+
+  Problem(const Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt) : hand(h), object(o), task(t), options(opt) {}
+};
+
+// First movable joint of a finger: the origin its reach is measured from.
+int FirstJoint(const Hand& hand, int finger) { return hand.dof_joint[hand.fingers[finger].dofs.front()]; }
+
+class Worker {
+ public:
+  explicit Worker(const Problem& p)
+      : p_(p), scene_(p.hand, p.object, p.table_height, p.options.band), touching_(p.hand.fingers.size(), true) {
+    scene_.SetObject(p.start);
+  }
+
+  Scene& scene() { return scene_; }
+
+  // IK putting every fingertip sphere on its contact (world), from q0.
+  geometry::IkResult Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0) {
+    std::vector<geometry::IkTarget> targets;
+    for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
+      const geometry::Finger& fi = p_.hand.fingers[f];
+      geometry::IkTarget t;
+      t.link = fi.tip_link;
+      t.point = fi.tip_point;
+      t.target = points[f];
+      t.object_normal = inward[f];
+      t.offset = fi.tip_radius;
+      targets.push_back(t);
+    }
+    return geometry::SolveIk(p_.hand, base, targets, q0, IkOpts());
+  }
+
+  // The metric's system for the hand at (q, base) touching the object (pose T) at its contacts.
+  GraspSystem System(const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::Isometry3d& T,
+                     const std::vector<LocalContact>& contacts, bool with_table) const {
+    geometry::GraspSpec g;
+    g.q = q;
+    g.base = base;
+    g.object_pose = T;
+    for (size_t f = 0; f < contacts.size(); ++f) {
+      geometry::ContactSpec c;
+      c.name = p_.hand.fingers[f].name;
+      c.link = p_.hand.links[p_.hand.fingers[f].tip_link].name;
+      c.position = T * contacts[f].point;
+      c.normal = -(T.linear() * contacts[f].outward);
+      c.state = p_.task.StateOf(c.name);
+      c.mu = p_.mu;
+      g.contacts.push_back(c);
+    }
+    if (with_table && p_.task.table_contact) {
+      for (size_t k = 0; k < p_.table_points.size(); ++k) {
+        g.contacts.push_back(geometry::EnvironmentContact("table_" + std::to_string(k), p_.table_points[k]));
+      }
+    }
+    g.refs = p_.task.Refs(p_.mass);
+    g.rvds = p_.task.rvds;
+    g.friction_cone_sides = p_.task.friction_cone_sides;
+    return geometry::BuildGraspSystem(p_.hand, g);
+  }
+
+  // TVMMP, or the reject reason.
+  std::string Score(const GraspSystem& s, double* tvmmp) {
+    measure_.Evaluate(s, {}, &result_);
+    if (result_.status == LpStatus::kOptimal) {
+      *tvmmp = result_.tvmmp;
+      return "";
+    }
+    return result_.status == LpStatus::kInfeasible ? "cannot_hold" : result_.status == LpStatus::kUnbounded ? "unbounded" : "lp_failed";
+  }
+
+  Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const {
+    std::normal_distribution<double> n01(0.0, 1.0);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const Eigen::Vector3d c = p_.start * p_.object_center_local;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      Eigen::Quaterniond q(n01(rng), n01(rng), n01(rng), n01(rng));
+      q.normalize();
+      Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+      B.linear() = q.toRotationMatrix();
+      const Eigen::Vector3d offset = 0.3 * p_.object_radius * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      B.translation() = c + offset - B.linear() * p_.grasp_center_local;
+      // Above the table, the wrist above the object's centre (a grasp from above or the side).
+      if (B.translation().z() < c.z() || B.translation().z() < p_.table_height + 0.05) continue;
+      return B;
+    }
+    Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+    B.translation() = c + Eigen::Vector3d(0, 0, 0.2);
+    return B;
+  }
+
+  Candidate Generate(int index) {
+    std::mt19937_64 rng(Mix(p_.options.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(index)));
+    Candidate c;
+    c.base = p_.free_hand ? SampleWrist(rng) : p_.hand.base_pose;
+    const size_t F = p_.hand.fingers.size();
+    c.contacts.resize(F);
+    c.q = p_.hand.open_pose;
+    if (!p_.library.empty()) {
+      // A fixed hand: one placement per finger from the fingers' libraries.
+      for (size_t f = 0; f < F; ++f) {
+        const std::vector<Placement>& lib = p_.library[f];
+        if (lib.empty()) {
+          c.reject = "finger_cannot_touch";
+          return c;
+        }
+        const size_t idx = std::uniform_int_distribution<size_t>(0, lib.size() - 1)(rng);
+        const Placement& pl = lib[idx];
+        c.placement.push_back(static_cast<int>(idx));
+        c.contacts[f] = pl.contact;
+        for (size_t k = 0; k < p_.hand.fingers[f].dofs.size(); ++k) c.q[p_.hand.fingers[f].dofs[k]] = pl.q[k];
+      }
+    } else {
+      // A free hand: each finger placed for this wrist, a few attempts each.
+      for (size_t f = 0; f < F; ++f) {
+        Placement pl;
+        const std::string why = Place(static_cast<int>(f), c.base, c.q, rng, 12, &pl);
+        if (!why.empty()) {
+          c.reject = why;
+          return c;
+        }
+        c.contacts[f] = pl.contact;
+        for (size_t k = 0; k < p_.hand.fingers[f].dofs.size(); ++k) c.q[p_.hand.fingers[f].dofs[k]] = pl.q[k];
+      }
+    }
+    scene_.SetObject(p_.start);
+    scene_.SetHand(geometry::ForwardKinematics(p_.hand, c.q, c.base));
+    c.reject = scene_.Check(touching_);
+    if (!c.reject.empty()) return c;
+    c.reject = Score(System(c.q, c.base, p_.start, c.contacts, true), &c.tvmmp);
+    return c;
+  }
+
+  geometry::IkOptions IkOpts() const {
+    geometry::IkOptions o;
+    o.position_tolerance = 2e-6;
+    o.max_iterations = 100;
+    o.floor = p_.floor;
+    o.floor_height = p_.table_height;
+    return o;
+  }
+
+  // One finger on the object: a reachable surface point facing the finger, IK from a random
+  // pose, the finger's own checks (table, object, its tip in the band); `attempts` tries.
+  std::string Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
+                    Placement* out) {
+    const geometry::Finger& fi = p_.hand.fingers[f];
+    const HandState open = geometry::ForwardKinematics(p_.hand, q_rest, base);
+    const Eigen::Vector3d origin = open.joint_origin[FirstJoint(p_.hand, f)];
+    std::uniform_int_distribution<size_t> pick(0, p_.pool.size() - 1);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::string last = "no_reachable_surface";
+    scene_.SetObject(p_.start);
+    for (int attempt = 0; attempt < attempts; ++attempt) {
+      const geometry::SurfacePoint* sp = nullptr;
+      for (int k = 0; k < 200 && !sp; ++k) {
+        const geometry::SurfacePoint& cand = p_.pool[pick(rng)];
+        const Eigen::Vector3d w = p_.start * cand.position, n = p_.start.linear() * cand.normal;
+        const Eigen::Vector3d centre = w + fi.tip_radius * n;
+        if ((centre - origin).norm() > p_.reach[f] || n.dot(origin - w) <= 0.0) continue;
+        if (centre.z() < p_.table_height + fi.tip_radius) continue;
+        sp = &cand;
+      }
+      if (!sp) return last;
+      Eigen::VectorXd q0 = q_rest;
+      for (int i : fi.dofs) q0[i] = p_.hand.dof(i).lower + u(rng) * (p_.hand.dof(i).upper - p_.hand.dof(i).lower);
+      const Eigen::Vector3d w = p_.start * sp->position, inward = -(p_.start.linear() * sp->normal);
+      const geometry::IkResult ik = TouchOne(base, f, w, inward, q0);
+      if (!ik.reached) {
+        last = "ik_unreachable";
+        continue;
+      }
+      scene_.SetHand(geometry::ForwardKinematics(p_.hand, ik.q, base));
+      const std::string why = scene_.CheckFinger(f, true);
+      if (!why.empty()) {
+        last = why;
+        continue;
+      }
+      out->contact = {sp->position, sp->normal};
+      out->q.resize(static_cast<int>(fi.dofs.size()));
+      for (size_t k = 0; k < fi.dofs.size(); ++k) out->q[static_cast<int>(k)] = ik.q[fi.dofs[k]];
+      return "";
+    }
+    return last;
+  }
+
+  // IK of one fingertip sphere onto a contact (world), from q0.
+  geometry::IkResult TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
+                              const Eigen::VectorXd& q0) {
+    const geometry::Finger& fi = p_.hand.fingers[f];
+    geometry::IkTarget t;
+    t.link = fi.tip_link;
+    t.point = fi.tip_point;
+    t.target = point;
+    t.object_normal = inward;
+    t.offset = fi.tip_radius;
+    return geometry::SolveIk(p_.hand, base, {t}, q0, IkOpts());
+  }
+
+  // TVMMP along the trajectory: the contacts move with the object, a fixed hand's fingers follow
+  // by IK, a free hand's wrist moves with the object. Empty reason when every waypoint is valid.
+  std::string Profile(const Candidate& c, std::vector<ProfilePoint>* profile, std::string* detail = nullptr) {
+    profile->clear();
+    const int steps = p_.task.steps;
+    Eigen::VectorXd q = c.q;
+    for (int k = 0; k <= steps; ++k) {
+      const double s = steps == 0 ? 0.0 : static_cast<double>(k) / steps;
+      const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, s);
+      const Eigen::Isometry3d base = p_.free_hand ? Eigen::Isometry3d(T * p_.start.inverse() * c.base) : c.base;
+      if (k > 0) {
+        std::vector<Eigen::Vector3d> points, inward;
+        for (const LocalContact& lc : c.contacts) {
+          points.push_back(T * lc.point);
+          inward.push_back(-(T.linear() * lc.outward));
+        }
+        const geometry::IkResult ik = Touch(base, points, inward, q);
+        if (!ik.reached) {
+          if (detail) *detail = "at s = " + std::to_string(s) + ": " + ik.reason;
+          return "trajectory_unreachable";
+        }
+        q = ik.q;
+        scene_.SetObject(T);
+        scene_.SetHand(geometry::ForwardKinematics(p_.hand, q, base));
+        std::string what;
+        const std::string why = scene_.Check(touching_, &what);
+        scene_.SetObject(p_.start);
+        if (!why.empty()) {
+          if (detail) *detail = "at s = " + std::to_string(s) + ": " + what;
+          return "trajectory_" + why;
+        }
+      }
+      double t = 0.0;
+      const std::string why = Score(System(q, base, T, c.contacts, k == 0), &t);
+      if (!why.empty()) {
+        if (detail) *detail = "at s = " + std::to_string(s) + ": TVMMP " + why;
+        return "trajectory_" + why;
+      }
+      profile->push_back({s, t});
+    }
+    return "";
+  }
+
+  // A contact moved by (a, b) in its tangent plane and put back on the surface (object frame).
+  LocalContact Moved(const LocalContact& c, double a, double b) const {
+    const Eigen::Vector3d n = c.outward;
+    const Eigen::Vector3d e = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t1 = (e - e.dot(n) * n).normalized(), t2 = n.cross(t1);
+    const geometry::SurfacePoint sp = p_.object.surface->Closest(c.point + a * t1 + b * t2);
+    return {sp.position, sp.normal};
+  }
+
+ private:
+  const Problem& p_;
+  Scene scene_;
+  MeasureWorkspace measure_;
+  MeasureResult result_;
+  std::vector<bool> touching_;
+};
+
+double MinOf(const std::vector<ProfilePoint>& profile) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const ProfilePoint& p : profile) m = std::min(m, p.tvmmp);
+  return profile.empty() ? 0.0 : m;
+}
+
+// ---- OMPL: the configuration space (joints; SE(3) x joints for a free hand)
+
+ob::StateSpacePtr MakeSpace(const Problem& p, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const int n = p.hand.num_dofs();
+  auto joints = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds jb(n);
+  for (int i = 0; i < n; ++i) {
+    jb.setLow(i, p.hand.dof(i).lower);
+    jb.setHigh(i, std::max(p.hand.dof(i).upper, p.hand.dof(i).lower + 1e-9));
+  }
+  joints->setBounds(jb);
+  if (!p.free_hand) return joints;
+  auto se3 = std::make_shared<ob::SE3StateSpace>();
+  ob::RealVectorBounds wb(3);
+  for (int k = 0; k < 3; ++k) {
+    wb.setLow(k, std::min(a.translation()[k], b.translation()[k]) - 0.15);
+    wb.setHigh(k, std::max(a.translation()[k], b.translation()[k]) + 0.15);
+  }
+  wb.setLow(2, std::max(wb.low[2], p.table_height));
+  se3->setBounds(wb);
+  auto space = std::make_shared<ob::CompoundStateSpace>();
+  space->addSubspace(se3, 1.0);
+  space->addSubspace(joints, 1.0);
+  return space;
+}
+
+void ToState(const Problem& p, const Eigen::Isometry3d& base, const Eigen::VectorXd& q, ob::State* s) {
+  ob::RealVectorStateSpace::StateType* joints;
+  if (p.free_hand) {
+    auto* cs = s->as<ob::CompoundState>();
+    auto* w = cs->as<ob::SE3StateSpace::StateType>(0);
+    w->setXYZ(base.translation().x(), base.translation().y(), base.translation().z());
+    const Eigen::Quaterniond r(base.linear());
+    w->rotation().x = r.x();
+    w->rotation().y = r.y();
+    w->rotation().z = r.z();
+    w->rotation().w = r.w();
+    joints = cs->as<ob::RealVectorStateSpace::StateType>(1);
+  } else {
+    joints = s->as<ob::RealVectorStateSpace::StateType>();
+  }
+  for (int i = 0; i < q.size(); ++i) joints->values[i] = q[i];
+}
+
+void FromState(const Problem& p, const ob::State* s, Eigen::Isometry3d* base, Eigen::VectorXd* q) {
+  const ob::RealVectorStateSpace::StateType* joints;
+  *base = p.hand.base_pose;
+  if (p.free_hand) {
+    const auto* cs = s->as<ob::CompoundState>();
+    const auto* w = cs->as<ob::SE3StateSpace::StateType>(0);
+    base->setIdentity();
+    base->translation() << w->getX(), w->getY(), w->getZ();
+    base->linear() = Eigen::Quaterniond(w->rotation().w, w->rotation().x, w->rotation().y, w->rotation().z).normalized().toRotationMatrix();
+    joints = cs->as<ob::RealVectorStateSpace::StateType>(1);
+  } else {
+    joints = s->as<ob::RealVectorStateSpace::StateType>();
+  }
+  q->resize(p.hand.num_dofs());
+  for (int i = 0; i < q->size(); ++i) (*q)[i] = joints->values[i];
+}
+
+// The valid-state sampler of grasp configurations: contact locations on the surface, IK to touch
+// them, the scene's checks and a TVMMP score. One per worker; `next` numbers the candidates so
+// every candidate is reproducible from the seed alone.
+class GraspStateSampler : public ob::ValidStateSampler {
+ public:
+  GraspStateSampler(const ob::SpaceInformation* si, const Problem& p, Worker* w) : ob::ValidStateSampler(si), p_(p), w_(w) {
+    name_ = "grasp contacts + IK";
+  }
+  bool sample(ob::State* state) override {
+    last = w_->Generate(next);
+    if (!last.reject.empty()) return false;
+    ToState(p_, last.base, last.q, state);
+    return si_->satisfiesBounds(state);
+  }
+  bool sampleNear(ob::State* state, const ob::State*, double) override { return sample(state); }
+
+  int next = 0;
+  Candidate last;
+
+ private:
+  const Problem& p_;
+  Worker* w_;
+};
+
+// The approach from the open pose (a free hand: backed off from the object) to the grasp.
+// One OMPL query: RRT-Connect in `space` from `start` to `goal`, the path simplified.
+bool Connect(const ob::StateSpacePtr& space, const ob::StateValidityCheckerFn& valid, const std::function<void(ob::State*)>& set_start,
+             const std::function<void(ob::State*)>& set_goal, double seconds, og::PathGeometric* out) {
+  og::SimpleSetup ss(space);
+  ss.setStateValidityChecker(valid);
+  ss.getSpaceInformation()->setStateValidityCheckingResolution(0.005);
+  ob::ScopedState<> start(space), goal(space);
+  set_start(start.get());
+  set_goal(goal.get());
+  if (!valid(start.get()) || !valid(goal.get())) return false;
+  ss.setStartAndGoalStates(start, goal);
+  ss.setPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
+  if (ss.solve(seconds) != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  og::PathGeometric& g = ss.getSolutionPath();
+  og::PathSimplifier(ss.getSpaceInformation()).reduceVertices(g);
+  *out = g;
+  return true;
+}
+
+// The approach from the open pose to the grasp, collision-free. A fixed hand's fingers share no
+// joint, so they move one after the other, each planned in its own joint space with the others
+// still (the earlier ones already at the grasp): `failed_finger` names the one that found no
+// way. A free hand comes in from backed off along the line from the object to the wrist,
+// planned in SE(3) x joints.
+bool Approach(const Problem& p, Worker* w, const Candidate& c, std::vector<Eigen::VectorXd>* path,
+              std::vector<Eigen::Isometry3d>* bases, int* failed_finger = nullptr) {
+  const std::vector<bool> none(p.hand.fingers.size(), false);
+  w->scene().SetObject(p.start);
+  path->clear();
+  bases->clear();
+  if (!p.free_hand) {
+    Eigen::VectorXd q = p.hand.open_pose;
+    path->push_back(q);
+    bases->push_back(c.base);
+    for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
+      const std::vector<int>& dofs = p.hand.fingers[f].dofs;
+      const int n = static_cast<int>(dofs.size());
+      auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+      ob::RealVectorBounds jb(n);
+      for (int k = 0; k < n; ++k) {
+        jb.setLow(k, p.hand.dof(dofs[k]).lower);
+        jb.setHigh(k, std::max(p.hand.dof(dofs[k]).upper, p.hand.dof(dofs[k]).lower + 1e-9));
+      }
+      space->setBounds(jb);
+      auto with = [&](const ob::State* s) {
+        Eigen::VectorXd x = q;
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        for (int k = 0; k < n; ++k) x[dofs[k]] = v->values[k];
+        return x;
+      };
+      auto valid = [&](const ob::State* s) {
+        w->scene().SetHand(geometry::ForwardKinematics(p.hand, with(s), c.base));
+        return w->scene().Check(none).empty();
+      };
+      auto set = [&](const Eigen::VectorXd& src) {
+        return [&, src](ob::State* s) {
+          for (int k = 0; k < n; ++k) s->as<ob::RealVectorStateSpace::StateType>()->values[k] = src[dofs[k]];
+        };
+      };
+      og::PathGeometric g(std::make_shared<ob::SpaceInformation>(space));
+      if (!Connect(space, valid, set(q), set(c.q), p.options.approach_time, &g)) {
+        if (failed_finger) *failed_finger = static_cast<int>(f);
+        return false;
+      }
+      for (size_t i = 1; i < g.getStateCount(); ++i) {
+        q = with(g.getState(i));
+        path->push_back(q);
+        bases->push_back(c.base);
+      }
+      for (int k = 0; k < n; ++k) q[dofs[k]] = c.q[dofs[k]];
+    }
+    return true;
+  }
+  Eigen::Isometry3d start_base = c.base;
+  const Eigen::Vector3d away = (c.base.translation() - p.start * p.object_center_local).normalized();
+  start_base.translation() += (p.object_radius + 0.1) * away;
+  const ob::StateSpacePtr space = MakeSpace(p, start_base, c.base);
+  auto valid = [&](const ob::State* s) {
+    Eigen::Isometry3d b;
+    Eigen::VectorXd q;
+    FromState(p, s, &b, &q);
+    w->scene().SetHand(geometry::ForwardKinematics(p.hand, q, b));
+    return w->scene().Check(none).empty();
+  };
+  og::PathGeometric g(std::make_shared<ob::SpaceInformation>(space));
+  if (!Connect(
+          space, valid, [&](ob::State* s) { ToState(p, start_base, p.hand.open_pose, s); },
+          [&](ob::State* s) { ToState(p, c.base, c.q, s); }, 4 * p.options.approach_time, &g)) {
+    return false;
+  }
+  for (size_t i = 0; i < g.getStateCount(); ++i) {
+    Eigen::Isometry3d b;
+    Eigen::VectorXd q;
+    FromState(p, g.getState(i), &b, &q);
+    path->push_back(q);
+    bases->push_back(b);
+  }
+  return true;
+}
+
+double Elapsed(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  if (hand.fingers.empty()) throw Error("hand '" + hand.name + "' has no fingers to grasp with");
+  for (const auto& kv : task.finger_states) {
+    if (hand.FindFinger(kv.first) < 0) {
+      throw Error(task.source + ": contacts.fingers." + kv.first + ": hand '" + hand.name + "' has no finger '" + kv.first + "'");
+    }
+  }
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+
+  Problem p(hand, object, task, options);
+  p.free_hand = hand.mount == geometry::Mount::kFree;
+  p.table_height = task.table_height_given ? task.table_height : (p.free_hand ? 0.0 : hand.table_height);
+  p.start = RestingPose(object, task, p.table_height);
+  p.mass = task.mass > 0 ? task.mass : object.mass;
+  p.mu = task.friction > 0 ? task.friction : object.friction;
+  p.table_points = TableContacts(object, p.start, p.table_height);
+  // IK keeps the links' shapes above the table: capsule and cylinder ends and middles, sphere
+  // centres with their radii; box and mesh bounding-box corners.
+  for (size_t l = 0; l < hand.links.size(); ++l) {
+    for (const geometry::LinkCollision& c : hand.links[l].collision) {
+      const geometry::LinkShape& sh = c.shape;
+      auto add = [&](const Eigen::Vector3d& local, double radius) {
+        p.floor.push_back({static_cast<int>(l), c.origin * local, radius});
+      };
+      switch (sh.type) {
+        case geometry::LinkShape::Type::kSphere: add(Eigen::Vector3d::Zero(), sh.radius); break;
+        case geometry::LinkShape::Type::kCapsule:
+        case geometry::LinkShape::Type::kCylinder:
+          for (double z : {-0.5, 0.0, 0.5}) add(Eigen::Vector3d(0, 0, z * sh.length), sh.radius);
+          break;
+        case geometry::LinkShape::Type::kBox:
+        case geometry::LinkShape::Type::kMesh: {
+          Eigen::Vector3d lo_b = -0.5 * sh.size, hi_b = 0.5 * sh.size;
+          if (sh.type == geometry::LinkShape::Type::kMesh) {
+            lo_b = sh.mesh.vertices.rowwise().minCoeff();
+            hi_b = sh.mesh.vertices.rowwise().maxCoeff();
+          }
+          for (int k = 0; k < 8; ++k) {
+            add(Eigen::Vector3d(k & 1 ? hi_b.x() : lo_b.x(), k & 2 ? hi_b.y() : lo_b.y(), k & 4 ? hi_b.z() : lo_b.z()), 0.0);
+          }
+          break;
+        }
+      }
+    }
+  }
+  const Eigen::Vector3d lo = object.mesh.vertices.rowwise().minCoeff(), hi = object.mesh.vertices.rowwise().maxCoeff();
+  p.object_center_local = 0.5 * (lo + hi);
+  p.object_radius = 0.5 * (hi - lo).norm();
+  {
+    std::mt19937_64 rng(Mix(options.seed));
+    p.pool = object.surface->Sample(4000, rng);
+    // Reach of each finger: the largest first-joint-to-tip distance over random poses.
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    p.reach.assign(hand.fingers.size(), 0.0);
+    Eigen::VectorXd mid = 0.5 * (hand.LowerLimits() + hand.UpperLimits());
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    const HandState sm = geometry::ForwardKinematics(hand, mid, Eigen::Isometry3d::Identity());
+    for (const geometry::Finger& f : hand.fingers) centre += sm.link_pose[f.tip_link] * f.tip_point;
+    p.grasp_center_local = centre / static_cast<double>(hand.fingers.size());
+    for (int k = 0; k < 400; ++k) {
+      Eigen::VectorXd q(hand.num_dofs());
+      for (int i = 0; i < hand.num_dofs(); ++i) q[i] = hand.dof(i).lower + u(rng) * (hand.dof(i).upper - hand.dof(i).lower);
+      if (k == 0) q = hand.Clamp(Eigen::VectorXd::Zero(hand.num_dofs()));
+      const HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
+      for (size_t f = 0; f < hand.fingers.size(); ++f) {
+        const Eigen::Vector3d tip = s.link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point;
+        p.reach[f] = std::max(p.reach[f], (tip - s.joint_origin[FirstJoint(hand, static_cast<int>(f))]).norm());
+      }
+    }
+  }
+
+  PlanResult r;
+  r.seed = options.seed;
+  r.object_mass = p.mass;
+  r.table_height = p.table_height;
+  r.object_pose = p.start;
+  r.notes = hand.notes;
+  r.notes.insert(r.notes.end(), object.notes.begin(), object.notes.end());
+
+  // The open pose must be free of the scene for the approach to start from it.
+  {
+    Worker w(p);
+    const HandState open = geometry::ForwardKinematics(hand, hand.open_pose, hand.base_pose);
+    std::string detail;
+    w.scene().SetHand(open);
+    if (!p.free_hand && !w.scene().Check(std::vector<bool>(hand.fingers.size(), false), &detail).empty()) {
+      throw Error("hand '" + hand.name + "': its open pose collides with the scene of task '" + task.name + "' (" + detail +
+                  "); move the object (task object.xy) or change the hand's open_pose");
+    }
+  }
+
+  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  // ---- a fixed hand's fingers are independent: a library of valid placements per finger, in
+  // rounds of attempts (each attempt seeded by its own index, so the library is reproducible)
+  if (!p.free_hand) {
+    const int F = static_cast<int>(hand.fingers.size());
+    const int kRound = 100, kTarget = 40, kRounds = 12;
+    p.library.assign(F, {});
+    for (int round = 0; round < kRounds; ++round) {
+      std::vector<std::pair<int, int>> items;  // (finger, attempt)
+      for (int f = 0; f < F; ++f) {
+        if (static_cast<int>(p.library[f].size()) >= kTarget) continue;
+        for (int a = 0; a < kRound; ++a) items.emplace_back(f, round * kRound + a);
+      }
+      if (items.empty()) break;
+      std::vector<Placement> slot(items.size());
+      std::vector<char> ok(items.size(), 0);
+      std::atomic<size_t> next_item{0};
+      auto build = [&]() {
+        Worker w(p);
+        for (size_t k; (k = next_item.fetch_add(1)) < items.size();) {
+          std::mt19937_64 rng(Mix(Mix(options.seed) ^ (static_cast<std::uint64_t>(items[k].first) << 40) ^
+                                  static_cast<std::uint64_t>(items[k].second)));
+          ok[k] = w.Place(items[k].first, hand.base_pose, hand.open_pose, rng, 1, &slot[k]).empty();
+        }
+      };
+      std::vector<std::thread> ts;
+      for (int t = 0; t < threads; ++t) ts.emplace_back(build);
+      for (std::thread& t : ts) t.join();
+      for (size_t k = 0; k < items.size(); ++k) {
+        if (ok[k]) p.library[items[k].first].push_back(slot[k]);
+      }
+    }
+    for (int f = 0; f < F; ++f) {
+      if (p.library[f].empty()) {
+        r.unreachable = true;
+        r.reason = "hand '" + hand.name + "' cannot reach object '" + object.name + "' placed by task '" + task.name + "': finger '" +
+                   hand.fingers[f].name + "' found no collision-free touch in " + std::to_string(kRounds * kRound) + " attempts";
+        r.timings["total"] = Elapsed(t0);
+        return r;
+      }
+    }
+    r.timings["placements"] = Elapsed(t0);
+  }
+
+  // ---- sample and score, on all cores
+  const int N = std::max(0, options.max_candidates);
+  std::vector<Candidate> cands(N);
+  std::vector<char> done(N, 0);
+  std::atomic<int> next{0}, finished{0};
+  std::atomic<bool> out_of_time{false};
+  std::atomic<double> first_valid{-1.0};
+  std::mutex best_mutex;
+  double best = -1.0;
+  auto work = [&]() {
+    Worker w(p);
+    const ob::StateSpacePtr space = MakeSpace(p, hand.base_pose, hand.base_pose);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State*) { return true; });
+    si->setup();
+    GraspStateSampler sampler(si.get(), p, &w);
+    ob::ScopedState<> state(space);
+    for (;;) {
+      const int i = next.fetch_add(1);
+      if (i >= N) break;
+      if (Elapsed(t0) > options.time_limit) {
+        out_of_time = true;
+        break;
+      }
+      sampler.next = i;
+      const bool ok = sampler.sample(state.get());
+      cands[i] = sampler.last;
+      if (ok && cands[i].reject.empty()) {
+        double expected = -1.0;
+        first_valid.compare_exchange_strong(expected, Elapsed(t0));
+        std::lock_guard<std::mutex> lock(best_mutex);
+        best = std::max(best, cands[i].tvmmp);
+      } else if (cands[i].reject.empty()) {
+        cands[i].reject = "out_of_bounds";
+      }
+      done[i] = 1;
+      ++finished;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+  if (options.progress) {
+    double last = 0.0;
+    while (finished.load() < N && !out_of_time.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const double e = Elapsed(t0);
+      if (e > 1.0 && e - last >= 0.5) {
+        last = e;
+        std::lock_guard<std::mutex> lock(best_mutex);
+        *options.progress << "plan-grasp: " << finished.load() << "/" << N << " candidates, best TVMMP "
+                          << (best >= 0 ? std::to_string(best) : std::string("none yet")) << "\n"
+                          << std::flush;
+      }
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  r.stopped_by = out_of_time ? "time_limit" : "max_candidates";
+  r.seconds_to_first_valid = first_valid.load();
+  std::vector<int> valid;
+  for (int i = 0; i < N; ++i) {
+    if (!done[i]) continue;
+    ++r.sampled;
+    if (cands[i].reject.empty()) {
+      valid.push_back(i);
+    } else {
+      ++r.rejected[cands[i].reject];
+    }
+  }
+  r.scored = r.sampled - r.rejected["no_reachable_surface"] - r.rejected["ik_unreachable"] - r.rejected["table_penetration"] -
+             r.rejected["object_penetration"] - r.rejected["finger_collision"] - r.rejected["contact_out_of_band"] -
+             r.rejected["out_of_bounds"];
+  for (auto it = r.rejected.begin(); it != r.rejected.end();) it = it->second == 0 ? r.rejected.erase(it) : std::next(it);
+  r.timings["sampling"] = Elapsed(t0);
+  std::stable_sort(valid.begin(), valid.end(), [&](int a, int b) { return cands[a].tvmmp > cands[b].tvmmp; });
+
+  // ---- follow the best along the trajectory (in parallel), then the approach, in that order
+  const Clock::time_point t1 = Clock::now();
+  const int K = std::min<int>(static_cast<int>(valid.size()), std::max(1, options.profile_candidates));
+  std::vector<std::vector<ProfilePoint>> profiles(K);
+  std::vector<std::string> why(K), why_detail(K);
+  {
+    std::atomic<int> k_next{0};
+    auto follow = [&]() {
+      Worker w(p);
+      for (int k; (k = k_next.fetch_add(1)) < K;) why[k] = w.Profile(cands[valid[k]], &profiles[k], &why_detail[k]);
+    };
+    std::vector<std::thread> ts;
+    for (int t = 0; t < std::min(threads, std::max(K, 1)); ++t) ts.emplace_back(follow);
+    for (std::thread& t : ts) t.join();
+  }
+  std::vector<int> order;
+  for (int k = 0; k < K; ++k) {
+    if (why[k].empty()) {
+      order.push_back(k);
+    } else {
+      ++r.rejected[why[k]];
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return MinOf(profiles[a]) > MinOf(profiles[b]); });
+  r.timings["profile"] = Elapsed(t1);
+
+  const Clock::time_point t2 = Clock::now();
+  Worker w(p);
+  int chosen = -1;
+  // A finger placement that could not be reached once (with the fingers before it in place)
+  // is not tried again.
+  std::set<std::pair<int, int>> blocked;
+  for (int k : order) {
+    const Candidate& c = cands[valid[k]];
+    bool skip = false;
+    for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
+    if (skip) {
+      ++r.rejected["no_approach_path"];
+      continue;
+    }
+    int failed = -1;
+    if (Approach(p, &w, c, &r.approach_path, &r.approach_base, &failed)) {
+      chosen = k;
+      break;
+    }
+    if (failed >= 0 && failed < static_cast<int>(c.placement.size())) blocked.insert({failed, c.placement[failed]});
+    ++r.rejected["no_approach_path"];
+  }
+  r.timings["approach"] = Elapsed(t2);
+  if (chosen < 0) {
+    r.ok = false;
+    if (r.sampled == 0) {
+      r.reason = "no candidate was sampled within the time limit";
+    } else if (valid.empty()) {
+      std::string top;
+      int most = 0;
+      for (const auto& kv : r.rejected) {
+        if (kv.second > most) {
+          most = kv.second;
+          top = kv.first;
+        }
+      }
+      r.reason = "none of " + std::to_string(r.sampled) + " candidates was valid (most rejected: " + top + ", " + std::to_string(most) + ")";
+      const int reach = (r.rejected.count("no_reachable_surface") ? r.rejected["no_reachable_surface"] : 0) +
+                        (r.rejected.count("ik_unreachable") ? r.rejected["ik_unreachable"] : 0);
+      if (reach == r.sampled) {
+        r.unreachable = true;
+        r.reason = "hand '" + hand.name + "' cannot reach object '" + object.name + "' placed by task '" + task.name + "': none of " +
+                   std::to_string(r.sampled) + " candidates could touch it with every fingertip";
+      }
+    } else if (order.empty()) {
+      r.reason = "none of the " + std::to_string(K) + " best grasps stays valid along the trajectory (the best: " + why[0] + " " + why_detail[0] + ")";
+    } else {
+      r.reason = "no collision-free approach from the open pose to any of the " + std::to_string(order.size()) + " best grasps";
+    }
+    r.timings["total"] = Elapsed(t0);
+    return r;
+  }
+
+  // ---- refine the contacts on the surface: maximise the minimum TVMMP along the trajectory
+  const Clock::time_point t3 = Clock::now();
+  Candidate grasp = cands[valid[chosen]];
+  std::vector<ProfilePoint> profile = profiles[chosen];
+  r.refine_before = MinOf(profile);
+  r.refine_after = r.refine_before;
+  const size_t F = hand.fingers.size();
+  if (options.refine_evaluations > 0) {
+    Candidate best_c = grasp;
+    std::vector<ProfilePoint> best_profile = profile;
+    double best_value = r.refine_before;
+    auto objective = [&](const std::vector<double>& x) {
+      ++r.refine_evaluations;
+      Candidate c = grasp;
+      std::vector<Eigen::Vector3d> points(F), inward(F);
+      for (size_t f = 0; f < F; ++f) {
+        c.contacts[f] = w.Moved(grasp.contacts[f], x[2 * f], x[2 * f + 1]);
+        points[f] = p.start * c.contacts[f].point;
+        inward[f] = -(p.start.linear() * c.contacts[f].outward);
+      }
+      const geometry::IkResult ik = w.Touch(c.base, points, inward, grasp.q);
+      if (!ik.reached) return 0.0;
+      c.q = ik.q;
+      w.scene().SetObject(p.start);
+      w.scene().SetHand(geometry::ForwardKinematics(hand, c.q, c.base));
+      if (!w.scene().Check(std::vector<bool>(F, true)).empty()) return 0.0;
+      std::vector<ProfilePoint> prof;
+      if (!w.Profile(c, &prof).empty()) return 0.0;
+      const double v = MinOf(prof);
+      if (v > best_value) {
+        best_value = v;
+        best_c = c;
+        best_profile = prof;
+      }
+      return v;
+    };
+    nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(2 * F));
+    opt.set_lower_bounds(std::vector<double>(2 * F, -2 * options.refine_step));
+    opt.set_upper_bounds(std::vector<double>(2 * F, 2 * options.refine_step));
+    opt.set_initial_step(std::vector<double>(2 * F, 0.5 * options.refine_step));
+    opt.set_maxeval(options.refine_evaluations);
+    opt.set_xtol_abs(1e-5);
+    struct Data {
+      decltype(objective)* f;
+    } data{&objective};
+    opt.set_max_objective(
+        [](unsigned n, const double* x, double*, void* d) {
+          auto* dd = static_cast<Data*>(d);
+          return (*dd->f)(std::vector<double>(x, x + n));
+        },
+        &data);
+    std::vector<double> x(2 * F, 0.0);
+    double value = 0.0;
+    try {
+      opt.optimize(x, value);
+    } catch (const std::exception&) {
+      // NLopt's roundoff or forced stops: keep the best point seen.
+    }
+    if (best_value > r.refine_before) {
+      // The refined grasp needs its own approach; without one the start grasp stays.
+      std::vector<Eigen::VectorXd> path;
+      std::vector<Eigen::Isometry3d> bases;
+      if (Approach(p, &w, best_c, &path, &bases)) {
+        grasp = best_c;
+        profile = best_profile;
+        r.approach_path = path;
+        r.approach_base = bases;
+        r.refine_after = best_value;
+      }
+    }
+  }
+  r.timings["refinement"] = Elapsed(t3);
+
+  // ---- the result, at the start pose
+  r.ok = true;
+  r.q = grasp.q;
+  r.base = grasp.base;
+  r.profile = profile;
+  r.min_tvmmp = MinOf(profile);
+  r.system = w.System(grasp.q, grasp.base, p.start, grasp.contacts, true);
+  MeasureWorkspace ws;
+  r.tvmmp = ws.Evaluate(r.system).tvmmp;
+  for (const Contact& c : r.system.contacts) {
+    PlannedContact pc;
+    pc.finger = c.environment ? "" : c.name;
+    pc.link = c.environment ? "" : hand.links[hand.fingers[hand.FindFinger(c.name)].tip_link].name;
+    pc.position = c.position;
+    pc.normal = c.normal;
+    pc.state = c.state;
+    pc.environment = c.environment;
+    r.contacts.push_back(pc);
+  }
+  r.timings["total"] = Elapsed(t0);
+  return r;
+}
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,162 @@
+#include "tvmmp/planner/task.h"
+
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/yaml_fields.h"
+
+namespace tvmmp::planner {
+
+namespace fs = std::filesystem;
+using yaml::CheckKeys;
+using yaml::Fail;
+using yaml::Number;
+using yaml::Vector;
+
+std::vector<VectorXd> Task::Refs(double m) const {
+  VectorXd w = VectorXd::Zero(6);
+  if (weight) w[2] = -m * geometry::kGravity;
+  if (disturbances.empty()) return {w};
+  std::vector<VectorXd> out;
+  for (const VectorXd& d : disturbances) out.push_back(w + d);
+  return out;
+}
+
+Eigen::Isometry3d Task::PoseAt(const Eigen::Isometry3d& start, double s) const {
+  Eigen::Isometry3d T = start;
+  T.linear() = Eigen::AngleAxisd(s * rotation_z, Eigen::Vector3d::UnitZ()) * start.linear();
+  T.translation() = start.translation() + s * translation;
+  return T;
+}
+
+ContactState Task::StateOf(const std::string& finger) const {
+  const auto it = finger_states.find(finger);
+  return it == finger_states.end() ? default_state : it->second;
+}
+
+namespace {
+
+std::vector<VectorXd> List6(const YAML::Node& n, const std::string& field) {
+  std::vector<VectorXd> out;
+  if (!n.IsSequence()) Fail(field, "expected a list of 6-number vectors");
+  for (size_t i = 0; i < n.size(); ++i) out.push_back(Vector(n[i], field + "[" + std::to_string(i) + "]", 6));
+  return out;
+}
+
+Task Parse(const YAML::Node& root) {
+  if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, refs, rvds, trajectory");
+  CheckKeys(root, "", {"format", "name", "object", "mass", "friction", "table_height", "refs", "rvds", "trajectory",
+                       "contacts", "table_contact", "friction_cone_sides"});
+  if (!root["format"] || root["format"].Scalar() != "tvmmp-task/1") Fail("format", "expected 'tvmmp-task/1'");
+  Task t;
+  if (root["name"]) t.name = root["name"].Scalar();
+  if (const YAML::Node o = root["object"]) {
+    CheckKeys(o, "object", {"xy", "yaw"});
+    if (o["xy"]) t.object_xy = Vector(o["xy"], "object.xy", 2);
+    if (o["yaw"]) t.object_yaw = Number(o["yaw"], "object.yaw");
+  }
+  if (root["mass"]) {
+    t.mass = Number(root["mass"], "mass");
+    if (!(t.mass > 0)) Fail("mass", root["mass"].Scalar() + " must be positive");
+  }
+  if (root["friction"]) {
+    t.friction = Number(root["friction"], "friction");
+    if (!(t.friction > 0)) Fail("friction", root["friction"].Scalar() + " must be positive");
+  }
+  if (root["table_height"]) {
+    t.table_height = Number(root["table_height"], "table_height");
+    t.table_height_given = true;
+  }
+  if (const YAML::Node r = root["refs"]) {
+    CheckKeys(r, "refs", {"weight", "disturbances"});
+    if (r["weight"]) t.weight = r["weight"].as<bool>();
+    if (r["disturbances"]) t.disturbances = List6(r["disturbances"], "refs.disturbances");
+  }
+  if (!root["rvds"]) Fail("rvds", "missing (the velocity directions to keep, 6 numbers each)");
+  t.rvds = List6(root["rvds"], "rvds");
+  bool nonzero = false;
+  for (const VectorXd& r : t.rvds) nonzero = nonzero || r.norm() > 0;
+  if (!nonzero) Fail("rvds", "needs one non-zero direction at least");
+  if (const YAML::Node tr = root["trajectory"]) {
+    CheckKeys(tr, "trajectory", {"translation", "rotation_z", "steps"});
+    if (tr["translation"]) t.translation = Vector(tr["translation"], "trajectory.translation", 3);
+    if (tr["rotation_z"]) t.rotation_z = Number(tr["rotation_z"], "trajectory.rotation_z");
+    if (tr["steps"]) {
+      const double s = Number(tr["steps"], "trajectory.steps");
+      if (s < 0 || s > 1000 || s != static_cast<int>(s)) Fail("trajectory.steps", tr["steps"].Scalar() + ": expected an integer in 0..1000");
+      t.steps = static_cast<int>(s);
+    }
+    if ((t.translation.norm() > 0 || t.rotation_z != 0) && t.steps == 0) Fail("trajectory.steps", "a moving trajectory needs steps >= 1");
+  }
+  if (const YAML::Node c = root["contacts"]) {
+    CheckKeys(c, "contacts", {"default", "fingers"});
+    auto state = [&](const YAML::Node& n, const std::string& field) {
+      try {
+        const ContactState s = ParseContactState(n.Scalar());
+        if (s == ContactState::kD) Fail(field, "D: a finger that must not push is left out of the hand instead");
+        if (s == ContactState::kS) Fail(field, "S: sliding fingers need a slip direction; use N or F in tasks");
+        return s;
+      } catch (const Error& e) {
+        if (std::string(e.what()).rfind(field, 0) == 0) throw;
+        Fail(field, e.what());
+      }
+    };
+    if (c["default"]) t.default_state = state(c["default"], "contacts.default");
+    if (const YAML::Node f = c["fingers"]) {
+      for (const auto& kv : f) t.finger_states[kv.first.Scalar()] = state(kv.second, "contacts.fingers." + kv.first.Scalar());
+    }
+  }
+  if (root["table_contact"]) t.table_contact = root["table_contact"].as<bool>();
+  if (root["friction_cone_sides"]) {
+    const double s = Number(root["friction_cone_sides"], "friction_cone_sides");
+    if (s < 3 || s > 64 || s != static_cast<int>(s)) Fail("friction_cone_sides", "expected an integer in 3..64");
+    t.friction_cone_sides = static_cast<int>(s);
+  }
+  return t;
+}
+
+}  // namespace
+
+Task LoadTask(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open the task file");
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  Task t;
+  try {
+    t = Parse(root);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": " + e.msg);
+  }
+  if (t.name.empty()) t.name = fs::path(path).stem().string();
+  t.source = path;
+  return t;
+}
+
+std::string ResolveNamed(const std::string& name_or_path, const std::string& dir, const std::string& kind) {
+  const bool is_name = name_or_path.find('/') == std::string::npos && fs::path(name_or_path).extension().empty();
+  if (!is_name) return name_or_path;
+  const fs::path p = fs::path(dir) / (name_or_path + ".yaml");
+  if (fs::exists(p)) return p.string();
+  std::string known;
+  if (fs::is_directory(dir)) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+    }
+    std::sort(names.begin(), names.end());
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  }
+  throw Error("unknown " + kind + " '" + name_or_path + "' (known: " + (known.empty() ? "none" : known) + ")");
+}
+
+}  // namespace tvmmp::planner
