@@ -99,7 +99,7 @@ struct CollisionWorld::Impl {
 
 namespace {
 
-std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> MeshModel(const TriangleMesh& mesh) {
+std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> BuildBvh(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) throw Error("collision world: a mesh without triangles");
   auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Vector3d> points(mesh.vertices.cols());
@@ -125,8 +125,15 @@ CollisionWorld::~CollisionWorld() = default;
 
 int CollisionWorld::size() const { return static_cast<int>(impl_->objects.size()); }
 
+MeshModel::MeshModel(const TriangleMesh& mesh)
+    : bvh_(BuildBvh(mesh)), vertices_(std::make_shared<const Eigen::Matrix3Xd>(mesh.vertices)) {}
+
+int CollisionWorld::AddMesh(const MeshModel& model, const Eigen::Isometry3d& pose) {
+  return impl_->Add(std::static_pointer_cast<fcl::BVHModel<fcl::OBBRSSd>>(model.bvh_), pose, LinkShape(), model.vertices_);
+}
+
 int CollisionWorld::AddMesh(const TriangleMesh& mesh, const Eigen::Isometry3d& pose) {
-  return impl_->Add(MeshModel(mesh), pose, LinkShape(),
+  return impl_->Add(BuildBvh(mesh), pose, LinkShape(),
                     std::make_shared<const Eigen::Matrix3Xd>(mesh.vertices));
 }
 
@@ -153,7 +160,7 @@ int CollisionWorld::AddLink(const LinkShape& s, const Eigen::Isometry3d& pose) {
       for (int k = 0; k < 3; ++k) positive(s.size[k], "box size");
       return impl_->Add(std::make_shared<fcl::Boxd>(s.size), pose, s, nullptr);
     case LinkShape::Type::kMesh:
-      return impl_->Add(MeshModel(s.mesh), pose, LinkShape(),
+      return impl_->Add(BuildBvh(s.mesh), pose, LinkShape(),
                         std::make_shared<const Eigen::Matrix3Xd>(s.mesh.vertices));
   }
   throw Error("collision world: unknown link shape");

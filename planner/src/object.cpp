@@ -28,6 +28,7 @@ void Finish(ObjectModel* o, double scale) {
                 "a volume and outward normals)");
   }
   o->surface = std::make_shared<geometry::Surface>(o->mesh);
+  o->collision = std::make_shared<geometry::MeshModel>(o->mesh);
 }
 
 }  // namespace

@@ -127,9 +127,13 @@ struct Problem {
   std::vector<Eigen::Vector3d> table_points;
   std::vector<geometry::SurfacePoint> pool;  // object frame
   std::vector<double> reach;                 // per finger: max distance first joint -> tip centre
-  Eigen::Vector3d grasp_center_local;        // free hands: mean fingertip at mid pose, base frame
+  Eigen::Vector3d grasp_center_local;        // mean fingertip at mid pose, base frame
+  Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
+  Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
+  Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
   double object_radius = 0.0;
   Eigen::Vector3d object_center_local;       // bounding-box centre, object frame
+  Eigen::Vector3d object_lo, object_hi;      // bounding box, object frame
   bool free_hand = false;
   std::vector<std::vector<Placement>> library;  // fixed hands: valid placements per finger
   std::vector<geometry::IkFloorPoint> floor;    // link points IK keeps above the table
@@ -204,23 +208,32 @@ class Worker {
     return result_.status == LpStatus::kInfeasible ? "cannot_hold" : result_.status == LpStatus::kUnbounded ? "unbounded" : "lp_failed";
   }
 
+  // A free hand's wrist: the palm faces the object from a random direction a (from above or the
+  // side), a small gap in front of the object's extent along a, turned about a at random, and
+  // slid along the fingers' direction a little.
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const {
     std::normal_distribution<double> n01(0.0, 1.0);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
     const Eigen::Vector3d c = p_.start * p_.object_center_local;
-    for (int attempt = 0; attempt < 100; ++attempt) {
-      Eigen::Quaterniond q(n01(rng), n01(rng), n01(rng), n01(rng));
-      q.normalize();
-      Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
-      B.linear() = q.toRotationMatrix();
-      const Eigen::Vector3d offset = 0.3 * p_.object_radius * Eigen::Vector3d(u(rng), u(rng), u(rng));
-      B.translation() = c + offset - B.linear() * p_.grasp_center_local;
-      // Above the table, the wrist above the object's centre (a grasp from above or the side).
-      if (B.translation().z() < c.z() || B.translation().z() < p_.table_height + 0.05) continue;
-      return B;
-    }
+    Eigen::Vector3d a;
+    do {
+      a = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    } while (a.z() < 0.2);
+    const Eigen::Vector3d e = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t1 = (e - e.dot(a) * a).normalized(), t2 = a.cross(t1);
+    const double phi = 2 * M_PI * u(rng);
+    const Eigen::Vector3d t = std::cos(phi) * t1 + std::sin(phi) * t2;  // the fingers' direction
+    // Rotation taking (palm normal, finger direction) in the hand to (-a, t) in the world.
+    Eigen::Matrix3d H, W;
+    H << p_.palm_normal, p_.finger_dir, p_.palm_normal.cross(p_.finger_dir);
+    W << -a, t, (-a).cross(t);
     Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
-    B.translation() = c + Eigen::Vector3d(0, 0, 0.2);
+    B.linear() = W * H.transpose();
+    const Eigen::Matrix3Xd V = p_.start * p_.object.mesh.vertices;
+    const double extent = ((V.colwise() - c).transpose() * a).maxCoeff();
+    const double gap = 0.005 + 0.025 * u(rng), slide = -0.04 + 0.06 * u(rng);
+    const Eigen::Vector3d face = c + (extent + gap) * a + slide * t;
+    B.translation() = face - B.linear() * p_.palm_face;
     return B;
   }
 
@@ -249,7 +262,7 @@ class Worker {
       // A free hand: each finger placed for this wrist, a few attempts each.
       for (size_t f = 0; f < F; ++f) {
         Placement pl;
-        const std::string why = Place(static_cast<int>(f), c.base, c.q, rng, 12, &pl);
+        const std::string why = Place(static_cast<int>(f), c.base, c.q, rng, 8, &pl);
         if (!why.empty()) {
           c.reject = why;
           return c;
@@ -277,28 +290,37 @@ class Worker {
 
   // One finger on the object: a reachable surface point facing the finger, IK from a random
   // pose, the finger's own checks (table, object, its tip in the band); `attempts` tries.
+  // A contact location for finger f: random finger poses, the surface point nearest to the
+  // fingertip sphere of the pose that comes closest to the surface (from outside), then IK from
+  // that pose to touch it exactly.
   std::string Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
                     Placement* out) {
     const geometry::Finger& fi = p_.hand.fingers[f];
-    const HandState open = geometry::ForwardKinematics(p_.hand, q_rest, base);
-    const Eigen::Vector3d origin = open.joint_origin[FirstJoint(p_.hand, f)];
-    std::uniform_int_distribution<size_t> pick(0, p_.pool.size() - 1);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::string last = "no_reachable_surface";
     scene_.SetObject(p_.start);
+    const Eigen::Isometry3d to_object = p_.start.inverse();
     for (int attempt = 0; attempt < attempts; ++attempt) {
-      const geometry::SurfacePoint* sp = nullptr;
-      for (int k = 0; k < 200 && !sp; ++k) {
-        const geometry::SurfacePoint& cand = p_.pool[pick(rng)];
-        const Eigen::Vector3d w = p_.start * cand.position, n = p_.start.linear() * cand.normal;
-        const Eigen::Vector3d centre = w + fi.tip_radius * n;
-        if ((centre - origin).norm() > p_.reach[f] || n.dot(origin - w) <= 0.0) continue;
-        if (centre.z() < p_.table_height + fi.tip_radius) continue;
-        sp = &cand;
+      geometry::SurfacePoint best_sp;
+      Eigen::VectorXd q0;
+      double best = 0.05;  // [m]: a pose whose tip ends farther from the surface is not used
+      for (int k = 0; k < 6; ++k) {
+        Eigen::VectorXd q = q_rest;
+        for (int i : fi.dofs) q[i] = p_.hand.dof(i).lower + u(rng) * (p_.hand.dof(i).upper - p_.hand.dof(i).lower);
+        const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
+        const Eigen::Vector3d centre = to_object * (s.link_pose[fi.tip_link] * fi.tip_point);
+        // Cheap first: the distance to the object's bounding box bounds the one to its surface.
+        if ((centre - centre.cwiseMax(p_.object_lo).cwiseMin(p_.object_hi)).norm() >= best) continue;
+        const geometry::SurfacePoint sp = p_.object.surface->Closest(centre);
+        const double d = (centre - sp.position).norm();
+        if (sp.normal.dot(centre - sp.position) <= 0.0 || d >= best) continue;  // inside, or farther
+        if ((p_.start * sp.position).z() + fi.tip_radius * (p_.start.linear() * sp.normal).z() < p_.table_height + fi.tip_radius) continue;
+        best = d;
+        best_sp = sp;
+        q0 = q;
       }
-      if (!sp) return last;
-      Eigen::VectorXd q0 = q_rest;
-      for (int i : fi.dofs) q0[i] = p_.hand.dof(i).lower + u(rng) * (p_.hand.dof(i).upper - p_.hand.dof(i).lower);
+      if (q0.size() == 0) continue;
+      const geometry::SurfacePoint* sp = &best_sp;
       const Eigen::Vector3d w = p_.start * sp->position, inward = -(p_.start.linear() * sp->normal);
       const geometry::IkResult ik = TouchOne(base, f, w, inward, q0);
       if (!ik.reached) {
@@ -484,9 +506,60 @@ class GraspStateSampler : public ob::ValidStateSampler {
 };
 
 // The approach from the open pose (a free hand: backed off from the object) to the grasp.
-// One OMPL query: RRT-Connect in `space` from `start` to `goal`, the path simplified.
+// OMPL's default samplers draw from process-wide seeds; this one draws from its own generator
+// so that every approach is reproducible from the run's seed: uniform within the joint bounds,
+// and for SE(3) uniform in the position bounds with a uniform rotation.
+class SeededSampler : public ob::StateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), rng_(seed) {}
+  void sampleUniform(ob::State* s) override { Fill(s, nullptr, 0.0); }
+  void sampleUniformNear(ob::State* s, const ob::State* near, double d) override { Fill(s, near, d); }
+  void sampleGaussian(ob::State* s, const ob::State* mean, double sd) override { Fill(s, mean, sd); }
+
+ private:
+  void Joints(const ob::RealVectorStateSpace* sp, ob::RealVectorStateSpace::StateType* x,
+              const ob::RealVectorStateSpace::StateType* near, double d) {
+    const ob::RealVectorBounds& b = sp->getBounds();
+    for (unsigned i = 0; i < sp->getDimension(); ++i) {
+      double lo = b.low[i], hi = b.high[i];
+      if (near) {
+        lo = std::max(lo, near->values[i] - d);
+        hi = std::min(hi, near->values[i] + d);
+      }
+      x->values[i] = lo + u_(rng_) * (hi - lo);
+    }
+  }
+  void Fill(ob::State* s, const ob::State* near, double d) {
+    if (const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(space_)) {
+      Joints(rv, s->as<ob::RealVectorStateSpace::StateType>(), near ? near->as<ob::RealVectorStateSpace::StateType>() : nullptr, d);
+      return;
+    }
+    const auto* cs = space_->as<ob::CompoundStateSpace>();
+    const auto* se3 = cs->getSubspace(0)->as<ob::SE3StateSpace>();
+    auto* w = s->as<ob::CompoundState>()->as<ob::SE3StateSpace::StateType>(0);
+    const ob::RealVectorBounds& b = se3->getBounds();
+    w->setXYZ(b.low[0] + u_(rng_) * (b.high[0] - b.low[0]), b.low[1] + u_(rng_) * (b.high[1] - b.low[1]),
+              b.low[2] + u_(rng_) * (b.high[2] - b.low[2]));
+    Eigen::Quaterniond q(n_(rng_), n_(rng_), n_(rng_), n_(rng_));
+    q.normalize();
+    w->rotation().x = q.x();
+    w->rotation().y = q.y();
+    w->rotation().z = q.z();
+    w->rotation().w = q.w();
+    Joints(cs->getSubspace(1)->as<ob::RealVectorStateSpace>(), s->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(1),
+           nullptr, d);
+  }
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> u_{0.0, 1.0};
+  std::normal_distribution<double> n_{0.0, 1.0};
+};
+
+// One OMPL query: RRT-Connect in `space` from `start` to `goal` with seeded sampling and an
+// iteration budget (`seconds` only as a safety cap), then shortcut greedily: from each
+// waypoint straight to the farthest later one the motion validator accepts.
 bool Connect(const ob::StateSpacePtr& space, const ob::StateValidityCheckerFn& valid, const std::function<void(ob::State*)>& set_start,
-             const std::function<void(ob::State*)>& set_goal, double seconds, og::PathGeometric* out) {
+             const std::function<void(ob::State*)>& set_goal, double seconds, std::uint64_t seed, og::PathGeometric* out) {
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* sp) { return std::make_shared<SeededSampler>(sp, seed); });
   og::SimpleSetup ss(space);
   ss.setStateValidityChecker(valid);
   ss.getSpaceInformation()->setStateValidityCheckingResolution(0.005);
@@ -496,10 +569,23 @@ bool Connect(const ob::StateSpacePtr& space, const ob::StateValidityCheckerFn& v
   if (!valid(start.get()) || !valid(goal.get())) return false;
   ss.setStartAndGoalStates(start, goal);
   ss.setPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
-  if (ss.solve(seconds) != ob::PlannerStatus::EXACT_SOLUTION) return false;
-  og::PathGeometric& g = ss.getSolutionPath();
-  og::PathSimplifier(ss.getSpaceInformation()).reduceVertices(g);
-  *out = g;
+  int iterations = 0;
+  const Clock::time_point t0 = Clock::now();
+  const ob::PlannerTerminationCondition ptc([&] {
+    return ++iterations > 1500 || std::chrono::duration<double>(Clock::now() - t0).count() > 8 * seconds;
+  });
+  if (ss.solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  const og::PathGeometric& g = ss.getSolutionPath();
+  const ob::SpaceInformationPtr& si = ss.getSpaceInformation();
+  og::PathGeometric shortcut(si);
+  for (size_t i = 0; i < g.getStateCount();) {
+    shortcut.append(g.getState(i));
+    size_t j = g.getStateCount() - 1;
+    while (j > i + 1 && !si->checkMotion(g.getState(i), g.getState(j))) --j;
+    if (i == g.getStateCount() - 1) break;
+    i = j;
+  }
+  *out = shortcut;
   return true;
 }
 
@@ -544,7 +630,7 @@ bool Approach(const Problem& p, Worker* w, const Candidate& c, std::vector<Eigen
         };
       };
       og::PathGeometric g(std::make_shared<ob::SpaceInformation>(space));
-      if (!Connect(space, valid, set(q), set(c.q), p.options.approach_time, &g)) {
+      if (!Connect(space, valid, set(q), set(c.q), p.options.approach_time, Mix(p.options.seed + 977 * f), &g)) {
         if (failed_finger) *failed_finger = static_cast<int>(f);
         return false;
       }
@@ -571,7 +657,7 @@ bool Approach(const Problem& p, Worker* w, const Candidate& c, std::vector<Eigen
   og::PathGeometric g(std::make_shared<ob::SpaceInformation>(space));
   if (!Connect(
           space, valid, [&](ob::State* s) { ToState(p, start_base, p.hand.open_pose, s); },
-          [&](ob::State* s) { ToState(p, c.base, c.q, s); }, 4 * p.options.approach_time, &g)) {
+          [&](ob::State* s) { ToState(p, c.base, c.q, s); }, 4 * p.options.approach_time, Mix(p.options.seed + 31), &g)) {
     return false;
   }
   for (size_t i = 0; i < g.getStateCount(); ++i) {
@@ -636,6 +722,8 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   }
   const Eigen::Vector3d lo = object.mesh.vertices.rowwise().minCoeff(), hi = object.mesh.vertices.rowwise().maxCoeff();
   p.object_center_local = 0.5 * (lo + hi);
+  p.object_lo = lo;
+  p.object_hi = hi;
   p.object_radius = 0.5 * (hi - lo).norm();
   {
     std::mt19937_64 rng(Mix(options.seed));
@@ -648,6 +736,29 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
     const HandState sm = geometry::ForwardKinematics(hand, mid, Eigen::Isometry3d::Identity());
     for (const geometry::Finger& f : hand.fingers) centre += sm.link_pose[f.tip_link] * f.tip_point;
     p.grasp_center_local = centre / static_cast<double>(hand.fingers.size());
+    // The palm from the kinematics: the fingers' bases, their open direction, the way flexing
+    // moves the tips, and the root link's collision extent along that way.
+    const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());
+    Eigen::Vector3d bases = Eigen::Vector3d::Zero(), tips = Eigen::Vector3d::Zero();
+    for (size_t f = 0; f < hand.fingers.size(); ++f) {
+      bases += so.joint_origin[FirstJoint(hand, static_cast<int>(f))];
+      tips += so.link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point;
+    }
+    bases /= static_cast<double>(hand.fingers.size());
+    tips /= static_cast<double>(hand.fingers.size());
+    p.finger_dir = (tips - bases).normalized();
+    Eigen::Vector3d flex = p.grasp_center_local - tips;
+    flex -= flex.dot(p.finger_dir) * p.finger_dir;
+    if (flex.norm() > 1e-9) p.palm_normal = flex.normalized();
+    double front = bases.dot(p.palm_normal);
+    for (const geometry::LinkCollision& c : hand.links[0].collision) {
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d h = 0.5 * c.shape.size;
+        const Eigen::Vector3d corner(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z());
+        if (c.shape.type == geometry::LinkShape::Type::kBox) front = std::max(front, (c.origin * corner).dot(p.palm_normal));
+      }
+    }
+    p.palm_face = bases + (front - bases.dot(p.palm_normal)) * p.palm_normal;
     for (int k = 0; k < 400; ++k) {
       Eigen::VectorXd q(hand.num_dofs());
       for (int i = 0; i < hand.num_dofs(); ++i) q[i] = hand.dof(i).lower + u(rng) * (hand.dof(i).upper - hand.dof(i).lower);
@@ -799,55 +910,57 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   r.timings["sampling"] = Elapsed(t0);
   std::stable_sort(valid.begin(), valid.end(), [&](int a, int b) { return cands[a].tvmmp > cands[b].tvmmp; });
 
-  // ---- follow the best along the trajectory (in parallel), then the approach, in that order
-  const Clock::time_point t1 = Clock::now();
-  const int K = std::min<int>(static_cast<int>(valid.size()), std::max(1, options.profile_candidates));
-  std::vector<std::vector<ProfilePoint>> profiles(K);
-  std::vector<std::string> why(K), why_detail(K);
-  {
-    std::atomic<int> k_next{0};
+  // ---- follow the best along the trajectory (in parallel, a batch at a time, best first), then
+  // plan the approach to those that stay valid, best minimum TVMMP first
+  double profile_seconds = 0.0, approach_seconds = 0.0;
+  const int batch = std::max(1, options.profile_candidates);
+  std::vector<std::vector<ProfilePoint>> profiles(valid.size());
+  std::vector<std::string> why(valid.size()), why_detail(valid.size());
+  Worker w(p);
+  int chosen = -1, profiled = 0, followed = 0;
+  std::set<std::pair<int, int>> blocked;  // finger placements found unreachable once
+  for (int from = 0; from < static_cast<int>(valid.size()) && chosen < 0; from += batch) {
+    const int to = std::min<int>(static_cast<int>(valid.size()), from + batch);
+    const Clock::time_point tb = Clock::now();
+    std::atomic<int> k_next{from};
     auto follow = [&]() {
-      Worker w(p);
-      for (int k; (k = k_next.fetch_add(1)) < K;) why[k] = w.Profile(cands[valid[k]], &profiles[k], &why_detail[k]);
+      Worker fw(p);
+      for (int k; (k = k_next.fetch_add(1)) < to;) why[k] = fw.Profile(cands[valid[k]], &profiles[k], &why_detail[k]);
     };
     std::vector<std::thread> ts;
-    for (int t = 0; t < std::min(threads, std::max(K, 1)); ++t) ts.emplace_back(follow);
+    for (int t = 0; t < std::min(threads, to - from); ++t) ts.emplace_back(follow);
     for (std::thread& t : ts) t.join();
-  }
-  std::vector<int> order;
-  for (int k = 0; k < K; ++k) {
-    if (why[k].empty()) {
-      order.push_back(k);
-    } else {
-      ++r.rejected[why[k]];
+    profiled = to;
+    std::vector<int> order;
+    for (int k = from; k < to; ++k) {
+      if (why[k].empty()) {
+        order.push_back(k);
+      } else {
+        ++r.rejected[why[k]];
+      }
     }
-  }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return MinOf(profiles[a]) > MinOf(profiles[b]); });
-  r.timings["profile"] = Elapsed(t1);
-
-  const Clock::time_point t2 = Clock::now();
-  Worker w(p);
-  int chosen = -1;
-  // A finger placement that could not be reached once (with the fingers before it in place)
-  // is not tried again.
-  std::set<std::pair<int, int>> blocked;
-  for (int k : order) {
-    const Candidate& c = cands[valid[k]];
-    bool skip = false;
-    for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
-    if (skip) {
+    followed += static_cast<int>(order.size());
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return MinOf(profiles[a]) > MinOf(profiles[b]); });
+    profile_seconds += Elapsed(tb);
+    const Clock::time_point ta = Clock::now();
+    for (int k : order) {
+      const Candidate& c = cands[valid[k]];
+      bool skip = false;
+      for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
+      int failed = -1;
+      if (!skip && Approach(p, &w, c, &r.approach_path, &r.approach_base, &failed)) {
+        chosen = k;
+        break;
+      }
+      if (failed >= 0 && failed < static_cast<int>(c.placement.size())) blocked.insert({failed, c.placement[failed]});
       ++r.rejected["no_approach_path"];
-      continue;
     }
-    int failed = -1;
-    if (Approach(p, &w, c, &r.approach_path, &r.approach_base, &failed)) {
-      chosen = k;
-      break;
-    }
-    if (failed >= 0 && failed < static_cast<int>(c.placement.size())) blocked.insert({failed, c.placement[failed]});
-    ++r.rejected["no_approach_path"];
+    approach_seconds += Elapsed(ta);
+    if (Elapsed(t0) > options.time_limit) break;
   }
-  r.timings["approach"] = Elapsed(t2);
+  r.timings["profile"] = profile_seconds;
+  r.timings["approach"] = approach_seconds;
+
   if (chosen < 0) {
     r.ok = false;
     if (r.sampled == 0) {
@@ -869,10 +982,12 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
         r.reason = "hand '" + hand.name + "' cannot reach object '" + object.name + "' placed by task '" + task.name + "': none of " +
                    std::to_string(r.sampled) + " candidates could touch it with every fingertip";
       }
-    } else if (order.empty()) {
-      r.reason = "none of the " + std::to_string(K) + " best grasps stays valid along the trajectory (the best: " + why[0] + " " + why_detail[0] + ")";
+    } else if (followed == 0) {
+      r.reason = "none of the " + std::to_string(profiled) + " valid grasps stays valid along the trajectory (the best: " + why[0] + " " +
+                 why_detail[0] + ")";
     } else {
-      r.reason = "no collision-free approach from the open pose to any of the " + std::to_string(order.size()) + " best grasps";
+      r.reason = "no collision-free approach from the open pose to any of the " + std::to_string(followed) +
+                 " grasps that stay valid along the trajectory";
     }
     r.timings["total"] = Elapsed(t0);
     return r;

@@ -8,7 +8,7 @@ using geometry::Hand;
 
 Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, const geometry::ContactBand& band)
     : hand_(hand), band_(band) {
-  object_ = world_.AddMesh(object.mesh);
+  object_ = object.collision ? world_.AddMesh(*object.collision) : world_.AddMesh(object.mesh);
   table_ = world_.AddTable(table_height);
   // A link belongs to a finger when that finger's chain is the only one through it.
   std::vector<int> count(hand.links.size(), 0), owner(hand.links.size(), -1);

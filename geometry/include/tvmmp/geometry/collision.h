@@ -38,6 +38,18 @@ struct Proximity {
   PairState state = PairState::kApart;
 };
 
+/// A mesh's bounding-volume hierarchy, built once and shared by any number of collision worlds
+/// (one per thread: queries only read it).
+class MeshModel {
+ public:
+  explicit MeshModel(const TriangleMesh& mesh);
+
+ private:
+  friend class CollisionWorld;
+  std::shared_ptr<void> bvh_;  // fcl::BVHModel<fcl::OBBRSSd>
+  std::shared_ptr<const Eigen::Matrix3Xd> vertices_;
+};
+
 class CollisionWorld {
  public:
   CollisionWorld();
@@ -47,6 +59,8 @@ class CollisionWorld {
 
   /// Adds a body; returns its id. The mesh's BVH is built here, once.
   int AddMesh(const TriangleMesh& mesh, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
+  /// Adds a body sharing a prebuilt BVH.
+  int AddMesh(const MeshModel& model, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
   int AddLink(const LinkShape& shape, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
   /// The table: the half-space z <= height; returns its id.
   int AddTable(double height = 0.0);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "tvmmp/geometry/collision.h"
 #include "tvmmp/geometry/mesh.h"
 #include "tvmmp/geometry/surface.h"
 
@@ -23,6 +24,7 @@ struct ObjectModel {
   geometry::TriangleMesh mesh;  ///< object frame [m]
   geometry::MeshProperties properties;
   std::shared_ptr<const geometry::Surface> surface;
+  std::shared_ptr<const geometry::MeshModel> collision;  ///< the mesh's BVH, built once
   double mass = 0.0;      ///< [kg]
   double friction = 0.0;  ///< mu against the fingers
   std::vector<std::string> notes;  ///< defaults the loader used
