@@ -43,7 +43,7 @@ const char* kUsage =
     "  --out FILE      write the JSON there instead of stdout (atomically)\n"
     "  --export-instance FILE   the start-pose grasp as a tvmmp-instance/1 file\n"
     "  --time-limit S  stop sampling after S seconds (default 60)\n"
-    "  --max-candidates N   candidates to sample (default 1000)\n"
+    "  --max-candidates N   candidates to sample (default 1500)\n"
     "  --threads N     worker threads (default: all cores)\n"
     "  --refine-evaluations N   NLopt evaluations (default 60; 0: no refinement)\n"
     "Progress goes to stderr when it runs over a second and stderr is a terminal.\n"

@@ -127,6 +127,9 @@ struct Problem {
   std::vector<Eigen::Vector3d> table_points;
   std::vector<geometry::SurfacePoint> pool;  // object frame
   std::vector<double> reach;                 // per finger: max distance first joint -> tip centre
+  // Per finger, tip link frame: from the last joint to the tip centre. A rounded tip touches
+  // only with the half of its sphere this way (behind it the finger's body is wider).
+  std::vector<Eigen::Vector3d> tip_axis;
   Eigen::Vector3d grasp_center_local;        // mean fingertip at mid pose, base frame
   Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
   Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
@@ -142,6 +145,9 @@ struct Problem {
 };
 
 // First movable joint of a finger: the origin its reach is measured from.
+// Fingertip contacts lie this far (cosine) inside the tip's front half.
+constexpr double kCapMargin = 0.0;
+
 int FirstJoint(const Hand& hand, int finger) { return hand.dof_joint[hand.fingers[finger].dofs.front()]; }
 
 class Worker {
@@ -212,6 +218,23 @@ class Worker {
   // side), a small gap in front of the object's extent along a, turned about a at random, and
   // slid along the fingers' direction a little.
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const {
+    Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      B = WristOnce(rng);
+      // The open hand must clear the table: the approach starts from it.
+      if (FloorClearance(geometry::ForwardKinematics(p_.hand, p_.hand.open_pose, B)) >= 0.0) break;
+    }
+    return B;
+  }
+
+  // Lowest clearance of the hand's floor points above the table [m] (negative: below it).
+  double FloorClearance(const HandState& s) const {
+    double m = std::numeric_limits<double>::infinity();
+    for (const geometry::IkFloorPoint& fp : p_.floor) m = std::min(m, (s.link_pose[fp.link] * fp.point).z() - fp.radius - p_.table_height);
+    return m;
+  }
+
+  Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const {
     std::normal_distribution<double> n01(0.0, 1.0);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const Eigen::Vector3d c = p_.start * p_.object_center_local;
@@ -308,12 +331,15 @@ class Worker {
         Eigen::VectorXd q = q_rest;
         for (int i : fi.dofs) q[i] = p_.hand.dof(i).lower + u(rng) * (p_.hand.dof(i).upper - p_.hand.dof(i).lower);
         const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
+        if (p_.free_hand && FloorClearance(s) < 0.0) continue;
         const Eigen::Vector3d centre = to_object * (s.link_pose[fi.tip_link] * fi.tip_point);
         // Cheap first: the distance to the object's bounding box bounds the one to its surface.
         if ((centre - centre.cwiseMax(p_.object_lo).cwiseMin(p_.object_hi)).norm() >= best) continue;
         const geometry::SurfacePoint sp = p_.object.surface->Closest(centre);
         const double d = (centre - sp.position).norm();
         if (sp.normal.dot(centre - sp.position) <= 0.0 || d >= best) continue;  // inside, or farther
+        const Eigen::Vector3d axis = to_object.linear() * (s.link_pose[fi.tip_link].linear() * p_.tip_axis[f]);
+        if ((sp.position - centre).dot(axis) < kCapMargin * d) continue;  // behind the tip's cap
         if ((p_.start * sp.position).z() + fi.tip_radius * (p_.start.linear() * sp.normal).z() < p_.table_height + fi.tip_radius) continue;
         best = d;
         best_sp = sp;
@@ -413,6 +439,11 @@ class Worker {
   MeasureResult result_;
   std::vector<bool> touching_;
 };
+
+// A warm-started LP's optimum depends in its last bits on the bases it started from, that is on
+// which thread scored which candidates before: candidates are ranked by TVMMP rounded to 1e-9
+// (ties keep the sampling order), so that the ranking, and the run, depend on the seed only.
+double SortKey(double tvmmp) { return std::round(tvmmp * 1e9); }
 
 double MinOf(const std::vector<ProfilePoint>& profile) {
   double m = std::numeric_limits<double>::infinity();
@@ -574,7 +605,8 @@ bool Connect(const ob::StateSpacePtr& space, const ob::StateValidityCheckerFn& v
   const ob::PlannerTerminationCondition ptc([&] {
     return ++iterations > 1500 || std::chrono::duration<double>(Clock::now() - t0).count() > 8 * seconds;
   });
-  if (ss.solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  const bool solved = ss.solve(ptc) == ob::PlannerStatus::EXACT_SOLUTION;
+  if (!solved) return false;
   const og::PathGeometric& g = ss.getSolutionPath();
   const ob::SpaceInformationPtr& si = ss.getSpaceInformation();
   og::PathGeometric shortcut(si);
@@ -622,7 +654,7 @@ bool Approach(const Problem& p, Worker* w, const Candidate& c, std::vector<Eigen
       };
       auto valid = [&](const ob::State* s) {
         w->scene().SetHand(geometry::ForwardKinematics(p.hand, with(s), c.base));
-        return w->scene().Check(none).empty();
+        return w->scene().CheckMoving(static_cast<int>(f)).empty();
       };
       auto set = [&](const Eigen::VectorXd& src) {
         return [&, src](ob::State* s) {
@@ -759,6 +791,11 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
       }
     }
     p.palm_face = bases + (front - bases.dot(p.palm_normal)) * p.palm_normal;
+    for (const geometry::Finger& f : hand.fingers) {
+      const Eigen::Vector3d tip = so.link_pose[f.tip_link] * f.tip_point;
+      const Eigen::Vector3d axis = (tip - so.joint_origin[hand.dof_joint[f.dofs.back()]]).normalized();
+      p.tip_axis.push_back(so.link_pose[f.tip_link].linear().transpose() * axis);
+    }
     for (int k = 0; k < 400; ++k) {
       Eigen::VectorXd q(hand.num_dofs());
       for (int i = 0; i < hand.num_dofs(); ++i) q[i] = hand.dof(i).lower + u(rng) * (hand.dof(i).upper - hand.dof(i).lower);
@@ -908,7 +945,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
              r.rejected["out_of_bounds"];
   for (auto it = r.rejected.begin(); it != r.rejected.end();) it = it->second == 0 ? r.rejected.erase(it) : std::next(it);
   r.timings["sampling"] = Elapsed(t0);
-  std::stable_sort(valid.begin(), valid.end(), [&](int a, int b) { return cands[a].tvmmp > cands[b].tvmmp; });
+  std::stable_sort(valid.begin(), valid.end(), [&](int a, int b) { return SortKey(cands[a].tvmmp) > SortKey(cands[b].tvmmp); });
 
   // ---- follow the best along the trajectory (in parallel, a batch at a time, best first), then
   // plan the approach to those that stay valid, best minimum TVMMP first
@@ -940,7 +977,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
       }
     }
     followed += static_cast<int>(order.size());
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return MinOf(profiles[a]) > MinOf(profiles[b]); });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return SortKey(MinOf(profiles[a])) > SortKey(MinOf(profiles[b])); });
     profile_seconds += Elapsed(tb);
     const Clock::time_point ta = Clock::now();
     for (int k : order) {

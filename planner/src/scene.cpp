@@ -96,14 +96,27 @@ std::string Scene::Check(const std::vector<bool>& touching, std::string* detail)
       return fail("contact_out_of_band", "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(d) + " m from the object");
     }
   }
+  return FingerPairs(-1, detail);
+}
+
+std::string Scene::CheckMoving(int finger, std::string* detail) {
+  const std::string why = CheckFinger(finger, false, detail);
+  return why.empty() ? FingerPairs(finger, detail) : why;
+}
+
+std::string Scene::FingerPairs(int finger, std::string* detail) {
+  const double tol = band_.penetration_tol;
   for (size_t i = 0; i < bodies_.size(); ++i) {
     if (bodies_[i].finger < 0) continue;
     for (size_t k = i + 1; k < bodies_.size(); ++k) {
       if (bodies_[k].finger < 0 || bodies_[k].finger == bodies_[i].finger) continue;
+      if (finger >= 0 && bodies_[i].finger != finger && bodies_[k].finger != finger) continue;
       if (!world_.Collide(bodies_[i].id, bodies_[k].id)) continue;
       if (world_.Query(bodies_[i].id, bodies_[k].id, band_).distance < -tol) {
-        return fail("finger_collision", "links '" + hand_.links[bodies_[i].link].name + "' and '" +
-                                            hand_.links[bodies_[k].link].name + "' collide");
+        if (detail) {
+          *detail = "links '" + hand_.links[bodies_[i].link].name + "' and '" + hand_.links[bodies_[k].link].name + "' collide";
+        }
+        return "finger_collision";
       }
     }
   }

@@ -27,6 +27,10 @@ class Scene {
   /// The same checks for the bodies of one finger against the table and the object only.
   std::string CheckFinger(int finger, bool touching, std::string* detail = nullptr);
 
+  /// One finger moving among the others at rest: its bodies against the table, the object
+  /// (no contact band: it is approaching) and the other fingers' bodies.
+  std::string CheckMoving(int finger, std::string* detail = nullptr);
+
   /// Smallest signed distance of any body of `link` to the object [m] (+inf: no bodies).
   double ObjectDistance(int link);
   /// Finger owning each link (-1: the palm or links shared by fingers).
@@ -43,6 +47,10 @@ class Scene {
   int object_ = -1, table_ = -1;
   std::vector<Body> bodies_;
   std::vector<int> link_finger_;
+
+  // Bodies of different fingers that penetrate beyond the tolerance; only pairs with a body of
+  // `finger` when finger >= 0.
+  std::string FingerPairs(int finger, std::string* detail);
 };
 
 }  // namespace tvmmp::planner

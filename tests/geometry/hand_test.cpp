@@ -6,6 +6,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
@@ -24,7 +25,8 @@ Eigen::VectorXd RandomQ(const Hand& h, std::mt19937_64& rng) {
 }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string dir = ::testing::TempDir() + "/hand_test";
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "/hand_test_" + t->test_suite_name() + "_" + t->name() + "_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;

@@ -1,6 +1,8 @@
 // Object meshes: loading, cleaning, analysis and export (issue: meshes and collision).
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,24 +16,7 @@ namespace {
 
 const std::string kMeshes = std::string(TVMMP_SOURCE_DIR) + "/meshes/";
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            ("tvmmp_mesh_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name, const std::string& text = "") const {
-    const std::string p = (path_ / name).string();
-    if (!text.empty()) std::ofstream(p) << text;
-    return p;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using test::TempDir;
 
 std::string ErrorOf(const std::string& path, const MeshLoadOptions& o = {}) {
   try {

@@ -2,6 +2,8 @@
 // value; a valid file round-trips through FormatInstance to the same TVMMP.
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.h"
+
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -53,11 +55,8 @@ rvds:
 
 class InstanceIo : public ::testing::Test {
  protected:
-  std::string Write(const std::string& text) {
-    const std::string path = ::testing::TempDir() + "/tvmmp_instance_test.yaml";
-    std::ofstream(path) << text;
-    return path;
-  }
+  std::string Write(const std::string& text) { return tmp_.File("instance.yaml", text); }
+  test::TempDir tmp_;
   // Replaces `from` (which must occur) by `to` in the valid text and expects an Error whose
   // message names the file and contains every fragment.
   void ExpectError(const std::string& from, const std::string& to,

@@ -29,7 +29,7 @@ namespace tvmmp::planner {
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
-  int max_candidates = 1000;       ///< candidates sampled (each: contacts, IK, checks, TVMMP)
+  int max_candidates = 1500;       ///< candidates sampled (each: contacts, IK, checks, TVMMP)
   double time_limit = 60.0;        ///< [s] for the whole run; sampling stops when it is reached
   int threads = 0;                 ///< 0: all cores
   int profile_candidates = 128;     ///< best-scored grasps followed along the trajectory
