@@ -270,6 +270,11 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
     }
   }
   w.distance_result.clear();
+  // Signed distances from FCL for primitive pairs only: with a mesh, FCL's own fallback asserts
+  // that its collision query agrees with a negative distance, which fails (and aborts, Debian
+  // builds FCL with assertions) for nearly touching pairs; the depth is computed below instead.
+  const bool mesh = w.points[a] || w.points[b];
+  w.distance_request.enable_signed_distance = !mesh;
   fcl::distance(&w.Get(a), &w.Get(b), w.distance_request, w.distance_result);
   p.distance = w.distance_result.min_distance;
   p.point_a = w.distance_result.nearest_points[0];
@@ -284,7 +289,7 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
   // FCL's signed distance is 0 (or -1) for a mesh in collision (fcl issues #221, #491): the
   // penetration depth then comes from the contacts of a collision query, the deepest one.
   // (It returns a denormal, not 0, in some cases: anything below 1 nm is treated as touching.)
-  if (p.distance < 1e-9 && (w.points[a] || w.points[b])) {
+  if (p.distance < 1e-9 && mesh) {
     w.collision_result.clear();
     fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
     if (w.collision_result.isCollision()) {

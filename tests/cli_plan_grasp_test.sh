@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Command-line contract of `plan-grasp`: the JSON result, the exported instance that `tvmmp
+# measure` re-evaluates to the reported TVMMP, the same result for the same seed, and one-line
+# errors with exit 2 and nothing written.
+#   cli_plan_grasp_test.sh PLAN_GRASP_BINARY TVMMP_BINARY SOURCE_DIR
+set -u
+pg=$1
+tv=$2
+src=$3
+source "$(dirname "$0")/cli_lib.sh"
+small=(--max-candidates 300 --refine-evaluations 10)
+
+"$pg" "${small[@]}" --out "$tmp/r.json" --export-instance "$tmp/g.yaml" >"$tmp/out" 2>"$tmp/err"
+check "ball lift: exit 0, JSON only in --out" bash -c "test $? -eq 0 && test ! -s '$tmp/out' && test -s '$tmp/r.json' && test -s '$tmp/g.yaml'"
+check "ball lift: the documented fields" python3 -c "
+import json; d = json.load(open('$tmp/r.json'))
+for k in ['status', 'seed', 'hand', 'object', 'task', 'tvmmp', 'min_tvmmp', 'profile', 'joint_angles', 'contacts',
+          'approach_path', 'candidates', 'refinement', 'timings']:
+    assert k in d, k
+assert d['status'] == 'ok' and d['seed'] == 1 and d['hand'] == 'paper_hand' and d['object'] == 'ball' and d['task'] == 'lift', d
+assert len(d['joint_angles']) == 16 and len(d['profile']) == 11
+assert d['min_tvmmp'] == min(p['tvmmp'] for p in d['profile'])
+assert d['refinement']['after'] >= d['refinement']['before']
+fingers = [c for c in d['contacts'] if c['finger'] is not None]
+assert len(fingers) == 4 and all(c['state'] == 'F' for c in fingers)
+assert d['candidates']['sampled'] == 300 and d['candidates']['stopped_by'] == 'max_candidates'
+assert len(d['approach_path']) >= 2 and all(len(q) == 16 for q in d['approach_path'])
+"
+"$tv" measure --json "$tmp/g.yaml" >"$tmp/m.json" 2>"$tmp/err"
+check "the exported instance re-evaluates to the reported TVMMP" python3 -c "
+import json; d = json.load(open('$tmp/r.json')); m = json.loads(open('$tmp/m.json').readline())
+assert m['status'] == 'optimal' and abs(m['tvmmp'] - d['tvmmp']) <= 1e-9 * max(1.0, d['tvmmp']), (m['tvmmp'], d['tvmmp'])
+"
+"$pg" "${small[@]}" --out "$tmp/r2.json" 2>"$tmp/err"
+check "same seed, same result (timings aside)" python3 -c "
+import json; a = json.load(open('$tmp/r.json')); b = json.load(open('$tmp/r2.json'))
+a.pop('timings'); b.pop('timings')
+assert a == b
+"
+"$pg" "${small[@]}" --seed 2 --out "$tmp/r3.json" 2>"$tmp/err"
+check "--seed 2: printed, another grasp" python3 -c "
+import json; a = json.load(open('$tmp/r.json')); b = json.load(open('$tmp/r3.json'))
+assert b['seed'] == 2 and a['joint_angles'] != b['joint_angles']
+"
+
+# Errors: one line on stderr naming the culprit, exit 2, nothing written.
+nothing() { test ! -e "$tmp/e.json" && test ! -e "$tmp/e.yaml" && test ! -s "$tmp/out" && test "$(wc -l <"$tmp/err")" -eq 1; }
+"$pg" --task juggle --out "$tmp/e.json" --export-instance "$tmp/e.yaml" >"$tmp/out" 2>"$tmp/err"
+check "unknown task: exit 2, one line naming it" bash -c "test $? -eq 2 && grep -q \"unknown task 'juggle'\" '$tmp/err'"
+check "unknown task: nothing written" nothing
+"$pg" --object "$tmp/none.obj" --out "$tmp/e.json" --export-instance "$tmp/e.yaml" >"$tmp/out" 2>"$tmp/err"
+check "missing mesh: exit 2, one line naming it" bash -c "test $? -eq 2 && grep -q 'none.obj' '$tmp/err'"
+check "missing mesh: nothing written" nothing
+printf 'format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\nrvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n' >"$tmp/far.yaml"
+"$pg" --task "$tmp/far.yaml" --max-candidates 50 --out "$tmp/e.json" --export-instance "$tmp/e.yaml" >"$tmp/out" 2>"$tmp/err"
+check "unreachable object: exit 2, one line saying so" bash -c "test $? -eq 2 && grep -q 'cannot reach' '$tmp/err'"
+check "unreachable object: nothing written" nothing
+"$pg" --max-candidates -3 >"$tmp/out" 2>"$tmp/err"
+check "bad --max-candidates: exit 2, one line" bash -c "test $? -eq 2 && grep -q 'max-candidates' '$tmp/err'"
+exit $fail

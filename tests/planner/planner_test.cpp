@@ -1,0 +1,261 @@
+// plan-grasp's engine on the shipped hands, objects and tasks: the ball lifts with the paper's
+// hand, the Allegro hand lifts the box, and the results hold up against checks the planner does
+// not use itself (the analytic sphere, a fresh FCL world, the metric on the exported system).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "support/temp_dir.h"
+#include "tvmmp/error.h"
+#include "tvmmp/geometry/collision.h"
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/metric/measure.h"
+#include "tvmmp/planner/planner.h"
+
+namespace tvmmp::planner {
+namespace {
+
+const std::string kData = TVMMP_SOURCE_DIR;
+
+geometry::Hand Hand(const std::string& name) { return geometry::LoadHand(kData + "/configs/hands/" + name + ".yaml"); }
+ObjectModel Object(const std::string& name) {
+  return LoadObject(kData + "/configs/objects/" + name + ".yaml", kData + "/configs/objects");
+}
+Task TaskNamed(const std::string& name) { return LoadTask(kData + "/configs/tasks/" + name + ".yaml"); }
+
+// Small budgets: the tests run in the sanitizer build too.
+PlannerOptions Small(std::uint64_t seed, int candidates) {
+  PlannerOptions o;
+  o.seed = seed;
+  o.max_candidates = candidates;
+  o.refine_evaluations = 12;
+  o.threads = 2;
+  return o;
+}
+
+// Signed distance of every collision body of the hand at (q, base) to the object and the table,
+// in a collision world built here (not the planner's scene); the smallest of each.
+struct Clearance {
+  double object = INFINITY, table = INFINITY;
+};
+Clearance Measure(const geometry::Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
+                  const ObjectModel& object, const Eigen::Isometry3d& pose, double table_height) {
+  geometry::CollisionWorld world;
+  const int obj = world.AddMesh(object.mesh, pose);
+  const int table = world.AddTable(table_height);
+  const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
+  Clearance c;
+  for (size_t l = 0; l < hand.links.size(); ++l) {
+    for (const geometry::LinkCollision& lc : hand.links[l].collision) {
+      const int id = world.AddLink(lc.shape, s.link_pose[l] * lc.origin);
+      c.object = std::min(c.object, world.Query(id, obj).distance);
+      c.table = std::min(c.table, world.Query(id, table).distance);
+    }
+  }
+  return c;
+}
+
+double MinProfile(const PlanResult& r) {
+  double m = INFINITY;
+  for (const ProfilePoint& p : r.profile) m = std::min(m, p.tvmmp);
+  return m;
+}
+
+class BallLift : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    hand_ = new geometry::Hand(Hand("paper_hand"));
+    ball_ = new ObjectModel(Object("ball"));
+    lift_ = new Task(TaskNamed("lift"));
+    result_ = new PlanResult(PlanGrasp(*hand_, *ball_, *lift_, Small(7, 400)));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete lift_;
+    delete ball_;
+    delete hand_;
+  }
+  static geometry::Hand* hand_;
+  static ObjectModel* ball_;
+  static Task* lift_;
+  static PlanResult* result_;
+};
+geometry::Hand* BallLift::hand_ = nullptr;
+ObjectModel* BallLift::ball_ = nullptr;
+Task* BallLift::lift_ = nullptr;
+PlanResult* BallLift::result_ = nullptr;
+
+TEST_F(BallLift, FindsAGraspThatHoldsAlongTheLift) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.seed, 7u);
+  EXPECT_GT(r.tvmmp, 0.0);
+  ASSERT_EQ(r.profile.size(), 11u);  // the start and 10 steps
+  EXPECT_DOUBLE_EQ(r.profile.front().s, 0.0);
+  EXPECT_DOUBLE_EQ(r.profile.back().s, 1.0);
+  EXPECT_EQ(r.min_tvmmp, MinProfile(r));
+  EXPECT_EQ(r.tvmmp, r.profile.front().tvmmp);
+  EXPECT_EQ(r.q.size(), hand_->num_dofs());
+  int counted = r.scored;
+  for (const auto& kv : r.rejected) {
+    if (kv.first.rfind("trajectory_", 0) != 0 && kv.first != "no_approach_path" && kv.first != "cannot_hold") counted += kv.second;
+  }
+  EXPECT_EQ(counted, r.sampled) << "every sampled candidate is scored or rejected before scoring, with a reason";
+}
+
+TEST_F(BallLift, ContactsLieOnTheMeshAndTheSphere) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  // The mesh is inscribed in the sphere of radius 0.1: its faces lie up to `sag` inside it.
+  const Eigen::Vector3d centre = r.object_pose.translation();
+  double sag = 0.0;
+  for (const Eigen::Vector3i& t : ball_->mesh.triangles) {
+    const Eigen::Vector3d a = ball_->mesh.vertices.col(t[0]), b = ball_->mesh.vertices.col(t[1]), c = ball_->mesh.vertices.col(t[2]);
+    sag = std::max(sag, 0.1 - std::abs((b - a).cross(c - a).normalized().dot(a)));
+  }
+  ASSERT_LT(sag, 1e-4);
+  int fingers = 0;
+  for (const PlannedContact& c : r.contacts) {
+    const Eigen::Vector3d local = r.object_pose.inverse() * c.position;
+    if (c.environment) {
+      EXPECT_NEAR(c.position.z(), r.table_height, 1e-4) << "a table D-point is on the table";
+      continue;
+    }
+    ++fingers;
+    EXPECT_LT((ball_->surface->Closest(local).position - local).norm(), 1e-4) << c.finger << " is on the mesh";
+    EXPECT_NEAR((c.position - centre).norm(), 0.1, sag + 1e-4) << c.finger << " is on the sphere";
+    EXPECT_NEAR(c.normal.norm(), 1.0, 1e-12);
+    EXPECT_GT(c.normal.dot(centre - c.position), 0.99 * (centre - c.position).norm()) << "the normal points into the ball";
+  }
+  EXPECT_EQ(fingers, 4);
+}
+
+TEST_F(BallLift, NothingPenetratesAtTheGraspOrAlongTheApproach) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  const double tol = geometry::ContactBand{}.penetration_tol;
+  const Clearance c = Measure(*hand_, r.q, r.base, *ball_, r.object_pose, r.table_height);
+  EXPECT_GE(c.object, -tol);
+  EXPECT_GE(c.table, -tol);
+  // Independently of FCL: every capsule against the analytic sphere (radius 0.1 plus the mesh's
+  // sag, which the planner's mesh lets a link come inside of).
+  const geometry::HandState s = geometry::ForwardKinematics(*hand_, r.q, r.base);
+  const Eigen::Vector3d centre = r.object_pose.translation();
+  for (size_t l = 0; l < hand_->links.size(); ++l) {
+    for (const geometry::LinkCollision& lc : hand_->links[l].collision) {
+      ASSERT_EQ(lc.shape.type, geometry::LinkShape::Type::kCapsule);
+      const Eigen::Isometry3d T = s.link_pose[l] * lc.origin;
+      const Eigen::Vector3d p0 = T * Eigen::Vector3d(0, 0, -0.5 * lc.shape.length), p1 = T * Eigen::Vector3d(0, 0, 0.5 * lc.shape.length);
+      const double t = std::clamp((centre - p0).dot(p1 - p0) / (p1 - p0).squaredNorm(), 0.0, 1.0);
+      const double d = (p0 + t * (p1 - p0) - centre).norm() - 0.1 - lc.shape.radius;
+      EXPECT_GE(d, -tol - 2e-5) << hand_->links[l].name;
+      EXPECT_GE(std::min(p0.z(), p1.z()) - lc.shape.radius, r.table_height - tol) << hand_->links[l].name;
+    }
+  }
+  ASSERT_GE(r.approach_path.size(), 2u);
+  EXPECT_LT((r.approach_path.front() - hand_->open_pose).norm(), 1e-12) << "the approach starts at the open pose";
+  EXPECT_LT((r.approach_path.back() - r.q).norm(), 1e-12) << "and ends at the grasp";
+  for (const Eigen::VectorXd& q : r.approach_path) {
+    const Clearance a = Measure(*hand_, q, r.base, *ball_, r.object_pose, r.table_height);
+    EXPECT_GE(a.object, -tol);
+    EXPECT_GE(a.table, -tol);
+  }
+}
+
+TEST_F(BallLift, TheScoredSystemGivesTheReportedTvmmp) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  MeasureWorkspace w;
+  MeasureResult m;
+  w.Evaluate(r.system, {}, &m);
+  ASSERT_EQ(m.status, LpStatus::kOptimal);
+  EXPECT_NEAR(m.tvmmp, r.tvmmp, 1e-9 * std::max(1.0, r.tvmmp));
+}
+
+TEST_F(BallLift, RefinementIsNotWorseThanTheSampledGrasp) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_GT(r.refine_evaluations, 0);
+  EXPECT_GE(r.refine_after, r.refine_before);
+  EXPECT_EQ(r.refine_after, r.min_tvmmp);
+}
+
+TEST_F(BallLift, SameSeedSameResult) {
+  const PlanResult again = PlanGrasp(*hand_, *ball_, *lift_, Small(7, 400));
+  const PlanResult& r = *result_;
+  ASSERT_EQ(again.ok, r.ok);
+  EXPECT_EQ(again.q, r.q);
+  EXPECT_EQ(again.tvmmp, r.tvmmp);
+  EXPECT_EQ(again.min_tvmmp, r.min_tvmmp);
+  EXPECT_EQ(again.rejected, r.rejected);
+  ASSERT_EQ(again.approach_path.size(), r.approach_path.size());
+  for (size_t i = 0; i < r.approach_path.size(); ++i) EXPECT_EQ(again.approach_path[i], r.approach_path[i]);
+  PlannerOptions one = Small(7, 400);
+  one.threads = 1;
+  const PlanResult serial = PlanGrasp(*hand_, *ball_, *lift_, one);
+  EXPECT_EQ(serial.q, r.q) << "the thread count does not change the result";
+  const PlanResult other = PlanGrasp(*hand_, *ball_, *lift_, Small(8, 400));
+  EXPECT_NE(other.q, r.q) << "another seed, another grasp";
+}
+
+TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
+  const geometry::Hand hand = Hand("allegro_right");
+  const ObjectModel box = Object("box");
+  const PlanResult r = PlanGrasp(hand, box, TaskNamed("lift"), Small(1, 1500));
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_GT(r.min_tvmmp, 0.0);
+  EXPECT_EQ(r.min_tvmmp, MinProfile(r));
+  EXPECT_GE(r.refine_after, r.refine_before);
+  EXPECT_GT(r.base.translation().z(), r.table_height) << "the wrist is above the table";
+  const double tol = geometry::ContactBand{}.penetration_tol;
+  const Clearance c = Measure(hand, r.q, r.base, box, r.object_pose, r.table_height);
+  EXPECT_GE(c.object, -tol);
+  EXPECT_GE(c.table, -tol);
+  for (const PlannedContact& pc : r.contacts) {
+    if (pc.environment) continue;
+    const Eigen::Vector3d local = r.object_pose.inverse() * pc.position;
+    EXPECT_LT((box.surface->Closest(local).position - local).norm(), 1e-4) << pc.finger;
+  }
+  // The approach moves the wrist in from away from the object.
+  ASSERT_EQ(r.approach_base.size(), r.approach_path.size());
+  ASSERT_GE(r.approach_path.size(), 2u);
+  EXPECT_GT((r.approach_base.front().translation() - r.approach_base.back().translation()).norm(), 0.05);
+}
+
+TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
+  test::TempDir tmp;
+  const std::string task = tmp.File("far.yaml",
+                                    "format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\n"
+                                    "rvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n");
+  const PlanResult r = PlanGrasp(Hand("paper_hand"), Object("ball"), LoadTask(task), Small(1, 50));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.unreachable);
+  EXPECT_NE(r.reason.find("cannot reach"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("paper_hand"), std::string::npos) << r.reason;
+}
+
+TEST(Planner, BadNamesAndFilesAreOneLineErrors) {
+  try {
+    ResolveNamed("juggle", kData + "/configs/tasks", "task");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown task 'juggle'"), std::string::npos) << m;
+    EXPECT_NE(m.find("lift"), std::string::npos) << "it lists the known tasks: " << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos);
+  }
+  test::TempDir tmp;
+  const std::string cfg = tmp.File("ghost.yaml", "format: tvmmp-object/1\nmesh: ghost.obj\nmass: 0.1\nfriction: 0.5\n");
+  try {
+    LoadObject(cfg);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("ghost.obj"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace tvmmp::planner
