@@ -47,7 +47,11 @@ add_library(tvmmp_warnings INTERFACE)
 target_compile_options(tvmmp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                 $<$<BOOL:${TVMMP_WERROR}>:-Werror>)
 if(TVMMP_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1: ASan's recommended level (the planner's tests take minutes at -O0). Eigen turns its own
+  # aligned allocator on under ASan, while Debian's OMPL, built without it, frees Eigen memory
+  # that our inline Eigen code allocated: tell Eigen that malloc aligns (glibc on x86-64 does).
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,5 +1,6 @@
-# Hold the object where it rests against its weight plus 0.5 N disturbances in every direction,
-# keeping it movable in every translational direction. No motion.
+# Hold the object against its weight plus 0.5 N disturbances in every direction, keeping it
+# movable in every translational direction, with the table taking no load (the grasp alone
+# holds it, as just after a lift: with the table's D-points it could not move down). No motion.
 format: tvmmp-task/1
 name: hold
 object: {xy: [-0.025, 0], yaw: 0}
@@ -21,5 +22,5 @@ rvds:
   - [0, 0, -1, 0, 0, 0]
 trajectory: {steps: 0}
 contacts: {default: F}
-table_contact: true
+table_contact: false                 # held in the air: no D-points with the table
 friction_cone_sides: 8

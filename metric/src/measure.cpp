@@ -1,5 +1,6 @@
 #include "tvmmp/metric/measure.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tvmmp/error.h"
@@ -64,7 +65,8 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
       p.rvds = l;
       p.status = o.status;
       if (o.status == LpStatus::kOptimal) {
-        p.alpha = o.objective;
+        // alpha >= 0 is a constraint of eq. (28); the simplex may return -1e-15 for 0.
+        p.alpha = std::max(0.0, o.objective);
       } else if (o.status == LpStatus::kUnbounded) {
         p.alpha = kInf;
       } else if (o.status == LpStatus::kInfeasible) {

@@ -201,6 +201,7 @@ class Worker {
     g.refs = p_.task.Refs(p_.mass);
     g.rvds = p_.task.rvds;
     g.friction_cone_sides = p_.task.friction_cone_sides;
+    g.intended_twist = p_.task.IntendedTwist();
     return geometry::BuildGraspSystem(p_.hand, g);
   }
 

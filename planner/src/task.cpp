@@ -32,6 +32,13 @@ Eigen::Isometry3d Task::PoseAt(const Eigen::Isometry3d& start, double s) const {
   return T;
 }
 
+VectorXd Task::IntendedTwist() const {
+  VectorXd v = VectorXd::Zero(6);
+  v.head<3>() = translation;
+  v[5] = rotation_z;
+  return v;
+}
+
 ContactState Task::StateOf(const std::string& finger) const {
   const auto it = finger_states.find(finger);
   return it == finger_states.end() ? default_state : it->second;
@@ -97,7 +104,9 @@ Task Parse(const YAML::Node& root) {
       try {
         const ContactState s = ParseContactState(n.Scalar());
         if (s == ContactState::kD) Fail(field, "D: a finger that must not push is left out of the hand instead");
-        if (s == ContactState::kS) Fail(field, "S: sliding fingers need a slip direction; use N or F in tasks");
+        if (s == ContactState::kS && t.translation.norm() == 0 && t.rotation_z == 0) {
+          Fail(field, "S: a sliding finger slips along the trajectory's motion, and this task's trajectory does not move");
+        }
         return s;
       } catch (const Error& e) {
         if (std::string(e.what()).rfind(field, 0) == 0) throw;

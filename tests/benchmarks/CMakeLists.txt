@@ -9,3 +9,7 @@ target_link_libraries(polytope_benchmark PRIVATE tvmmp::metric benchmark::benchm
 add_executable(collision_benchmark collision_benchmark.cpp)
 target_link_libraries(collision_benchmark PRIVATE tvmmp::geometry benchmark::benchmark tvmmp_warnings)
 target_compile_definitions(collision_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(plan_grasp_benchmark plan_grasp_benchmark.cpp)
+target_link_libraries(plan_grasp_benchmark PRIVATE tvmmp::planner benchmark::benchmark tvmmp_warnings)
+target_compile_definitions(plan_grasp_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

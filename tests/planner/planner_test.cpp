@@ -257,5 +257,24 @@ TEST(Planner, BadNamesAndFilesAreOneLineErrors) {
   }
 }
 
+TEST(Task, SlidingFingersSlipAlongTheTrajectory) {
+  test::TempDir tmp;
+  const std::string head = "format: tvmmp-task/1\nrefs: {weight: true}\nrvds: [[0, 0, 1, 0, 0, 0]]\n";
+  const Task t = LoadTask(tmp.File("s.yaml", head + "trajectory: {translation: [0, 0, 0.05], rotation_z: 0.5, steps: 4}\n"
+                                                    "contacts: {default: F, fingers: {f2: S}}\n"));
+  EXPECT_EQ(t.StateOf("f2"), ContactState::kS);
+  EXPECT_EQ(t.StateOf("f1"), ContactState::kF);
+  EXPECT_EQ(t.IntendedTwist(), (VectorXd(6) << 0, 0, 0.05, 0, 0, 0.5).finished());
+  const std::string still = tmp.File("still.yaml", head + "contacts: {fingers: {f2: S}}\n");
+  try {
+    LoadTask(still);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(still + ": contacts.fingers.f2", 0), 0u) << m;
+    EXPECT_NE(m.find("does not move"), std::string::npos) << m;
+  }
+}
+
 }  // namespace
 }  // namespace tvmmp::planner

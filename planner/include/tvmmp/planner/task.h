@@ -30,7 +30,7 @@ struct Task {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< of the object over the trajectory [m]
   double rotation_z = 0.0;     ///< about world z through the object's origin over the trajectory [rad]
   int steps = 0;               ///< waypoints after the start (0: the start pose only)
-  ContactState default_state = ContactState::kF;
+  ContactState default_state = ContactState::kF;  ///< F, N, or S (moving trajectories only)
   std::map<std::string, ContactState> finger_states;  ///< per finger name
   bool table_contact = true;   ///< D-points where the resting object touches the table, at the start
   int friction_cone_sides = 8;
@@ -40,6 +40,9 @@ struct Task {
   /// The object pose at s in [0, 1] given the start pose.
   Eigen::Isometry3d PoseAt(const Eigen::Isometry3d& start, double s) const;
   ContactState StateOf(const std::string& finger) const;
+  /// The object's twist along the trajectory, [translation; rotation_z e_z] (per unit s): the
+  /// intended motion rdot* from which S-points get their slip direction (the paper's rule).
+  VectorXd IntendedTwist() const;
 };
 
 /// Reads a task file. Throws Error "<file>: <field>: ..." on anything malformed.
