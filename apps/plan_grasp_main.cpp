@@ -15,6 +15,8 @@
 #include "json_writer.h"
 #include "tvmmp/error.h"
 #include "tvmmp/metric/instance_io.h"
+#include "plan_grasp_batch.h"
+#include "plan_grasp_run.h"
 #include "tvmmp/planner/planner.h"
 
 namespace {
@@ -60,72 +62,6 @@ std::string DataDir() {
   return env && *env ? std::string(env) : std::string(TVMMP_DATA_DIR);
 }
 
-std::string PoseJson(const Eigen::Isometry3d& T) {
-  const Eigen::Quaterniond q(T.linear());
-  Eigen::Vector4d xyzw(q.x(), q.y(), q.z(), q.w());
-  return "{\"position\": " + JsonArray(T.translation()) + ", \"quaternion_xyzw\": " + JsonArray(xyzw) + "}";
-}
-
-std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand, const planner::ObjectModel& object,
-                       const planner::Task& task) {
-  std::ostringstream o;
-  o << "{\"status\": " << JsonString(r.ok ? "ok" : "no_grasp") << ", \"reason\": " << (r.ok ? "null" : JsonString(r.reason))
-    << ", \"seed\": " << r.seed << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(hand.source)
-    << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(object.source)
-    << ", \"object_mass\": " << JsonNumber(r.object_mass) << ", \"task\": " << JsonString(task.name)
-    << ", \"table_height\": " << JsonNumber(r.table_height) << ", \"object_pose\": " << PoseJson(r.object_pose);
-  o << ", \"tvmmp\": " << (r.ok ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok ? JsonNumber(r.min_tvmmp) : "null");
-  o << ", \"profile\": [";
-  for (size_t i = 0; i < r.profile.size(); ++i) {
-    o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s) << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";
-  }
-  o << "], \"joint_angles\": {";
-  for (int i = 0; r.ok && i < hand.num_dofs(); ++i) o << (i ? ", " : "") << JsonString(hand.dof(i).name) << ": " << JsonNumber(r.q[i]);
-  o << "}, \"wrist_pose\": " << (r.ok ? PoseJson(r.base) : "null") << ", \"contacts\": [";
-  for (size_t i = 0; i < r.contacts.size(); ++i) {
-    const planner::PlannedContact& c = r.contacts[i];
-    o << (i ? ", " : "") << "{\"finger\": " << (c.environment ? "null" : JsonString(c.finger))
-      << ", \"link\": " << (c.environment ? JsonString("table") : JsonString(c.link)) << ", \"position\": " << JsonArray(c.position)
-      << ", \"normal\": " << JsonArray(c.normal) << ", \"state\": " << JsonString(ToString(c.state)) << "}";
-  }
-  o << "], \"approach_path\": [";
-  for (size_t i = 0; i < r.approach_path.size(); ++i) o << (i ? ", " : "") << JsonArray(r.approach_path[i]);
-  o << "]";
-  if (hand.mount == geometry::Mount::kFree) {
-    o << ", \"approach_wrist\": [";
-    for (size_t i = 0; i < r.approach_base.size(); ++i) o << (i ? ", " : "") << PoseJson(r.approach_base[i]);
-    o << "]";
-  }
-  o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";
-  size_t k = 0;
-  for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(kv.first) << ": " << kv.second;
-  o << "}, \"stopped_by\": " << JsonString(r.stopped_by) << "}";
-  o << ", \"refinement\": {\"before\": " << JsonNumber(r.refine_before) << ", \"after\": " << JsonNumber(r.refine_after)
-    << ", \"evaluations\": " << r.refine_evaluations << "}";
-  o << ", \"timings\": {\"first_valid\": " << JsonNumber(r.seconds_to_first_valid);
-  for (const auto& kv : r.timings) o << ", " << JsonString(kv.first) << ": " << JsonNumber(kv.second);
-  o << "}, \"notes\": [";
-  for (size_t i = 0; i < r.notes.size(); ++i) o << (i ? ", " : "") << JsonString(r.notes[i]);
-  o << "]}\n";
-  return o.str();
-}
-
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp);
-    f << text;
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw Error(path + ": cannot write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot write");
-  }
-}
-
 int Run(const std::vector<std::string>& args) {
   const std::string data = DataDir();
   std::string object_arg = data + "/meshes/ball.obj", task_arg = "lift", hand_arg = "paper_hand", out, instance;
@@ -150,14 +86,15 @@ int Run(const std::vector<std::string>& args) {
       &help);
   if (help) return 0;
   if (!pos.empty()) throw Error("plan-grasp: unexpected argument '" + pos[0] + "' (see plan-grasp --help)");
-  const geometry::Hand hand = geometry::LoadHand(planner::ResolveNamed(hand_arg, data + "/configs/hands", "hand"));
-  const planner::Task task = planner::LoadTask(planner::ResolveNamed(task_arg, data + "/configs/tasks", "task"));
-  const planner::ObjectModel object =
-      planner::LoadObject(planner::ResolveNamed(object_arg, data + "/configs/objects", "object"), data + "/configs/objects");
   if (::isatty(2)) opt.progress = &std::cerr;
-  const planner::PlanResult r = planner::PlanGrasp(hand, object, task, opt);
+  apps::PlanJob job;
+  job.hand = hand_arg;
+  job.task = task_arg;
+  job.object = object_arg;
+  const apps::PlanOutcome outcome = apps::RunJob(job, data, opt);
+  const planner::PlanResult& r = outcome.result;
   if (r.unreachable) throw Error(r.reason);
-  const std::string json = ResultJson(r, hand, object, task);
+  const std::string json = apps::ResultJson(r, outcome.hand, outcome.object, outcome.task);
   if (!instance.empty()) {
     if (!r.ok) throw Error("plan-grasp: --export-instance: no grasp to export (" + r.reason + ")");
   }
@@ -165,7 +102,7 @@ int Run(const std::vector<std::string>& args) {
   if (!instance.empty()) SaveInstance(r.system, instance);
   if (!out.empty()) {
     try {
-      WriteAtomically(out, json);
+      apps::WriteAtomically(out, json);
     } catch (...) {
       if (!instance.empty()) std::remove(instance.c_str());
       throw;
@@ -179,5 +116,9 @@ int Run(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return tvmmp::apps::RunMain([&] { return Run(std::vector<std::string>(argv + 1, argv + argc)); });
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "batch") {
+    return tvmmp::apps::RunMain([&] { return tvmmp::apps::RunBatch(std::vector<std::string>(args.begin() + 1, args.end()), DataDir()); });
+  }
+  return tvmmp::apps::RunMain([&] { return Run(args); });
 }

@@ -53,3 +53,5 @@ target_compile_definitions(planner_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOU
 add_test(NAME planner_tests COMMAND planner_tests)
 add_test(NAME cli.plan_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_test.sh
          $<TARGET_FILE:plan-grasp> $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_batch_test.sh
+         $<TARGET_FILE:plan-grasp> ${PROJECT_SOURCE_DIR})

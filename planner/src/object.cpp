@@ -1,5 +1,6 @@
 #include "tvmmp/planner/object.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <yaml-cpp/yaml.h>
@@ -33,8 +34,9 @@ void Finish(ObjectModel* o, double scale) {
 
 }  // namespace
 
-ObjectModel LoadObject(const std::string& path, const std::string& objects_dir) {
+ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, double extra_scale) {
   if (!fs::exists(path)) throw Error(path + ": no such object file");
+  if (!(extra_scale > 0) || !std::isfinite(extra_scale)) throw Error(path + ": scale " + std::to_string(extra_scale) + " must be positive");
   ObjectModel o;
   o.source = path;
   o.name = fs::path(path).stem().string();
@@ -88,7 +90,11 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir) 
     if (!root["mass"] && !root["density"]) density = kDefaultDensity;
     if (!root["friction"]) o.notes.push_back("object '" + o.name + "': no friction given, mu = 0.5");
   }
-  Finish(&o, scale);
+  Finish(&o, scale * extra_scale);
+  if (o.mass > 0 && extra_scale != 1.0) {
+    o.mass *= extra_scale * extra_scale * extra_scale;
+    o.notes.push_back("object '" + o.name + "': scaled by " + std::to_string(extra_scale) + ", its mass by the cube (same density)");
+  }
   if (o.mass < 0) {
     if (density < 0) {
       density = kDefaultDensity;

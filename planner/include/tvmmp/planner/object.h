@@ -34,7 +34,8 @@ struct ObjectModel {
 /// or any mesh assimp reads. A mesh named by a config in `objects_dir` (its mesh resolves to the
 /// same file) takes that config; otherwise the default density and friction, noted. Throws
 /// Error "<file>: ..." for a missing or broken file, an open mesh (no volume, no surface
-/// normals), a non-positive mass or friction.
-ObjectModel LoadObject(const std::string& path, const std::string& objects_dir = "");
+/// normals), a non-positive mass or friction. `scale` multiplies the config's own scale (a
+/// batch entry's); a given mass then scales with its cube (the same density).
+ObjectModel LoadObject(const std::string& path, const std::string& objects_dir = "", double scale = 1.0);
 
 }  // namespace tvmmp::planner

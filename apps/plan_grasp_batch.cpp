@@ -1,0 +1,253 @@
+#include "plan_grasp_batch.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+#include "cli.h"
+#include "plan_grasp_run.h"
+#include "tvmmp/error.h"
+
+namespace tvmmp::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kBatchUsage =
+    "usage: plan-grasp batch MANIFEST --out FILE [--jobs N] [--shard i/n] [--time-limit S]\n"
+    "                        [--max-candidates N] [--refine-evaluations N]\n"
+    "\n"
+    "Plans every entry of MANIFEST, a YAML list of\n"
+    "  {object: PATH, task: NAME|PATH, hand: NAME|PATH, seed: N, scale: S}\n"
+    "(all but object optional: lift, paper_hand, seed 1, scale 1; paths relative to the\n"
+    "manifest's folder), and appends one JSON line per entry to FILE as it finishes: the\n"
+    "single-run result with \"entry\": {index, object, task, hand, seed, scale} first, or\n"
+    "{\"entry\": ..., \"status\": \"error\", \"error\": \"input\"|\"unreachable\", \"reason\": ...}.\n"
+    "Entries already in FILE are skipped (a killed batch resumes where it stopped).\n"
+    "  --out FILE      the JSON-lines file (created, or appended to)\n"
+    "  --jobs N        entries planned at once, each on its share of the cores (default 1)\n"
+    "  --shard i/n     only the entries whose index is i modulo n (0 <= i < n)\n"
+    "  --time-limit S, --max-candidates N, --refine-evaluations N   per entry, as plan-grasp\n"
+    "A summary goes to stderr at the end: entries ok, failed by reason, skipped, time.\n"
+    "Exit status: 0 when every entry of the shard has its line; 2 on a malformed manifest or\n"
+    "bad options (nothing written).\n";
+
+struct Entry {
+  int index = 0;
+  std::string object_text;  // as in the manifest
+  PlanJob job;              // paths resolved
+  std::uint64_t seed = 1;
+  std::string prefix;       // how its line starts in the output
+};
+
+// A manifest path is relative to the manifest's folder; a name (no '/', no extension) is left
+// for the data folder's configs.
+std::string Resolve(const std::string& text, const fs::path& dir, bool may_be_name) {
+  if (may_be_name && text.find('/') == std::string::npos && fs::path(text).extension().empty()) return text;
+  const fs::path p(text);
+  return p.is_absolute() ? text : (dir / p).lexically_normal().string();
+}
+
+std::vector<Entry> ReadManifest(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open the manifest");
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsSequence()) throw Error(path + ": expected a YAML list of entries {object: PATH, ...}");
+  const fs::path dir = fs::absolute(path).parent_path();
+  std::vector<Entry> out;
+  for (size_t i = 0; i < root.size(); ++i) {
+    const YAML::Node n = root[i];
+    const std::string where = path + ": entry " + std::to_string(i);
+    if (!n.IsMap()) throw Error(where + ": expected a map {object: PATH, ...}");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      if (k != "object" && k != "task" && k != "hand" && k != "seed" && k != "scale") {
+        throw Error(where + ": unknown key '" + k + "' (known: object, task, hand, seed, scale)");
+      }
+    }
+    if (!n["object"] || n["object"].Scalar().empty()) throw Error(where + ": object: missing");
+    Entry e;
+    e.index = static_cast<int>(i);
+    e.object_text = n["object"].Scalar();
+    e.job.object = Resolve(e.object_text, dir, false);
+    if (n["task"]) e.job.task = Resolve(n["task"].Scalar(), dir, true);
+    if (n["hand"]) e.job.hand = Resolve(n["hand"].Scalar(), dir, true);
+    auto number = [&](const char* key, double lo, double hi) {
+      const std::string t = n[key].Scalar();
+      char* end = nullptr;
+      const double v = std::strtod(t.c_str(), &end);
+      if (t.empty() || *end != '\0' || !(v >= lo) || !(v <= hi)) {
+        throw Error(where + ": " + key + ": '" + t + "' is not a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      }
+      return v;
+    };
+    if (n["seed"]) {
+      const double s = number("seed", 0, 9.0e15);
+      if (s != std::floor(s)) throw Error(where + ": seed: '" + n["seed"].Scalar() + "' is not an integer");
+      e.seed = static_cast<std::uint64_t>(s);
+    }
+    if (n["scale"]) {
+      e.job.scale = number("scale", 1e-6, 1e6);
+      if (!(e.job.scale > 0)) throw Error(where + ": scale: must be positive");
+    }
+    e.prefix = "{\"entry\": {\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ",";
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::string EntryJson(const Entry& e) {
+  return "{\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ", \"task\": " + JsonString(e.job.task) +
+         ", \"hand\": " + JsonString(e.job.hand) + ", \"seed\": " + std::to_string(e.seed) + ", \"scale\": " + JsonNumber(e.job.scale) + "}";
+}
+
+// The entries already in `out` (complete lines); a partial last line (a killed write) is cut.
+std::set<int> DoneEntries(const std::string& out, const std::vector<Entry>& entries) {
+  std::set<int> done;
+  if (!fs::exists(out)) return done;
+  std::string text;
+  {
+    std::ifstream f(out, std::ios::binary);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    text = ss.str();
+  }
+  const size_t complete = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+  if (complete < text.size()) fs::resize_file(out, complete);
+  std::map<std::string, int> by_prefix;
+  for (const Entry& e : entries) by_prefix[e.prefix] = e.index;
+  std::istringstream lines(text.substr(0, complete));
+  for (std::string line; std::getline(lines, line);) {
+    for (const auto& kv : by_prefix) {
+      if (line.compare(0, kv.first.size(), kv.first) == 0) done.insert(kv.second);
+    }
+  }
+  return done;
+}
+
+}  // namespace
+
+int RunBatch(const std::vector<std::string>& args, const std::string& data) {
+  std::string out;
+  int jobs = 1, shard_i = 0, shard_n = 1;
+  planner::PlannerOptions base;
+  bool help = false;
+  const std::vector<std::string> pos = ParseOptions(
+      args, "plan-grasp batch", kBatchUsage,
+      [&](const std::string& a, const std::function<std::string()>& value) {
+        if (a == "--out") {
+          out = value();
+        } else if (a == "--jobs") {
+          jobs = static_cast<int>(NumberIn("plan-grasp batch", a, value(), 0, 1025));
+        } else if (a == "--shard") {
+          const std::string v = value();
+          int i = -1, n = -1;
+          char tail = 0;
+          if (std::sscanf(v.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n) {
+            throw Error("plan-grasp batch: --shard '" + v + "': expected i/n with 0 <= i < n");
+          }
+          shard_i = i;
+          shard_n = n;
+        } else if (a == "--time-limit") {
+          base.time_limit = NumberIn("plan-grasp batch", a, value(), 0, 1e6);
+        } else if (a == "--max-candidates") {
+          base.max_candidates = static_cast<int>(NumberIn("plan-grasp batch", a, value(), 0, 1e8));
+        } else if (a == "--refine-evaluations") {
+          base.refine_evaluations = static_cast<int>(NumberIn("plan-grasp batch", a, value(), -1, 1e6));
+        } else {
+          return false;
+        }
+        return true;
+      },
+      &help);
+  if (help) return 0;
+  if (pos.size() != 1) throw Error("plan-grasp batch: expected one MANIFEST (see plan-grasp batch --help)");
+  if (out.empty()) throw Error("plan-grasp batch: --out FILE is required");
+  const std::vector<Entry> all = ReadManifest(pos[0]);
+  std::vector<Entry> mine;
+  for (const Entry& e : all) {
+    if (e.index % shard_n == shard_i) mine.push_back(e);
+  }
+  const std::set<int> done = DoneEntries(out, mine);
+  std::vector<const Entry*> todo;
+  for (const Entry& e : mine) {
+    if (!done.count(e.index)) todo.push_back(&e);
+  }
+  std::FILE* f = std::fopen(out.c_str(), "ab");
+  if (!f) throw Error(out + ": cannot open for appending");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
+  std::mutex mutex;
+  std::map<std::string, int> failed;
+  int ok = 0;
+  bool write_error = false;
+  std::atomic<size_t> next{0};
+  auto work = [&]() {
+    for (size_t k; (k = next.fetch_add(1)) < todo.size();) {
+      const Entry& e = *todo[k];
+      planner::PlannerOptions opt = base;
+      opt.seed = e.seed;
+      opt.threads = std::max(1, cores / workers);  // results do not depend on it
+      std::string line, kind;
+      try {
+        const PlanOutcome o = RunJob(e.job, data, opt);
+        if (o.result.unreachable) {
+          kind = "unreachable";
+          line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"unreachable\", \"reason\": " +
+                 JsonString(o.result.reason) + "}\n";
+        } else {
+          kind = o.result.ok ? "" : "no_grasp";
+          line = "{\"entry\": " + EntryJson(e) + ", " + ResultJson(o.result, o.hand, o.object, o.task).substr(1);
+        }
+      } catch (const Error& err) {
+        kind = "input";
+        line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"input\", \"reason\": " + JsonString(err.what()) + "}\n";
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      if (kind.empty()) {
+        ++ok;
+      } else {
+        ++failed[kind];
+      }
+      if (std::fwrite(line.data(), 1, line.size(), f) != line.size() || std::fflush(f) != 0) write_error = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < workers; ++t) pool.emplace_back(work);
+  for (std::thread& t : pool) t.join();
+  std::fclose(f);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (write_error) throw Error(out + ": write failed (disk full?); the lines before it stand");
+
+  int n_failed = 0;
+  std::string reasons;
+  for (const auto& kv : failed) {
+    n_failed += kv.second;
+    reasons += (reasons.empty() ? "" : ", ") + std::to_string(kv.second) + " " + kv.first;
+  }
+  char time[32];
+  std::snprintf(time, sizeof time, "%.1f s", seconds);
+  std::cerr << "plan-grasp batch: " << mine.size() << " entries (shard " << shard_i << "/" << shard_n << "): " << ok << " ok, " << n_failed
+            << " failed" << (reasons.empty() ? "" : " (" + reasons + ")") << ", " << done.size() << " skipped, " << time << "\n";
+  return 0;
+}
+
+}  // namespace tvmmp::apps

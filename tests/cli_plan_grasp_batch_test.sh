@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Command-line contract of `plan-grasp batch`: good and bad entries, resume after a partial
+# output, shards that cover the manifest exactly once, and --jobs 2 giving the lines of --jobs 1.
+#   cli_plan_grasp_batch_test.sh PLAN_GRASP_BINARY SOURCE_DIR
+set -u
+pg=$1
+src=$(cd "$2" && pwd)
+source "$(dirname "$0")/cli_lib.sh"
+small=(--max-candidates 120 --refine-evaluations 4)
+mkdir -p "$tmp/objs"
+cp "$src/meshes/ball.obj" "$tmp/objs/"
+cat >"$tmp/manifest.yaml" <<YAML
+- {object: $src/configs/objects/ball.yaml}
+- {object: objs/missing.obj}
+- {object: objs/ball.obj, seed: 2}
+- {object: $src/configs/objects/ball.yaml, task: far.yaml}
+- {object: $src/configs/objects/ball.yaml, scale: 0.8, task: turn}
+YAML
+printf 'format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\nrvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n' >"$tmp/far.yaml"
+
+# The lines of a results file without timings, sorted, for comparisons.
+norm() { python3 -c "
+import json, sys
+rows = []
+for line in open(sys.argv[1]):
+    d = json.loads(line); d.pop('timings', None); rows.append(json.dumps(d, sort_keys=True))
+print('\n'.join(sorted(rows)))" "$1"; }
+same() { diff <(norm "$1") <(norm "$2") >/dev/null && test -s "$1"; }
+
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/r1.jsonl" "${small[@]}" >"$tmp/out" 2>"$tmp/err"
+check "batch: exit 0, nothing on stdout" bash -c "test $? -eq 0 && test ! -s '$tmp/out'"
+check "batch: one line per entry, good and bad" python3 -c "
+import json
+rows = {}
+for line in open('$tmp/r1.jsonl'):
+    d = json.loads(line); rows[d['entry']['index']] = d
+assert sorted(rows) == [0, 1, 2, 3, 4], sorted(rows)
+assert rows[0]['status'] == 'ok' and rows[0]['entry']['object'].endswith('ball.yaml') and rows[0]['object'] == 'ball'
+assert rows[1]['status'] == 'error' and rows[1]['error'] == 'input' and 'missing.obj' in rows[1]['reason']
+assert rows[2]['status'] in ('ok', 'no_grasp') and rows[2]['seed'] == 2
+assert any('density 500' in n for n in rows[2]['notes']), rows[2]['notes']  # a bare mesh
+assert rows[3]['status'] == 'error' and rows[3]['error'] == 'unreachable' and 'cannot reach' in rows[3]['reason']
+assert rows[4]['entry']['scale'] == 0.8 and rows[4]['task'] == 'turn' and rows[4]['status'] in ('ok', 'no_grasp')
+assert abs(rows[4]['object_mass'] - 0.1019 * 0.8 ** 3) < 1e-12, rows[4]['object_mass']
+"
+check "batch: summary line on stderr" bash -c "grep -q '5 entries (shard 0/1): .* ok, .* failed (1 input, .*1 unreachable), 0 skipped' '$tmp/err'"
+
+# Resume: a copy cut in the middle of its third line plans only what is missing.
+head -c "$(( $(head -n 2 "$tmp/r1.jsonl" | wc -c) + 40 ))" "$tmp/r1.jsonl" >"$tmp/r2.jsonl"
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/r2.jsonl" "${small[@]}" 2>"$tmp/err"
+check "resume: 2 skipped, the partial line replaced" bash -c "grep -q ', 2 skipped' '$tmp/err' && test \$(wc -l <'$tmp/r2.jsonl') -eq 5"
+check "resume: the same lines as one run" same "$tmp/r1.jsonl" "$tmp/r2.jsonl"
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/r2.jsonl" "${small[@]}" 2>"$tmp/err"
+check "rerun of a finished batch: all skipped" bash -c "grep -q '0 ok, 0 failed, 5 skipped' '$tmp/err' && test \$(wc -l <'$tmp/r2.jsonl') -eq 5"
+
+# Shards 0/2 and 1/2 cover the manifest once; --jobs 2 gives the lines of --jobs 1.
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/s.jsonl" --shard 0/2 --jobs 2 "${small[@]}" 2>/dev/null
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/s.jsonl" --shard 1/2 --jobs 2 "${small[@]}" 2>/dev/null
+check "shards 0/2 + 1/2 with --jobs 2: each entry once, the lines of --jobs 1" same "$tmp/r1.jsonl" "$tmp/s.jsonl"
+
+# Bad manifests and options: exit 2, one line, nothing written.
+echo "- {objec: ball.obj}" >"$tmp/bad.yaml"
+"$pg" batch "$tmp/bad.yaml" --out "$tmp/e.jsonl" >"$tmp/out" 2>"$tmp/err"
+check "unknown manifest key: exit 2, one line naming it, nothing written" bash -c "test $? -eq 2 && grep -q \"entry 0: unknown key 'objec'\" '$tmp/err' && test \$(wc -l <'$tmp/err') -eq 1 && test ! -e '$tmp/e.jsonl'"
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/e.jsonl" --shard 2/2 >"$tmp/out" 2>"$tmp/err"
+check "bad --shard: exit 2, nothing written" bash -c "test $? -eq 2 && grep -q 'shard' '$tmp/err' && test ! -e '$tmp/e.jsonl'"
+"$pg" batch "$tmp/manifest.yaml" >"$tmp/out" 2>"$tmp/err"
+check "no --out: exit 2" bash -c "test $? -eq 2 && grep -q -- '--out' '$tmp/err'"
+exit $fail
