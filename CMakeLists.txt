@@ -60,6 +60,56 @@ add_subdirectory(geometry)
 add_subdirectory(planner)
 add_subdirectory(apps)
 
+# ---- installation: headers, static libraries, the tools, configs and meshes, and a CMake
+# package (find_package(tvmmp) -> tvmmp::metric, tvmmp::metric_io, tvmmp::geometry,
+# tvmmp::planner; tvmmp_DATA_DIR: the shipped configs/ and meshes/)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(tvmmp_ompl PROPERTIES EXPORT_NAME ompl)
+install(TARGETS tvmmp_metric tvmmp_metric_io tvmmp_geometry tvmmp_planner tvmmp_ompl EXPORT tvmmpTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY metric/include/ geometry/include/ planner/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS tvmmp plan-grasp reproduce-paper hand-info mesh-info RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY configs meshes DESTINATION ${CMAKE_INSTALL_DATADIR}/tvmmp)
+install(EXPORT tvmmpTargets NAMESPACE tvmmp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tvmmp)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfig.cmake [=[
+# tvmmp's CMake package: find_package(tvmmp) gives tvmmp::metric (TVMMP, TVMP), tvmmp::metric_io
+# (instance files), tvmmp::geometry (meshes, collision, hands) and tvmmp::planner (plan-grasp's
+# engine), and tvmmp_DATA_DIR, the folder with the shipped configs/ and meshes/. The libraries
+# are static: their dependencies (all Debian packages) are found here for the final link.
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.3 NO_MODULE)
+find_dependency(yaml-cpp)
+find_dependency(Qhull)
+find_dependency(ompl)
+find_dependency(fcl)
+find_dependency(ccd)
+find_dependency(NLopt)
+find_dependency(assimp)
+find_dependency(urdfdom)
+find_dependency(console_bridge)
+find_dependency(Threads)
+if(NOT TARGET GLPK::glpk)
+  find_path(GLPK_INCLUDE_DIR glpk.h)
+  find_library(GLPK_LIBRARY NAMES glpk)
+  if(NOT GLPK_INCLUDE_DIR OR NOT GLPK_LIBRARY)
+    set(tvmmp_FOUND FALSE)
+    set(tvmmp_NOT_FOUND_MESSAGE "GLPK not found (Debian: libglpk-dev)")
+    return()
+  endif()
+  add_library(GLPK::glpk UNKNOWN IMPORTED)
+  set_target_properties(GLPK::glpk PROPERTIES IMPORTED_LOCATION "${GLPK_LIBRARY}"
+                                              INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
+endif()
+include("${CMAKE_CURRENT_LIST_DIR}/tvmmpTargets.cmake")
+get_filename_component(tvmmp_DATA_DIR "${CMAKE_CURRENT_LIST_DIR}/../../../share/tvmmp" ABSOLUTE)
+]=])
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tvmmp)
+
 if(BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)

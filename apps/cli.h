@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -57,6 +58,19 @@ inline std::vector<std::string> ParseOptions(const std::vector<std::string>& arg
     positional.push_back(a);
   }
   return positional;
+}
+
+/// The folder with configs/ and meshes/: $TVMMP_DATA_DIR when set; else, for an installed tool,
+/// <prefix>/share/tvmmp beside its bin/; else `built_in` (the source tree it was built from).
+inline std::string DataDir(const std::string& built_in) {
+  if (const char* env = std::getenv("TVMMP_DATA_DIR"); env && *env) return env;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path share = exe.parent_path().parent_path() / "share" / "tvmmp";
+    if (std::filesystem::is_directory(share / "configs", ec)) return share.string();
+  }
+  return built_in;
 }
 
 /// A number in (lo, hi) from an option's text, or an Error naming the tool and option.

@@ -57,10 +57,7 @@ const char* kUsage =
     "Exit status: 0 with a result (ok or no_grasp), 2 on invalid input or an object the hand\n"
     "cannot reach (one line on stderr, nothing written), 1 on an internal error.\n";
 
-std::string DataDir() {
-  const char* env = std::getenv("TVMMP_DATA_DIR");
-  return env && *env ? std::string(env) : std::string(TVMMP_DATA_DIR);
-}
+std::string DataDir() { return apps::DataDir(TVMMP_DATA_DIR); }
 
 int Run(const std::vector<std::string>& args) {
   const std::string data = DataDir();

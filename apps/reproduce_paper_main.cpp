@@ -107,7 +107,7 @@ std::string CaseJson(const paper::Case1& c, const PolytopeResult& r) {
 }
 
 int Run(const std::vector<std::string>& args) {
-  std::string out_dir, hand_path = std::string(TVMMP_DATA_DIR) + "/configs/hands/paper_hand.yaml";
+  std::string out_dir, hand_path = apps::DataDir(TVMMP_DATA_DIR) + "/configs/hands/paper_hand.yaml";
   bool plots = true, help = false;
   const auto pos = apps::ParseOptions(
       args, "reproduce-paper", kUsage,

@@ -5,5 +5,6 @@ add_library(tvmmp_geometry src/mesh_export.cpp src/mesh.cpp src/surface.cpp src/
   src/grasp_builder.cpp)
 target_include_directories(tvmmp_geometry PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(tvmmp_geometry PUBLIC tvmmp::metric Eigen3::Eigen PRIVATE assimp::assimp fcl ccd yaml-cpp urdfdom::urdfdom_model ${console_bridge_LIBRARIES} tvmmp_warnings)
+target_link_libraries(tvmmp_geometry PUBLIC tvmmp::metric Eigen3::Eigen PRIVATE assimp::assimp fcl ccd yaml-cpp urdfdom::urdfdom_model ${console_bridge_LIBRARIES} $<BUILD_INTERFACE:tvmmp_warnings>)
 add_library(tvmmp::geometry ALIAS tvmmp_geometry)
+set_target_properties(tvmmp_geometry PROPERTIES EXPORT_NAME geometry)

@@ -4,5 +4,6 @@ add_library(tvmmp_planner src/object.cpp src/task.cpp src/scene.cpp src/planner.
 target_include_directories(tvmmp_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(tvmmp_planner PUBLIC tvmmp::geometry tvmmp::metric
-  PRIVATE tvmmp::ompl NLopt::nlopt yaml-cpp Threads::Threads tvmmp_warnings)
+  PRIVATE tvmmp::ompl NLopt::nlopt yaml-cpp Threads::Threads $<BUILD_INTERFACE:tvmmp_warnings>)
 add_library(tvmmp::planner ALIAS tvmmp_planner)
+set_target_properties(tvmmp_planner PROPERTIES EXPORT_NAME planner)

@@ -55,3 +55,9 @@ add_test(NAME cli.plan_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_g
          $<TARGET_FILE:plan-grasp> $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_batch_test.sh
          $<TARGET_FILE:plan-grasp> ${PROJECT_SOURCE_DIR})
+
+# The installed CMake package and a project that uses it (not under the sanitizers: the
+# consumer is built with the system's default flags).
+if(NOT TVMMP_SANITIZE)
+  add_test(NAME package.consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+endif()
