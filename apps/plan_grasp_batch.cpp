@@ -38,6 +38,9 @@ const char* kBatchUsage =
     "  --out FILE      the JSON-lines file (created, or appended to)\n"
     "  --jobs N        entries planned at once, each on its share of the cores (default 1)\n"
     "  --shard i/n     only the entries whose index is i modulo n (0 <= i < n)\n"
+    "  --scene-dir DIR for each grasp found: DIR/<index>_<object>.glb (the scene, one node per\n"
+    "                  link), _scene.png (its rendering) and _profile.png (TVMMP along the\n"
+    "                  trajectory), written before the entry's line\n"
     "  --time-limit S, --max-candidates N, --refine-evaluations N   per entry, as plan-grasp\n"
     "A summary goes to stderr at the end: entries ok, failed by reason, skipped, time.\n"
     "Exit status: 0 when every entry of the shard has its line; 2 on a malformed manifest or\n"
@@ -144,7 +147,7 @@ std::set<int> DoneEntries(const std::string& out, const std::vector<Entry>& entr
 }  // namespace
 
 int RunBatch(const std::vector<std::string>& args, const std::string& data) {
-  std::string out;
+  std::string out, scene_dir;
   int jobs = 1, shard_i = 0, shard_n = 1;
   planner::PlannerOptions base;
   bool help = false;
@@ -153,6 +156,8 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
       [&](const std::string& a, const std::function<std::string()>& value) {
         if (a == "--out") {
           out = value();
+        } else if (a == "--scene-dir") {
+          scene_dir = value();
         } else if (a == "--jobs") {
           jobs = static_cast<int>(NumberIn("plan-grasp batch", a, value(), 0, 1025));
         } else if (a == "--shard") {
@@ -180,6 +185,12 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   if (pos.size() != 1) throw Error("plan-grasp batch: expected one MANIFEST (see plan-grasp batch --help)");
   if (out.empty()) throw Error("plan-grasp batch: --out FILE is required");
   const std::vector<Entry> all = ReadManifest(pos[0]);
+  if (!scene_dir.empty()) {
+    RequireGnuplot("plan-grasp batch");
+    std::error_code ec;
+    fs::create_directories(scene_dir, ec);
+    if (ec) throw Error(scene_dir + ": cannot create the scene folder: " + ec.message());
+  }
   std::vector<Entry> mine;
   for (const Entry& e : all) {
     if (e.index % shard_n == shard_i) mine.push_back(e);
@@ -216,6 +227,21 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         } else {
           kind = o.result.ok ? "" : "no_grasp";
           line = "{\"entry\": " + EntryJson(e) + ", " + ResultJson(o.result, o.hand, o.object, o.task).substr(1);
+          if (o.result.ok && !scene_dir.empty()) {
+            const std::string stem = (fs::path(scene_dir) / (std::to_string(e.index) + "_" + o.object.name)).string();
+            try {
+              StagedFiles files;
+              const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(o.hand, o.object, o.result);
+              geometry::WriteMeshes(files.Stage(stem + ".glb"), meshes);
+              ScenePng("plan-grasp batch", files.Stage(stem + "_scene.png"), o, meshes);
+              ProfilePng("plan-grasp batch", files.Stage(stem + "_profile.png"), o);
+              files.Commit();
+            } catch (const Error& err) {
+              kind = "output";
+              line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"output\", \"reason\": " +
+                     JsonString(err.what()) + "}\n";
+            }
+          }
         }
       } catch (const Error& err) {
         kind = "input";

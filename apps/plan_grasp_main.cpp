@@ -29,8 +29,10 @@ namespace fs = std::filesystem;
 
 const char* kUsage =
     "usage: plan-grasp [--object FILE] [--task NAME|FILE] [--hand NAME|FILE] [--seed N]\n"
-    "                  [--out FILE] [--export-instance FILE] [--time-limit S]\n"
-    "                  [--max-candidates N] [--threads N] [--refine-evaluations N]\n"
+    "                  [--out FILE] [--export-instance FILE] [--scene FILE] [--scene-png FILE]\n"
+    "                  [--profile-png FILE] [--time-limit S] [--max-candidates N] [--threads N]\n"
+    "                  [--refine-evaluations N]\n"
+    "       plan-grasp batch MANIFEST --out FILE [--jobs N] [--shard i/n] ...  (see batch --help)\n"
     "\n"
     "Plans a grasp of an object by TVMMP: samples hand configurations touching the object's\n"
     "surface (OMPL + IK), rejects penetrating ones (FCL), scores the rest by TVMMP on all cores,\n"
@@ -44,6 +46,10 @@ const char* kUsage =
     "  --seed N        random seed (default 1); printed in the output\n"
     "  --out FILE      write the JSON there instead of stdout (atomically)\n"
     "  --export-instance FILE   the start-pose grasp as a tvmmp-instance/1 file\n"
+    "  --scene FILE    the hand at the grasp, the object, the table and the contacts as a mesh\n"
+    "                  scene (.glb, .gltf, .obj, .ply, .stl; one named node per link)\n"
+    "  --scene-png FILE     a rendering of that scene (gnuplot)\n"
+    "  --profile-png FILE   TVMMP along the trajectory (gnuplot)\n"
     "  --time-limit S  stop sampling after S seconds (default 60)\n"
     "  --max-candidates N   candidates to sample (default 1500)\n"
     "  --threads N     worker threads (default: all cores)\n"
@@ -61,7 +67,8 @@ std::string DataDir() { return apps::DataDir(TVMMP_DATA_DIR); }
 
 int Run(const std::vector<std::string>& args) {
   const std::string data = DataDir();
-  std::string object_arg = data + "/meshes/ball.obj", task_arg = "lift", hand_arg = "paper_hand", out, instance;
+  std::string object_arg = data + "/meshes/ball.obj", task_arg = "lift", hand_arg = "paper_hand", out, instance, scene, scene_png,
+              profile_png;
   planner::PlannerOptions opt;
   bool help = false;
   const auto pos = apps::ParseOptions(
@@ -72,6 +79,9 @@ int Run(const std::vector<std::string>& args) {
         else if (a == "--hand") hand_arg = value();
         else if (a == "--out") out = value();
         else if (a == "--export-instance") instance = value();
+        else if (a == "--scene") scene = value();
+        else if (a == "--scene-png") scene_png = value();
+        else if (a == "--profile-png") profile_png = value();
         else if (a == "--seed") opt.seed = static_cast<std::uint64_t>(apps::NumberIn("plan-grasp", a, value(), -1, 1.8e19));
         else if (a == "--time-limit") opt.time_limit = apps::NumberIn("plan-grasp", a, value(), 0, 1e6);
         else if (a == "--max-candidates") opt.max_candidates = static_cast<int>(apps::NumberIn("plan-grasp", a, value(), 0, 1e8));
@@ -92,21 +102,31 @@ int Run(const std::vector<std::string>& args) {
   const planner::PlanResult& r = outcome.result;
   if (r.unreachable) throw Error(r.reason);
   const std::string json = apps::ResultJson(r, outcome.hand, outcome.object, outcome.task);
-  if (!instance.empty()) {
-    if (!r.ok) throw Error("plan-grasp: --export-instance: no grasp to export (" + r.reason + ")");
+  const bool wants_grasp = !instance.empty() || !scene.empty() || !scene_png.empty() || !profile_png.empty();
+  if (wants_grasp && !r.ok) {
+    throw Error("plan-grasp: no grasp to export or draw (" + r.reason + "); the JSON result is not written either");
   }
-  // Everything is computed: now write, instance first (both or neither on a write error).
-  if (!instance.empty()) SaveInstance(r.system, instance);
-  if (!out.empty()) {
-    try {
-      apps::WriteAtomically(out, json);
-    } catch (...) {
-      if (!instance.empty()) std::remove(instance.c_str());
-      throw;
+  if (!scene_png.empty() || !profile_png.empty()) apps::RequireGnuplot("plan-grasp");
+  // Everything is computed: write every file beside its target, then move them all into place
+  // (all of them or none on an error).
+  apps::StagedFiles files;
+  if (!instance.empty()) SaveInstance(r.system, files.Stage(instance));
+  if (!scene.empty() || !scene_png.empty()) {
+    const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(outcome.hand, outcome.object, r);
+    if (!scene.empty()) {
+      const std::string tmp = files.Stage(scene);
+      try {
+        geometry::WriteMeshes(tmp, meshes);
+      } catch (const Error& e) {
+        throw Error(scene + ": " + e.what());
+      }
     }
-  } else {
-    std::cout << json << std::flush;
+    if (!scene_png.empty()) apps::ScenePng("plan-grasp", files.Stage(scene_png), outcome, meshes);
   }
+  if (!profile_png.empty()) apps::ProfilePng("plan-grasp", files.Stage(profile_png), outcome);
+  if (!out.empty()) apps::WriteTextFile(files.Stage(out), json);
+  files.Commit();
+  if (out.empty()) std::cout << json << std::flush;
   return 0;
 }
 

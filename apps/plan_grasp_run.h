@@ -4,15 +4,21 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "gnuplot.h"
 #include "json_writer.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/planner/planner.h"
+#include "tvmmp/planner/scene_export.h"
 
 namespace tvmmp::apps {
 
@@ -92,21 +98,112 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   return o.str();
 }
 
-inline void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp);
-    f << text;
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw Error(path + ": cannot write");
+/// Output files that appear together or not at all: each is written to a temporary path beside
+/// its target (same extension), and Commit() renames them all; whatever was not committed is
+/// removed when this goes out of scope.
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles() {
+    for (const auto& f : files_) {
+      std::error_code ec;
+      std::filesystem::remove_all(f.first, ec);
     }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot write");
+  /// A temporary path to write `target` to.
+  std::string Stage(const std::string& target) {
+    const std::filesystem::path t(target);
+    const std::filesystem::path tmp =
+        t.parent_path() / ("." + t.stem().string() + ".part" + std::to_string(::getpid()) + "_" + std::to_string(files_.size()) + t.extension().string());
+    files_.emplace_back(tmp.string(), target);
+    return tmp.string();
+  }
+  void Commit() {
+    for (const auto& f : files_) {
+      std::error_code ec;
+      std::filesystem::rename(f.first, f.second, ec);
+      if (ec) throw Error(f.second + ": cannot move into place: " + ec.message());
+    }
+    files_.clear();
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, target)
+};
+
+/// Runs gnuplot in a scratch folder beside `png` with the data files given (name, text) and a
+/// script that writes 'out.png', then moves the image to `png`.
+inline void GnuplotPng(const std::string& tool, const std::string& png, const std::vector<std::pair<std::string, std::string>>& data,
+                       const std::string& script) {
+  const std::filesystem::path dir = std::filesystem::path(png).parent_path() /
+                                    ("." + std::filesystem::path(png).filename().string() + ".gnuplot" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  try {
+    for (const auto& d : data) WriteTextFile(dir / d.first, d.second);
+    RunGnuplot(tool, dir, "set terminal pngcairo size 900,700 font ',11'\nset output 'out.png'\n" + script);
+    std::filesystem::rename(dir / "out.png", png);
+    std::filesystem::remove_all(dir);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    throw;
   }
 }
 
+/// The TVMMP profile along the trajectory as a PNG.
+inline void ProfilePng(const std::string& tool, const std::string& png, const PlanOutcome& o) {
+  std::ostringstream csv;
+  for (const planner::ProfilePoint& p : o.result.profile) csv << JsonNumber(p.s) << " " << JsonNumber(p.tvmmp) << "\n";
+  std::ostringstream gp;
+  gp << "set title \"TVMMP along '" << o.task.name << "': " << o.hand.name << ", " << o.object.name << " (min " << o.result.min_tvmmp
+     << ")\" noenhanced\nset xlabel 's (0: start, 1: end of the trajectory)'\nset ylabel 'TVMMP'\nset grid\nset key off\n"
+     << "set yrange [0:*]\nplot 'profile.dat' using 1:2 with linespoints lw 2 pt 7\n";
+  GnuplotPng(tool, png, {{"profile.dat", csv.str()}}, gp.str());
+}
+
+/// The grasp scene rendered by gnuplot (depth-sorted polygons): hand, object, table, contacts.
+inline void ScenePng(const std::string& tool, const std::string& png, const PlanOutcome& o,
+                     const std::vector<geometry::NamedMesh>& scene) {
+  std::vector<const geometry::NamedMesh*> hand, object, marks;
+  for (const geometry::NamedMesh& m : scene) {
+    if (m.name == "object") {
+      object.push_back(&m);
+    } else if (m.name == "table") {
+      continue;  // drawn below as a patch under the rest
+    } else if (m.name.rfind("contact_", 0) == 0 || m.name.rfind("normal_", 0) == 0) {
+      marks.push_back(&m);
+    } else {
+      hand.push_back(&m);
+    }
+  }
+  // The table as a patch under the hand and the object, 2 cm wider on every side.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto* group : {&hand, &object}) {
+    for (const geometry::NamedMesh* m : *group) {
+      lo = lo.cwiseMin(m->vertices.rowwise().minCoeff());
+      hi = hi.cwiseMax(m->vertices.rowwise().maxCoeff());
+    }
+  }
+  geometry::NamedMesh patch{"table", Eigen::Matrix3Xd(3, 4), {{0, 1, 2}, {0, 2, 3}}};
+  const double z = o.result.table_height, m = 0.02;
+  patch.vertices << lo.x() - m, hi.x() + m, hi.x() + m, lo.x() - m, lo.y() - m, lo.y() - m, hi.y() + m, hi.y() + m, z, z, z, z;
+  std::ostringstream gp;
+  gp << "set title \"" << o.hand.name << " grasping " << o.object.name << " for '" << o.task.name << "', TVMMP " << o.result.tvmmp
+     << "\\nhand blue, object orange, contacts and normals red, table grey\" noenhanced\n"
+     << "set view equal xyz\nset view 58, 32\nset pm3d depthorder\nset pm3d lighting primary 0.5 specular 0.1\n"
+     << "unset colorbox\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\nset xyplane 0\nset key off\n"
+     << "set xtics 0.05\nset ytics 0.05\nset ztics 0.05\n"
+     << "splot 'table.dat' with polygons fs solid 1.0 fc rgb '#eeeeee', "
+     << "'object.dat' with polygons fs solid 1.0 fc rgb '#e69f00', "
+     << "'hand.dat' with polygons fs solid 1.0 fc rgb '#4f7cac', "
+     << "'marks.dat' with polygons fs solid 1.0 fc rgb '#d62728'\n";
+  const std::vector<const geometry::NamedMesh*> table = {&patch};
+  GnuplotPng(tool, png,
+             {{"table.dat", GnuplotTriangles(table)}, {"object.dat", GnuplotTriangles(object)}, {"hand.dat", GnuplotTriangles(hand)},
+              {"marks.dat", GnuplotTriangles(marks)}},
+             gp.str());
+}
 
 }  // namespace tvmmp::apps

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "gnuplot.h"
 #include "json_writer.h"
 #include "paper_cases.h"
 #include "report_json.h"
@@ -122,9 +123,7 @@ int Run(const std::vector<std::string>& args) {
   if (help) return 0;
   if (!pos.empty()) throw Error("reproduce-paper: unexpected argument '" + pos[0] + "'");
   if (out_dir.empty()) throw Error("reproduce-paper: --out DIR is required");
-  if (plots && std::system("gnuplot --version > /dev/null 2>&1") != 0) {
-    throw Error("reproduce-paper: gnuplot is not installed (apt-get install gnuplot-nox), or use --no-plots");
-  }
+  if (plots) apps::RequireGnuplot("reproduce-paper (or use --no-plots)");
   const geometry::Hand hand = geometry::LoadHand(hand_path);
   if (hand.num_dofs() != 16 || hand.FindLink("f1_link2") < 0) {
     throw Error(hand_path + ": not the paper's hand (16 joints, links f1_link1..f4_link3)");
@@ -244,15 +243,7 @@ int Run(const std::vector<std::string>& args) {
            << "'\nset zlabel '" << kAxisNames[views[b].axes[2]] << "' rotate parallel\n"
            << "splot '" << name << "_hull.dat' with polygons fs transparent solid 0.35 fc 'skyblue', '' with lines lc 'navy'\n";
       }
-      WriteText(tmp / "plots.gp", gp.str());
-      const std::string cmd = "cd '" + tmp.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
-      if (std::system(cmd.c_str()) != 0) {
-        std::ifstream log(tmp / "gnuplot.log");
-        std::string line;
-        std::getline(log, line);
-        throw Error("reproduce-paper: gnuplot failed: " + line);
-      }
-      fs::remove(tmp / "gnuplot.log");
+      apps::RunGnuplot("reproduce-paper", tmp, gp.str(), "plots.gp", /*keep_script=*/true);
     }
     for (const auto& entry : fs::directory_iterator(tmp)) fs::rename(entry.path(), fs::path(out_dir) / entry.path().filename());
     fs::remove_all(tmp);

@@ -25,7 +25,7 @@ target_include_directories(make_paper_instance PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(make_paper_instance PRIVATE tvmmp::metric_io tvmmp_warnings)
 
 add_executable(geometry_tests geometry/mesh_test.cpp geometry/surface_test.cpp geometry/collision_test.cpp
-  geometry/actuator_test.cpp geometry/hand_test.cpp geometry/grasp_builder_test.cpp)
+  geometry/actuator_test.cpp geometry/hand_test.cpp geometry/grasp_builder_test.cpp geometry/shape_mesh_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(geometry_tests PRIVATE tvmmp::geometry tvmmp::metric_io GTest::gtest_main tvmmp_warnings)
 target_compile_definitions(geometry_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -58,6 +58,17 @@ check "rerun of a finished batch: all skipped" bash -c "grep -q '0 ok, 0 failed,
 "$pg" batch "$tmp/manifest.yaml" --out "$tmp/s.jsonl" --shard 1/2 --jobs 2 "${small[@]}" 2>/dev/null
 check "shards 0/2 + 1/2 with --jobs 2: each entry once, the lines of --jobs 1" same "$tmp/r1.jsonl" "$tmp/s.jsonl"
 
+# --scene-dir: a scene and two PNGs per grasp found, none for the failed entries.
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/sc.jsonl" --scene-dir "$tmp/scenes" "${small[@]}" 2>/dev/null
+check "--scene-dir: GLB, scene and profile PNGs for each ok entry only" python3 -c "
+import json, os
+ok = [json.loads(l) for l in open('$tmp/sc.jsonl')]
+ok = sorted('%d_%s' % (d['entry']['index'], d['object']) for d in ok if d['status'] == 'ok')
+files = sorted(os.listdir('$tmp/scenes'))
+want = sorted(s + x for s in ok for x in ['.glb', '_scene.png', '_profile.png'])
+assert ok and files == want, (files, want)
+"
+
 # Bad manifests and options: exit 2, one line, nothing written.
 echo "- {objec: ball.obj}" >"$tmp/bad.yaml"
 "$pg" batch "$tmp/bad.yaml" --out "$tmp/e.jsonl" >"$tmp/out" 2>"$tmp/err"

@@ -43,6 +43,33 @@ import json; a = json.load(open('$tmp/r.json')); b = json.load(open('$tmp/r3.jso
 assert b['seed'] == 2 and a['joint_angles'] != b['joint_angles']
 "
 
+# The scene: one named node per link with collision shapes, the object, the table, the contact
+# markers; glTF binary and OBJ through assimp; PNG renderings of it and of the profile.
+"$pg" "${small[@]}" --out "$tmp/s.json" --scene "$tmp/s.glb" --scene-png "$tmp/s.png" --profile-png "$tmp/p.png" 2>"$tmp/err"
+check "scene: exit 0, GLB and PNGs written" bash -c "test $? -eq 0 && test -s '$tmp/s.glb' && test -s '$tmp/s.png' && test -s '$tmp/p.png'"
+check "scene: the GLB's nodes are the 12 links, object, table and 5 contacts with normals" python3 -c "
+import json, struct
+b = open('$tmp/s.glb', 'rb').read()
+assert b[:4] == b'glTF'
+n, kind = struct.unpack('<I4s', b[12:20]); assert kind == b'JSON'
+names = sorted(x.get('name', '') for x in json.loads(b[20:20 + n])['nodes'])
+links = sorted('f%d_link%d' % (f, l) for f in range(1, 5) for l in range(1, 4))
+want = links + ['object', 'table'] + ['contact_f%d' % f for f in range(1, 5)] + ['normal_f%d' % f for f in range(1, 5)] + ['contact_table_0', 'normal_table_0']
+assert all(w in names for w in want), (want, names)
+"
+check "scene: the PNGs are PNG images" python3 -c "
+for f in ['$tmp/s.png', '$tmp/p.png']:
+    b = open(f, 'rb').read(); assert b[:8] == b'\x89PNG\r\n\x1a\n' and len(b) > 5000, f
+"
+"$pg" "${small[@]}" --scene "$tmp/s.obj" >/dev/null 2>"$tmp/err"
+check "scene: OBJ with a group per node" python3 -c "
+import json
+groups = [l.split()[1] for l in open('$tmp/s.obj') if l.startswith('g ')]
+assert 'object' in groups and 'table' in groups and 'f1_link3' in groups, groups
+"
+"$pg" "${small[@]}" --out "$tmp/e.json" --export-instance "$tmp/e.yaml" --scene "$tmp/s.xyz" >"$tmp/out" 2>"$tmp/err"
+check "unknown scene format: exit 2, one line, no other file written either" bash -c "test $? -eq 2 && grep -q 's.xyz' '$tmp/err' && test ! -e '$tmp/e.json' && test ! -e '$tmp/e.yaml' && test -z \"\$(ls -A '$tmp' | grep part)\""
+
 # Errors: one line on stderr naming the culprit, exit 2, nothing written.
 nothing() { test ! -e "$tmp/e.json" && test ! -e "$tmp/e.yaml" && test ! -s "$tmp/out" && test "$(wc -l <"$tmp/err")" -eq 1; }
 "$pg" --task juggle --out "$tmp/e.json" --export-instance "$tmp/e.yaml" >"$tmp/out" 2>"$tmp/err"
