@@ -707,17 +707,21 @@ double Elapsed(Clock::time_point t0) { return std::chrono::duration<double>(Cloc
 
 }  // namespace
 
-PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options) {
-  const Clock::time_point t0 = Clock::now();
+// The problem's inputs checked, and everything derived from the hand, the object and the task
+// once per run: poses, mass, table contacts, floor points, surface pool, palm and reach.
+void Setup(Problem& p) {
+  const Hand& hand = p.hand;
+  const ObjectModel& object = p.object;
+  const Task& task = p.task;
+  const PlannerOptions& options = p.options;
+
   if (hand.fingers.empty()) throw Error("hand '" + hand.name + "' has no fingers to grasp with");
   for (const auto& kv : task.finger_states) {
     if (hand.FindFinger(kv.first) < 0) {
       throw Error(task.source + ": contacts.fingers." + kv.first + ": hand '" + hand.name + "' has no finger '" + kv.first + "'");
     }
   }
-  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
 
-  Problem p(hand, object, task, options);
   p.free_hand = hand.mount == geometry::Mount::kFree;
   p.table_height = task.table_height_given ? task.table_height : (p.free_hand ? 0.0 : hand.table_height);
   p.start = RestingPose(object, task, p.table_height);
@@ -809,13 +813,51 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
     }
   }
 
+}
+
+// The grasp's result fields at the start pose: joints, wrist, profile, the scored system, TVMMP
+// and the contacts as planned.
+void FillGrasp(const Problem& p, const Worker& w, const Candidate& grasp, const std::vector<ProfilePoint>& profile, PlanResult* r) {
+  const Hand& hand = p.hand;
+  r->ok = true;
+  r->q = grasp.q;
+  r->base = grasp.base;
+  r->profile = profile;
+  r->min_tvmmp = MinOf(profile);
+  r->system = w.System(grasp.q, grasp.base, p.start, grasp.contacts, true);
+  MeasureWorkspace ws;
+  r->tvmmp = ws.Evaluate(r->system).tvmmp;
+  r->contacts.clear();
+  for (const Contact& c : r->system.contacts) {
+    PlannedContact pc;
+    pc.finger = c.environment ? "" : c.name;
+    pc.link = c.environment ? "" : hand.links[hand.fingers[hand.FindFinger(c.name)].tip_link].name;
+    pc.position = c.position;
+    pc.normal = c.normal;
+    pc.state = c.state;
+    pc.environment = c.environment;
+    r->contacts.push_back(pc);
+  }
+}
+
+PlanResult StartResult(const Problem& p) {
   PlanResult r;
-  r.seed = options.seed;
+  r.seed = p.options.seed;
   r.object_mass = p.mass;
   r.table_height = p.table_height;
   r.object_pose = p.start;
-  r.notes = hand.notes;
-  r.notes.insert(r.notes.end(), object.notes.begin(), object.notes.end());
+  r.notes = p.hand.notes;
+  r.notes.insert(r.notes.end(), p.object.notes.begin(), p.object.notes.end());
+  return r;
+}
+
+PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  Problem p(hand, object, task, options);
+  Setup(p);
+
+  PlanResult r = StartResult(p);
 
   // The open pose must be free of the scene for the approach to start from it.
   {
@@ -1105,24 +1147,52 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   r.timings["refinement"] = Elapsed(t3);
 
   // ---- the result, at the start pose
-  r.ok = true;
-  r.q = grasp.q;
-  r.base = grasp.base;
-  r.profile = profile;
-  r.min_tvmmp = MinOf(profile);
-  r.system = w.System(grasp.q, grasp.base, p.start, grasp.contacts, true);
-  MeasureWorkspace ws;
-  r.tvmmp = ws.Evaluate(r.system).tvmmp;
-  for (const Contact& c : r.system.contacts) {
-    PlannedContact pc;
-    pc.finger = c.environment ? "" : c.name;
-    pc.link = c.environment ? "" : hand.links[hand.fingers[hand.FindFinger(c.name)].tip_link].name;
-    pc.position = c.position;
-    pc.normal = c.normal;
-    pc.state = c.state;
-    pc.environment = c.environment;
-    r.contacts.push_back(pc);
+  FillGrasp(p, w, grasp, profile, &r);
+  r.timings["total"] = Elapsed(t0);
+  return r;
+}
+
+PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const Eigen::VectorXd& q,
+                         const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& contacts, const PlannerOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  if (q.size() != hand.num_dofs()) {
+    throw Error("evaluate grasp: q has " + std::to_string(q.size()) + " entries, hand '" + hand.name + "' has " +
+                std::to_string(hand.num_dofs()) + " joints");
   }
+  if (!q.allFinite()) throw Error("evaluate grasp: q has a NaN or infinite entry");
+  if (contacts.size() != hand.fingers.size()) {
+    throw Error("evaluate grasp: " + std::to_string(contacts.size()) + " contact points for the " + std::to_string(hand.fingers.size()) +
+                " fingers of hand '" + hand.name + "'");
+  }
+  Problem p(hand, object, task, options);
+  Setup(p);
+  PlanResult r = StartResult(p);
+  r.sampled = 1;
+  Candidate c;
+  c.q = q;
+  c.base = p.free_hand ? base : hand.base_pose;
+  const Eigen::Isometry3d to_object = p.start.inverse();
+  for (size_t f = 0; f < contacts.size(); ++f) {
+    if (!contacts[f].allFinite()) throw Error("evaluate grasp: contact " + std::to_string(f) + " has a NaN or infinite coordinate");
+    const geometry::SurfacePoint sp = object.surface->Closest(to_object * contacts[f]);
+    c.contacts.push_back({sp.position, sp.normal});
+  }
+  Worker w(p);
+  w.scene().SetObject(p.start);
+  w.scene().SetHand(geometry::ForwardKinematics(hand, q, c.base));
+  std::string detail;
+  std::string why = w.scene().Check(std::vector<bool>(hand.fingers.size(), true), &detail);
+  std::vector<ProfilePoint> profile;
+  if (why.empty()) why = w.Profile(c, &profile, &detail);
+  if (!why.empty()) {
+    r.ok = false;
+    r.reason = why + (detail.empty() ? "" : ": " + detail);
+    ++r.rejected[why];
+    r.timings["total"] = Elapsed(t0);
+    return r;
+  }
+  r.scored = 1;
+  FillGrasp(p, w, c, profile, &r);
   r.timings["total"] = Elapsed(t0);
   return r;
 }

@@ -199,6 +199,28 @@ TEST_F(BallLift, SameSeedSameResult) {
   EXPECT_NE(other.q, r.q) << "another seed, another grasp";
 }
 
+TEST_F(BallLift, EvaluatingThePlannedGraspGivesItsResult) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok) << r.reason;
+  std::vector<Eigen::Vector3d> points;
+  for (const PlannedContact& c : r.contacts) {
+    if (!c.environment) points.push_back(c.position);
+  }
+  const PlanResult e = EvaluateGrasp(*hand_, *ball_, *lift_, r.q, r.base, points);
+  ASSERT_TRUE(e.ok) << e.reason;
+  EXPECT_NEAR(e.tvmmp, r.tvmmp, 1e-9);
+  EXPECT_NEAR(e.min_tvmmp, r.min_tvmmp, 1e-9);
+  ASSERT_EQ(e.profile.size(), r.profile.size());
+  // A finger pulled 2 cm off its contact leaves the contact band.
+  Eigen::VectorXd q = r.q;
+  q[hand_->fingers[0].dofs[1]] -= 0.3;
+  const PlanResult off = EvaluateGrasp(*hand_, *ball_, *lift_, q, r.base, points);
+  EXPECT_FALSE(off.ok);
+  EXPECT_FALSE(off.reason.empty());
+  EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q.head(3), r.base, points), Error);
+  EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q, r.base, {points[0]}), Error);
+}
+
 TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
   const geometry::Hand hand = Hand("allegro_right");
   const ObjectModel box = Object("box");

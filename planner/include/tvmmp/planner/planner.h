@@ -87,6 +87,18 @@ struct PlanResult {
 PlanResult PlanGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task,
                      const PlannerOptions& options = {});
 
+/// Evaluates a given grasp for a task, as the planner scores its candidates: the hand at joint
+/// angles `q` [rad or m, the hand's q order] with its base at `base` (world; ignored for a fixed
+/// hand, which stays at its own base pose), one fingertip contact point per finger (world frame,
+/// the object at the task's start pose; each is projected onto the mesh for its normal), checked
+/// for penetration and the contact band, then followed along the trajectory (fingers by IK).
+/// ok with tvmmp, min_tvmmp, profile, contacts and the scored system; or ok = false with the
+/// reason (the rejection key and what caused it). Throws Error for a q or contact list of the
+/// wrong size or with NaN.
+PlanResult EvaluateGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task, const Eigen::VectorXd& q,
+                         const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& contacts,
+                         const PlannerOptions& options = {});
+
 /// The start pose of the object for a task: resting on the table at the task's xy and yaw.
 Eigen::Isometry3d RestingPose(const ObjectModel& object, const Task& task, double table_height);
 
