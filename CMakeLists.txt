@@ -52,6 +52,9 @@ if(TVMMP_SANITIZE)
   # that our inline Eigen code allocated: tell Eigen that malloc aligns (glibc on x86-64 does).
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # GCC's maybe-uninitialized analysis gives false positives inside Eigen at -O1 with the
+  # sanitizers; the Release build keeps the warning (and -Werror).
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -79,6 +79,48 @@ Surface::Surface(const TriangleMesh& mesh) : mesh_(mesh) {
     }
   }
   vertex_normals_.colwise().normalize();
+  order_.resize(nt);
+  for (int i = 0; i < nt; ++i) order_[i] = i;
+  if (nt > 0) Build(0, nt);
+}
+
+// Median split along the widest axis of the triangle centroids, leaves of up to 8 triangles.
+int Surface::Build(int begin, int end) {
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  Eigen::Vector3d clo = lo, chi = hi;
+  for (int i = begin; i < end; ++i) {
+    const Eigen::Vector3i& t = mesh_.triangles[order_[i]];
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      lo = lo.cwiseMin(mesh_.vertices.col(t[k]));
+      hi = hi.cwiseMax(mesh_.vertices.col(t[k]));
+      centroid += mesh_.vertices.col(t[k]) / 3.0;
+    }
+    clo = clo.cwiseMin(centroid);
+    chi = chi.cwiseMax(centroid);
+  }
+  nodes_[id].lo = lo;
+  nodes_[id].hi = hi;
+  if (end - begin <= 8) {
+    nodes_[id].first = begin;
+    nodes_[id].count = end - begin;
+    return id;
+  }
+  int axis = 0;
+  (chi - clo).maxCoeff(&axis);
+  const int mid = begin + (end - begin) / 2;
+  auto key = [&](int t) {
+    const Eigen::Vector3i& tri = mesh_.triangles[t];
+    return mesh_.vertices(axis, tri[0]) + mesh_.vertices(axis, tri[1]) + mesh_.vertices(axis, tri[2]);
+  };
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, [&](int a, int b) { return key(a) < key(b); });
+  const int left = Build(begin, mid);
+  const int right = Build(mid, end);
+  nodes_[id].first = left;
+  nodes_[id].second = right;
+  return id;
 }
 
 SurfacePoint Surface::At(int t, const Eigen::Vector3d& w) const {
@@ -114,6 +156,41 @@ std::vector<SurfacePoint> Surface::Sample(int n, std::mt19937_64& rng) const {
 }
 
 SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
+  if (nodes_.empty()) throw Error("surface: no triangles");
+  auto box_distance2 = [&](const Node& n) { return (q - q.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm(); };
+  double best = std::numeric_limits<double>::infinity();
+  int best_t = 0;
+  Eigen::Vector3d best_w(1, 0, 0);
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (box_distance2(n) > best) continue;  // equal: a tie may still win on its index
+    if (n.count > 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const int t = order_[i];
+        const Eigen::Vector3i& tri = mesh_.triangles[t];
+        const Eigen::Vector3d a = mesh_.vertices.col(tri[0]), b = mesh_.vertices.col(tri[1]), c = mesh_.vertices.col(tri[2]);
+        const Eigen::Vector3d w = ClosestOnTriangle(q, a, b, c);
+        const double d = (w[0] * a + w[1] * b + w[2] * c - q).squaredNorm();
+        if (d < best || (d == best && t < best_t)) {  // ties: the lowest triangle, as the scan
+          best = d;
+          best_t = t;
+          best_w = w;
+        }
+      }
+      continue;
+    }
+    // The nearer child is searched first (pushed last).
+    const bool left_first = box_distance2(nodes_[n.first]) <= box_distance2(nodes_[n.second]);
+    stack[top++] = left_first ? n.second : n.first;
+    stack[top++] = left_first ? n.first : n.second;
+  }
+  return At(best_t, best_w);
+}
+
+SurfacePoint Surface::ClosestBruteForce(const Eigen::Vector3d& q) const {
   double best = std::numeric_limits<double>::infinity();
   int best_t = 0;
   Eigen::Vector3d best_w(1, 0, 0);

@@ -50,6 +50,25 @@ TEST(Surface, ClosestPointMatchesTheSphere) {
   }
 }
 
+// The tree search is exact: the same triangle and point as testing every triangle, for queries
+// inside, on and far outside each shipped object, and at the mug's concave handle.
+TEST(Surface, TreeSearchEqualsTheBruteForceScan) {
+  for (const char* name : {"ball.obj", "box.obj", "cylinder.obj", "mug.obj"}) {
+    const Surface s(LoadMesh(kMeshes + name));
+    const Eigen::Vector3d lo = s.mesh().vertices.rowwise().minCoeff(), hi = s.mesh().vertices.rowwise().maxCoeff();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-0.5, 1.5);
+    for (int i = 0; i < 400; ++i) {
+      Eigen::Vector3d q;
+      for (int k = 0; k < 3; ++k) q[k] = lo[k] + u(rng) * (hi[k] - lo[k]);
+      if (i % 4 == 0) q = s.mesh().vertices.col(i % s.mesh().vertices.cols());  // on a vertex: ties
+      const SurfacePoint a = s.Closest(q), b = s.ClosestBruteForce(q);
+      EXPECT_EQ(a.triangle, b.triangle) << name << " query " << i;
+      EXPECT_LT((a.position - b.position).norm(), 1e-15) << name << " query " << i;
+    }
+  }
+}
+
 TEST(Surface, OpenMeshIsRefused) {
   TriangleMesh m = LoadMesh(kMeshes + "box.obj");
   m.triangles.pop_back();

@@ -28,8 +28,11 @@ class Surface {
 
   /// `n` points, area-weighted, reproducible for a given generator state.
   std::vector<SurfacePoint> Sample(int n, std::mt19937_64& rng) const;
-  /// The closest point of the surface to q (exact, over all triangles).
+  /// The closest point of the surface to q (exact: a branch-and-bound search of a bounding-box
+  /// tree over the triangles, the nearer box first).
   SurfacePoint Closest(const Eigen::Vector3d& q) const;
+  /// The same by testing every triangle (the reference for tests).
+  SurfacePoint ClosestBruteForce(const Eigen::Vector3d& q) const;
   /// The point of triangle t with barycentric weights w, with both normals.
   SurfacePoint At(int t, const Eigen::Vector3d& w) const;
 
@@ -40,6 +43,15 @@ class Surface {
   TriangleMesh mesh_;
   Eigen::Matrix3Xd face_normals_, vertex_normals_;
   std::vector<double> cumulative_;  // cumulative triangle areas
+  // Bounding-box tree over the triangles: a leaf holds order_[first, first + count); an inner
+  // node (count = 0) has children `first` and `second`.
+  struct Node {
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+    int first = 0, second = 0, count = 0;
+  };
+  std::vector<Node> nodes_;
+  std::vector<int> order_;
+  int Build(int begin, int end);
 };
 
 }  // namespace tvmmp::geometry
