@@ -86,7 +86,8 @@ TriangleMesh3 HullMesh(const Matrix3Xd& points, double rank_tolerance) {
   const Vector3d mean = points.rowwise().mean();
   const Matrix3Xd centred = points.colwise() - mean;
   const Eigen::JacobiSVD<MatrixXd> svd(centred, Eigen::ComputeFullU);
-  const Vector3d sv = svd.singularValues();
+  Vector3d sv = Vector3d::Zero();  // fewer than 3 points have fewer singular values
+  sv.head(svd.singularValues().size()) = svd.singularValues();
   const double scale = std::max(sv[0], 1e-300);
   int rank = 0;
   for (int i = 0; i < 3; ++i) rank += sv[i] > rank_tolerance * scale && sv[i] > 0.0;

@@ -6,6 +6,7 @@
 
 #include "metric/test_instances.h"
 #include "support/paper_hand.h"
+#include "tvmmp/error.h"
 #include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/measure.h"
 #include "tvmmp/metric/polytope.h"
@@ -110,6 +111,20 @@ void ExpectBoxVertices(const PolytopeResult& r, const MatrixXd& K) {
     const VectorXd kv = K * v;
     for (int i = 0; i < kv.size(); ++i) EXPECT_NEAR(std::abs(kv[i]), kW, 1e-6) << v.transpose();
   }
+}
+
+// Fewer than three points, or points on a segment: a one-line error, not a read past the
+// singular values (the Case 1b view has two vertices).
+TEST(HullMesh, SegmentsAndPointsAreErrorsAndTrianglesAMesh) {
+  Matrix3Xd two(3, 2);
+  two << 0, 1, 0, 0, 0, 0;
+  EXPECT_THROW(HullMesh(two, 1e-6), Error);
+  EXPECT_THROW(HullMesh(Matrix3Xd::Zero(3, 1), 1e-6), Error);
+  Matrix3Xd three(3, 3);
+  three << 0, 1, 0, 0, 0, 1, 0, 0, 0;
+  const TriangleMesh3 m = HullMesh(three, 1e-6);
+  EXPECT_EQ(m.vertices.cols(), 3);
+  EXPECT_EQ(m.triangles.size(), 1u);
 }
 
 TEST(Polytope, PlanarAnalyticVolume) {
