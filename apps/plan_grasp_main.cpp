@@ -1,7 +1,6 @@
 // plan-grasp: plan a grasp that keeps the object movable along a task's trajectory.
-//   plan-grasp [--object FILE] [--task NAME|FILE] [--hand NAME|FILE] [--seed N] [--out FILE]
-//              [--export-instance FILE] [--time-limit S] [--max-candidates N] [--threads N]
-//              [--refine-evaluations N]
+//   plan-grasp [options]                      one object, task and hand (see kUsage)
+//   plan-grasp batch MANIFEST --out FILE ...  many (plan_grasp_batch.cpp)
 #include <unistd.h>
 
 #include <cstdio>
