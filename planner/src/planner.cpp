@@ -707,6 +707,11 @@ double Elapsed(Clock::time_point t0) { return std::chrono::duration<double>(Cloc
 
 }  // namespace
 
+// A progress line on options.progress once the run has taken more than a second.
+void Progress(const PlannerOptions& options, Clock::time_point t0, const std::string& what) {
+  if (options.progress && Elapsed(t0) > 1.0) *options.progress << "plan-grasp: " << what << "\n" << std::flush;
+}
+
 // The problem's inputs checked, and everything derived from the hand, the object and the task
 // once per run: poses, mass, table contacts, floor points, surface pool, palm and reach.
 void Setup(Problem& p) {
@@ -1022,6 +1027,8 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
     followed += static_cast<int>(order.size());
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return SortKey(MinOf(profiles[a])) > SortKey(MinOf(profiles[b])); });
     profile_seconds += Elapsed(tb);
+    Progress(options, t0, std::to_string(order.size()) + " of " + std::to_string(to - from) +
+                              " grasps hold along the trajectory; planning approaches, best first");
     const Clock::time_point ta = Clock::now();
     for (int k : order) {
       const Candidate& c = cands[valid[k]];
@@ -1079,6 +1086,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   std::vector<ProfilePoint> profile = profiles[chosen];
   r.refine_before = MinOf(profile);
   r.refine_after = r.refine_before;
+  Progress(options, t0, "refining the contacts from min TVMMP " + std::to_string(r.refine_before));
   const size_t F = hand.fingers.size();
   if (options.refine_evaluations > 0) {
     Candidate best_c = grasp;
