@@ -3,28 +3,20 @@
 //   plan-grasp batch MANIFEST --out FILE ...  many (plan_grasp_batch.cpp)
 #include <unistd.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli.h"
-#include "json_writer.h"
-#include "tvmmp/error.h"
-#include "tvmmp/metric/instance_io.h"
 #include "plan_grasp_batch.h"
 #include "plan_grasp_run.h"
+#include "tvmmp/error.h"
+#include "tvmmp/metric/instance_io.h"
 #include "tvmmp/planner/planner.h"
 
 namespace {
 
 using namespace tvmmp;
-using apps::JsonArray;
-using apps::JsonNumber;
-using apps::JsonString;
-namespace fs = std::filesystem;
 
 const char* kUsage =
     "usage: plan-grasp [--object FILE] [--task NAME|FILE] [--hand NAME|FILE] [--seed N]\n"

@@ -125,12 +125,9 @@ struct Problem {
   double table_height = 0.0;
   double mass = 0.0, mu = 0.0;
   std::vector<Eigen::Vector3d> table_points;
-  std::vector<geometry::SurfacePoint> pool;  // object frame
-  std::vector<double> reach;                 // per finger: max distance first joint -> tip centre
   // Per finger, tip link frame: from the last joint to the tip centre. A rounded tip touches
   // only with the half of its sphere this way (behind it the finger's body is wider).
   std::vector<Eigen::Vector3d> tip_axis;
-  Eigen::Vector3d grasp_center_local;        // mean fingertip at mid pose, base frame
   Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
   Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
   Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
@@ -144,10 +141,7 @@ struct Problem {
   Problem(const Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt) : hand(h), object(o), task(t), options(opt) {}
 };
 
-// First movable joint of a finger: the origin its reach is measured from.
-// Fingertip contacts lie this far (cosine) inside the tip's front half.
-constexpr double kCapMargin = 0.0;
-
+// First movable joint of a finger: where its base is.
 int FirstJoint(const Hand& hand, int finger) { return hand.dof_joint[hand.fingers[finger].dofs.front()]; }
 
 class Worker {
@@ -340,7 +334,7 @@ class Worker {
         const double d = (centre - sp.position).norm();
         if (sp.normal.dot(centre - sp.position) <= 0.0 || d >= best) continue;  // inside, or farther
         const Eigen::Vector3d axis = to_object.linear() * (s.link_pose[fi.tip_link].linear() * p_.tip_axis[f]);
-        if ((sp.position - centre).dot(axis) < kCapMargin * d) continue;  // behind the tip's cap
+        if ((sp.position - centre).dot(axis) < 0.0) continue;  // behind the tip's cap
         if ((p_.start * sp.position).z() + fi.tip_radius * (p_.start.linear() * sp.normal).z() < p_.table_height + fi.tip_radius) continue;
         best = d;
         best_sp = sp;
@@ -713,12 +707,11 @@ void Progress(const PlannerOptions& options, Clock::time_point t0, const std::st
 }
 
 // The problem's inputs checked, and everything derived from the hand, the object and the task
-// once per run: poses, mass, table contacts, floor points, surface pool, palm and reach.
+// once per run: poses, mass, table contacts, floor points, the palm and the fingertips' axes.
 void Setup(Problem& p) {
   const Hand& hand = p.hand;
   const ObjectModel& object = p.object;
   const Task& task = p.task;
-  const PlannerOptions& options = p.options;
 
   if (hand.fingers.empty()) throw Error("hand '" + hand.name + "' has no fingers to grasp with");
   for (const auto& kv : task.finger_states) {
@@ -768,16 +761,12 @@ void Setup(Problem& p) {
   p.object_hi = hi;
   p.object_radius = 0.5 * (hi - lo).norm();
   {
-    std::mt19937_64 rng(Mix(options.seed));
-    p.pool = object.surface->Sample(4000, rng);
-    // Reach of each finger: the largest first-joint-to-tip distance over random poses.
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    p.reach.assign(hand.fingers.size(), 0.0);
-    Eigen::VectorXd mid = 0.5 * (hand.LowerLimits() + hand.UpperLimits());
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    // The mean fingertip at mid-range joints (base frame): where flexing takes the tips.
+    const Eigen::VectorXd mid = 0.5 * (hand.LowerLimits() + hand.UpperLimits());
+    Eigen::Vector3d grasp_center = Eigen::Vector3d::Zero();
     const HandState sm = geometry::ForwardKinematics(hand, mid, Eigen::Isometry3d::Identity());
-    for (const geometry::Finger& f : hand.fingers) centre += sm.link_pose[f.tip_link] * f.tip_point;
-    p.grasp_center_local = centre / static_cast<double>(hand.fingers.size());
+    for (const geometry::Finger& f : hand.fingers) grasp_center += sm.link_pose[f.tip_link] * f.tip_point;
+    grasp_center /= static_cast<double>(hand.fingers.size());
     // The palm from the kinematics: the fingers' bases, their open direction, the way flexing
     // moves the tips, and the root link's collision extent along that way.
     const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());
@@ -789,7 +778,7 @@ void Setup(Problem& p) {
     bases /= static_cast<double>(hand.fingers.size());
     tips /= static_cast<double>(hand.fingers.size());
     p.finger_dir = (tips - bases).normalized();
-    Eigen::Vector3d flex = p.grasp_center_local - tips;
+    Eigen::Vector3d flex = grasp_center - tips;
     flex -= flex.dot(p.finger_dir) * p.finger_dir;
     if (flex.norm() > 1e-9) p.palm_normal = flex.normalized();
     double front = bases.dot(p.palm_normal);
@@ -805,16 +794,6 @@ void Setup(Problem& p) {
       const Eigen::Vector3d tip = so.link_pose[f.tip_link] * f.tip_point;
       const Eigen::Vector3d axis = (tip - so.joint_origin[hand.dof_joint[f.dofs.back()]]).normalized();
       p.tip_axis.push_back(so.link_pose[f.tip_link].linear().transpose() * axis);
-    }
-    for (int k = 0; k < 400; ++k) {
-      Eigen::VectorXd q(hand.num_dofs());
-      for (int i = 0; i < hand.num_dofs(); ++i) q[i] = hand.dof(i).lower + u(rng) * (hand.dof(i).upper - hand.dof(i).lower);
-      if (k == 0) q = hand.Clamp(Eigen::VectorXd::Zero(hand.num_dofs()));
-      const HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
-      for (size_t f = 0; f < hand.fingers.size(); ++f) {
-        const Eigen::Vector3d tip = s.link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point;
-        p.reach[f] = std::max(p.reach[f], (tip - s.joint_origin[FirstJoint(hand, static_cast<int>(f))]).norm());
-      }
     }
   }
 
