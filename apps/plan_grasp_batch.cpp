@@ -18,6 +18,7 @@
 #include "cli.h"
 #include "plan_grasp_run.h"
 #include "tvmmp/error.h"
+#include "tvmmp/yaml_fields.h"
 
 namespace tvmmp::apps {
 namespace {
@@ -63,14 +64,7 @@ std::string Resolve(const std::string& text, const fs::path& dir, bool may_be_na
 }
 
 std::vector<Entry> ReadManifest(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open the manifest");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = yaml::LoadFile(path, "manifest");
   if (!root.IsSequence()) throw Error(path + ": expected a YAML list of entries {object: PATH, ...}");
   const fs::path dir = fs::absolute(path).parent_path();
   std::vector<Entry> out;

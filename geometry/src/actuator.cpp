@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "tvmmp/error.h"
+#include "tvmmp/yaml_fields.h"
 
 namespace tvmmp::geometry {
 
@@ -45,14 +46,7 @@ OperatingRange Actuator::ShortTerm() const {
 }
 
 Actuator LoadActuator(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open the actuator file");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = yaml::LoadFile(path, "actuator file");
   if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "tvmmp-actuator/1") {
     throw Error(path + ": format: expected 'tvmmp-actuator/1'");
   }

@@ -62,12 +62,7 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
   if (config.empty()) {
     o.mesh_path = path;
   } else {
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(config);
-    } catch (const YAML::Exception& e) {
-      throw Error(config + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    const YAML::Node root = yaml::LoadFile(config, "object config");
     try {
       yaml::CheckKeys(root, "", {"format", "mesh", "mass", "density", "friction", "scale"});
       if (!root["format"] || root["format"].Scalar() != "tvmmp-object/1") yaml::Fail("format", "expected 'tvmmp-object/1'");

@@ -130,14 +130,7 @@ Task Parse(const YAML::Node& root) {
 }  // namespace
 
 Task LoadTask(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open the task file");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = yaml::LoadFile(path, "task file");
   Task t;
   try {
     t = Parse(root);

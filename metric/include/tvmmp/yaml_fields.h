@@ -14,6 +14,18 @@
 
 namespace tvmmp::yaml {
 
+/// Parses the YAML file at `path`; Error "<path>: cannot open the <what>" or "<path>: malformed
+/// YAML at line N: ..." otherwise.
+inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open the " + what);
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
 [[noreturn]] inline void Fail(const std::string& field, const std::string& what) {
   throw Error(field + ": " + what);
 }
