@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -58,6 +59,13 @@ inline std::vector<std::string> ParseOptions(const std::vector<std::string>& arg
     positional.push_back(a);
   }
   return positional;
+}
+
+/// Writes `text` to `path`; Error "<path>: cannot write" when it cannot.
+inline void WriteTextFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw Error(path.string() + ": cannot write");
 }
 
 /// The folder with configs/ and meshes/: $TVMMP_DATA_DIR when set; else, for an installed tool,

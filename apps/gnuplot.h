@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/mesh_export.h"
 
@@ -18,12 +19,6 @@ inline void RequireGnuplot(const std::string& tool) {
   if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
     throw Error(tool + ": gnuplot is not installed (apt-get install gnuplot-nox); it draws the PNG plots");
   }
-}
-
-inline void WriteTextFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  if (!f) throw Error(path.string() + ": cannot write");
 }
 
 /// Runs `script` (saved as `script_name` in `dir`) in `dir`; Error with gnuplot's first message

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -44,12 +43,6 @@ const char* kUsage =
 const char* kAxisNames[6] = {"v_x [m/s]", "v_y [m/s]", "v_z [m/s]", "w_x [rad/s]", "w_y [rad/s]", "w_z [rad/s]"};
 
 std::string Num(double v) { return apps::JsonNumber(v); }
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  if (!f) throw Error(path.string() + ": cannot write");
-}
 
 double Tvmmp(const GraspSystem& s, MeasureWorkspace* ws) {
   const MeasureResult r = ws->Evaluate(s);
@@ -213,14 +206,14 @@ int Run(const std::vector<std::string>& args) {
   const fs::path tmp = fs::path(out_dir) / (".reproduce-paper." + std::to_string(::getpid()));
   fs::create_directories(tmp);
   try {
-    WriteText(tmp / "case1.json", "{\"case1a\": " + case_json[0] + ",\n \"case1b\": " + case_json[1] +
+    apps::WriteTextFile(tmp / "case1.json", "{\"case1a\": " + case_json[0] + ",\n \"case1b\": " + case_json[1] +
                                       ",\n \"paper\": {\"case1a_affine_dimension\": 4, \"case1a_relative_volume\": 84.2}}\n");
-    WriteText(tmp / "fig8.csv", fig8.str());
-    WriteText(tmp / "fig8_vz.csv", fig8vz.str());
-    WriteText(tmp / "fig9a.csv", fig9a.str());
-    WriteText(tmp / "fig9b.csv", fig9b.str());
-    WriteText(tmp / "fig9a_vz.csv", fig9avz.str());
-    WriteText(tmp / "fig9b_vz.csv", fig9bvz.str());
+    apps::WriteTextFile(tmp / "fig8.csv", fig8.str());
+    apps::WriteTextFile(tmp / "fig8_vz.csv", fig8vz.str());
+    apps::WriteTextFile(tmp / "fig9a.csv", fig9a.str());
+    apps::WriteTextFile(tmp / "fig9b.csv", fig9b.str());
+    apps::WriteTextFile(tmp / "fig9a_vz.csv", fig9avz.str());
+    apps::WriteTextFile(tmp / "fig9b_vz.csv", fig9bvz.str());
     if (plots) {
       std::ostringstream gp;
       gp << "set terminal pngcairo size 800,600 font ',11'\nset datafile separator ','\nset key top right\nset grid\n"
@@ -236,7 +229,7 @@ int Run(const std::vector<std::string>& args) {
          << "set datafile separator whitespace\nunset key\nset view 60,30\n";
       for (int b = 0; b < 2; ++b) {
         const std::string name = b ? "case1b" : "case1a";
-        WriteText(tmp / (name + "_hull.dat"), views[b].data);
+        apps::WriteTextFile(tmp / (name + "_hull.dat"), views[b].data);
         gp << "set output '" << name << ".png'\nset title 'Case 1" << (b ? "b: TVMP with the S-point" : "a: TVMP, all F-points")
            << " (projected on its three widest twist axes)'\n"
            << "set xlabel '" << kAxisNames[views[b].axes[0]] << "'\nset ylabel '" << kAxisNames[views[b].axes[1]]
