@@ -197,10 +197,10 @@ LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
   parm.msg_lev = GLP_MSG_OFF;
   parm.presolve = GLP_OFF;  // keeps the warm start
   parm.it_lim = options.iteration_limit;
-  parm.meth = GLP_PRIMAL;
-  // Textbook pricing: on these small LPs (~130 x 60) it beats projected steepest edge by
-  // ~15% in the measure benchmark; the iteration count is about the same.
-  parm.pricing = GLP_PT_STD;
+  parm.meth = options.method == LpMethod::kDual ? GLP_DUALP : GLP_PRIMAL;
+  // Textbook pricing by default: on the measure's small LPs (~130 x 60) it beats projected
+  // steepest edge by ~15%; the iteration count is about the same.
+  parm.pricing = options.steepest_edge ? GLP_PT_PSE : GLP_PT_STD;
   std::string reasons;
   auto classify = [&](int ret, bool presolved) -> bool {
     ++out.attempts;

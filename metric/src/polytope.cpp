@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
-#include <map>
 #include <string>
+#include <unordered_map>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -83,6 +83,10 @@ int Rank(const MatrixXd& A, double threshold) {
 // coincident ones) and a face is a set of planes. Cheap where qhull's own volume of thousands
 // of 6-D vertices lying by hundreds on each facet is not.
 class SimpleVolume {
+  // k <= 8 (ComputeConvexHull's limit): small fixed-capacity vectors, no heap per face.
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
+
  public:
   SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c) : planes_(planes) {
     const int k = static_cast<int>(c.size());
@@ -118,7 +122,7 @@ class SimpleVolume {
   /// Every vertex of the facet polytope satisfies every plane within `slack`: the facets found
   /// describe the same polytope as all the planes.
   bool Consistent(const std::vector<Plane>& all_planes, double slack) const {
-    for (const VectorXd& v : vertices_) {
+    for (const SmallVector& v : vertices_) {
       for (const Plane& p : all_planes) {
         if (p.a.dot(v) > p.b + slack) return false;
       }
@@ -128,62 +132,93 @@ class SimpleVolume {
   double Volume() {
     std::vector<int> all(vertices_.size());
     for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    return Face({}, all);
+    return Face({}, all).volume;
   }
 
  private:
-  double Face(const std::vector<int>& S, const std::vector<int>& verts) {
-    const int j = k_ - static_cast<int>(S.size());
-    if (j == 0) return 1.0;
+  // A face of dimension j: its volume, the centroid of its vertices and an orthonormal basis
+  // (k x j) of its directions, which its parents need for their distance to it.
+  struct FaceData {
+    double volume = 0.0;
+    SmallVector centre;
+    SmallMatrix directions;
+  };
+  struct PlaneSetHash {
+    size_t operator()(const std::vector<int>& s) const {
+      size_t h = 1469598103934665603ull;
+      for (int p : s) h = (h ^ static_cast<size_t>(p)) * 1099511628211ull;
+      return h;
+    }
+  };
+
+  // The face on the planes S (sorted) with vertices `verts` (sorted), computed once.
+  const FaceData& Face(const std::vector<int>& S, const std::vector<int>& verts) {
     const auto it = memo_.find(S);
     if (it != memo_.end()) return it->second;
-    VectorXd centre = VectorXd::Zero(k_);
-    for (int v : verts) centre += vertices_[v];
-    centre /= static_cast<double>(verts.size());
-    std::vector<int> candidates;
+    const int j = k_ - static_cast<int>(S.size());
+    FaceData face;
+    face.centre = SmallVector::Zero(k_);
+    for (int v : verts) face.centre += vertices_[v];
+    face.centre /= static_cast<double>(verts.size());
+    // Its directions from the vertex positions themselves: at a degenerate vertex the planes of
+    // a face of the joggled hull can be dependent, its vertices are not. Gram-Schmidt on the
+    // vertex farthest from the span found so far, j times (a face too small for its directions
+    // to be resolved has a volume too small to matter).
+    if (j < k_) {
+      face.directions.resize(k_, j);
+      int found = 0;
+      SmallVector e, best_e;
+      for (; found < j; ++found) {
+        double best = 0.0;
+        for (int v : verts) {
+          e = vertices_[v] - face.centre;
+          for (int i = 0; i < found; ++i) e -= face.directions.col(i).dot(e) * face.directions.col(i);
+          const double n2 = e.squaredNorm();
+          if (n2 > best) {
+            best = n2;
+            best_e = e;
+          }
+        }
+        if (!(best > 0.0)) break;
+        face.directions.col(found) = best_e / std::sqrt(best);
+      }
+      face.directions.conservativeResize(k_, found);
+    }
+    if (j == 0) {
+      face.volume = 1.0;
+      return memo_.emplace(S, std::move(face)).first->second;
+    }
+    // The facets of this face: one per plane through some of its vertices and not in S, with
+    // those vertices (one pass and a sort).
+    std::vector<std::pair<int, int>> incidence;  // (plane, vertex)
     for (int v : verts) {
       for (int p : planes_of_[v]) {
-        if (!std::binary_search(S.begin(), S.end(), p)) candidates.push_back(p);
+        if (!std::binary_search(S.begin(), S.end(), p)) incidence.emplace_back(p, v);
       }
     }
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    std::sort(incidence.begin(), incidence.end());
     double vol = 0.0;
-    for (int p : candidates) {
-      std::vector<int> G = S;
+    std::vector<int> G, sub;
+    for (size_t i = 0; i < incidence.size();) {
+      const int p = incidence[i].first;
+      sub.clear();
+      for (; i < incidence.size() && incidence[i].first == p; ++i) sub.push_back(incidence[i].second);
+      G = S;
       G.insert(std::upper_bound(G.begin(), G.end(), p), p);
-      std::vector<int> sub;
-      std::set_intersection(verts.begin(), verts.end(), of_plane_[p].begin(), of_plane_[p].end(),
-                            std::back_inserter(sub));
-      if (sub.empty()) continue;
-      vol += Distance(centre, sub, j - 1) * Face(G, sub);
+      const FaceData& g = Face(G, sub);
+      // Distance from this face's centroid to the affine hull of g.
+      SmallVector e = face.centre - g.centre;
+      e -= g.directions * (g.directions.transpose() * e);
+      vol += e.norm() * g.volume;
     }
-    vol /= j;
-    memo_.emplace(S, vol);
-    return vol;
-  }
-
-  // Distance from x to the affine hull of the (dim)-face with vertices `face`, from the vertex
-  // positions themselves: at a degenerate vertex the planes of a face of the joggled hull can be
-  // dependent, its vertices are not. (A face too small for its directions to be resolved has a
-  // volume too small to matter.)
-  double Distance(const VectorXd& x, const std::vector<int>& face, int dim) const {
-    const VectorXd& g0 = vertices_[face[0]];
-    VectorXd e = x - g0;
-    if (dim > 0 && face.size() > 1) {
-      MatrixXd E(k_, static_cast<Eigen::Index>(face.size()) - 1);
-      for (size_t i = 1; i < face.size(); ++i) E.col(static_cast<Eigen::Index>(i) - 1) = vertices_[face[i]] - g0;
-      const Eigen::JacobiSVD<MatrixXd> svd(E, Eigen::ComputeThinU);
-      const MatrixXd U = svd.matrixU().leftCols(std::min<Eigen::Index>(dim, svd.matrixU().cols()));
-      e -= U * (U.transpose() * e);
-    }
-    return e.norm();
+    face.volume = vol / j;
+    return memo_.emplace(S, std::move(face)).first->second;
   }
 
   const std::vector<Plane>& planes_;
-  std::vector<VectorXd> vertices_;
+  std::vector<SmallVector> vertices_;
   std::vector<std::vector<int>> planes_of_, of_plane_;
-  std::map<std::vector<int>, double> memo_;
+  std::unordered_map<std::vector<int>, FaceData, PlaneSetHash> memo_;
   int k_ = 0;
 };
 
@@ -242,6 +277,13 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   r.basis.resize(0, D);
   LpSolveOptions lp_options;
   lp_options.iteration_limit = o.iteration_limit;
+  // A gauge LP changes the ray's column and the rows' right-hand side: the last basis is
+  // rarely primal feasible, and the dual simplex with steepest-edge pricing takes a third of
+  // the primal's pivots there (polytope_benchmark, 4 fingers: 19,000 instead of 68,000).
+  // Support LPs only change the objective and stay with the primal.
+  LpSolveOptions gauge_options = lp_options;
+  gauge_options.method = LpMethod::kDual;
+  gauge_options.steepest_edge = true;
   program_.Load(s, LiftedProgram::Mode::kPolytope, K);
 
   auto finish = [&](PolytopeStatus status, const std::string& reason) {
@@ -550,7 +592,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       program_.SetGauge(x0, B * d);
       // Gauge LPs start from the last gauge LP's basis, not from a support LP's in between.
       if (!gauge_basis.empty()) program_.lp().SetBasis(gauge_basis);
-      const LpOutcome g = program_.Solve(lp_options);
+      const LpOutcome g = program_.Solve(gauge_options);
       program_.lp().GetBasis(&gauge_basis);
       ++st.lp_count;
       st.gauge_iterations += g.iterations;

@@ -25,8 +25,15 @@ struct LpOutcome {
   std::string reason;  ///< set when status is kFailed: what GLPK reported
 };
 
+/// The simplex GLPK starts with. Primal suits a changed objective (the last basis stays primal
+/// feasible); dual suits changed bounds or columns, where the last basis is rarely primal
+/// feasible any more.
+enum class LpMethod { kPrimal, kDual };
+
 struct LpSolveOptions {
   int iteration_limit = 100000;  ///< simplex iterations per attempt
+  LpMethod method = LpMethod::kPrimal;
+  bool steepest_edge = false;    ///< projected steepest-edge pricing instead of textbook
   bool exact = false;            ///< re-solve with GLPK's exact rational simplex (glp_exact)
 };
 

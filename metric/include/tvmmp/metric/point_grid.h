@@ -1,6 +1,7 @@
 // Points within a radius of each other, found in constant time: a hash of cubic cells of side
-// 2 radius. A point within `radius` of y lies in y's cell or, along each axis, in the neighbour
-// on the side of y nearer to the cell wall, so 2^k cells are searched (k = dimension).
+// 4 radius. A point within `radius` of y lies in y's cell or, along an axis where y is within
+// `radius` of a cell wall, in the neighbour beyond that wall: on average 2^(k/2) of the 2^k
+// neighbouring cells are searched (k = dimension).
 // Used to weld mesh vertices and to match polytope vertices within the tolerance.
 #pragma once
 
@@ -16,19 +17,35 @@ namespace tvmmp {
 
 class PointGrid {
  public:
-  explicit PointGrid(double radius) : radius_(radius), cell_(2.0 * radius) {}
+  explicit PointGrid(double radius) : radius_(radius), cell_(4.0 * radius) {}
 
   /// The index given to a stored point within `radius` of y (the first stored), or -1.
   int Find(const VectorXd& y) const {
     const int n = static_cast<int>(y.size());
-    std::vector<std::int64_t> key(n);
-    for (int mask = 0; mask < (1 << n); ++mask) {
-      for (int i = 0; i < n; ++i) {
-        const double u = y[i] / cell_;
-        const double f = u - std::floor(u);
-        key[i] = static_cast<std::int64_t>(std::floor(u)) + ((mask >> i & 1) ? (f < 0.5 ? -1 : 1) : 0);
+    key_.resize(n);
+    base_.resize(n);
+    step_.resize(n);
+    axes_.clear();
+    for (int i = 0; i < n; ++i) {
+      const double u = y[i] / cell_;
+      const double lo = std::floor(u);
+      const double f = (u - lo) * cell_;  // distance to the lower wall
+      base_[i] = static_cast<std::int64_t>(lo);
+      step_[i] = 0;
+      if (f <= radius_) {
+        step_[i] = -1;
+      } else if (cell_ - f <= radius_) {
+        step_[i] = 1;
       }
-      const auto it = cells_.find(key);
+      if (step_[i] != 0) axes_.push_back(i);
+    }
+    const int m = static_cast<int>(axes_.size());
+    for (int mask = 0; mask < (1 << m); ++mask) {
+      key_ = base_;
+      for (int b = 0; b < m; ++b) {
+        if (mask >> b & 1) key_[axes_[b]] += step_[axes_[b]];
+      }
+      const auto it = cells_.find(key_);
       if (it == cells_.end()) continue;
       for (const auto& [index, p] : it->second) {
         if ((p - y).norm() <= radius_) return index;
@@ -55,6 +72,9 @@ class PointGrid {
     }
   };
   double radius_, cell_;
+  // Find()'s scratch (a PointGrid is not shared between threads).
+  mutable std::vector<std::int64_t> key_, base_, step_;
+  mutable std::vector<int> axes_;
   std::unordered_map<std::vector<std::int64_t>, std::vector<std::pair<int, VectorXd>>, KeyHash> cells_;
 };
 

@@ -73,8 +73,8 @@ struct PolytopeStats {
   int joggled_hulls = 0;  ///< qhull runs that needed joggled input
   int points_kept = 0;    ///< vertices of the last outer approximation
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
-  int grazing_vertices = 0;
-  int qhull_volumes = 0;  ///< 1 when the volume fell back to qhull's (see polytope.h, step 5)  ///< vertices accepted because the best cut missed them by < 1e-3 tol
+  int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
+  int qhull_volumes = 0;     ///< 1 when the volume fell back to qhull's (see polytope.h, step 5)
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
 };
 
