@@ -1,13 +1,16 @@
 #include "tvmmp/metric/polytope.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <iterator>
 #include <string>
 #include <unordered_map>
 
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
@@ -82,144 +85,200 @@ int Rank(const MatrixXd& A, double threshold) {
 // coincident ones) and a face is a set of planes. Cheap where qhull's own volume of thousands
 // of 6-D vertices lying by hundreds on each facet is not.
 class SimpleVolume {
-  // k <= 8 (ComputeConvexHull's limit): small fixed-capacity vectors, no heap per face.
-  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
-  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
-
  public:
-  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c) : planes_(planes) {
-    const int k = static_cast<int>(c.size());
+  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c) : k_(static_cast<int>(c.size())) {
+    const int k = k_;
+    if (k > kMaxDim || planes.size() >= 0xffff) {
+      throw Error("face volume: " + std::to_string(planes.size()) + " planes in " +
+                  std::to_string(k) + "-D is beyond the face lattice's key");
+    }
     MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
     for (size_t i = 0; i < planes.size(); ++i) {
       Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / (planes[i].b - planes[i].a.dot(c));
     }
     const ConvexHull dual = ComputeConvexHull(Q, false, true);
     of_plane_.resize(planes.size());
+    vertices_.resize(k, static_cast<Eigen::Index>(dual.facets.size()));
+    MatrixXd A(k, k);
+    VectorXd residual(k);
     for (const HullFacet& f : dual.facets) {
       if (!(f.offset > 0.0)) throw Error("face volume: the facets do not bound the polytope");
-      const int v = static_cast<int>(vertices_.size());
+      const int v = static_cast<int>(planes_of_.size());
       // The joggled hull places the vertex within its joggle (~1e-8 relative): it moves to the
       // nearest point on all its k planes, by the least-squares step of smallest norm. At a
       // degenerate vertex some of the k planes are dependent: the step then keeps to the
       // intersection of the independent ones.
       VectorXd y = c + f.normal / f.offset;
-      MatrixXd A(k, k);
-      VectorXd residual(k);
       for (int i = 0; i < k; ++i) {
         A.row(i) = planes[f.vertices[i]].a.transpose();
         residual[i] = planes[f.vertices[i]].b - A.row(i).dot(y);
       }
-      Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      svd.setThreshold(1e-8);
-      const VectorXd step = svd.solve(residual);
+      Eigen::FullPivLU<MatrixXd> lu(A);
+      lu.setThreshold(1e-8);
+      VectorXd step;
+      if (lu.rank() == k) {
+        step = lu.solve(residual);
+      } else {
+        Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        svd.setThreshold(1e-8);
+        step = svd.solve(residual);
+      }
       if (step.norm() <= 1e-6 * (1.0 + y.norm())) y += step;
-      vertices_.push_back(y);
+      vertices_.col(v) = y;
       planes_of_.push_back(f.vertices);  // sorted
       for (int p : f.vertices) of_plane_[p].push_back(v);
     }
-    k_ = k;
   }
   /// Every vertex of the facet polytope satisfies every plane within `slack`: the facets found
   /// describe the same polytope as all the planes.
   bool Consistent(const std::vector<Plane>& all_planes, double slack) const {
-    for (const SmallVector& v : vertices_) {
+    for (Eigen::Index v = 0; v < vertices_.cols(); ++v) {
       for (const Plane& p : all_planes) {
-        if (p.a.dot(v) > p.b + slack) return false;
+        if (p.a.dot(vertices_.col(v)) > p.b + slack) return false;
       }
     }
     return true;
   }
   double Volume() {
-    std::vector<int> all(vertices_.size());
+    std::vector<int> all(planes_of_.size());
     for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    return Face({}, all).volume;
+    scratch_.assign(k_ + 1, Scratch());
+    return faces_[Face(PlaneSet(), all)].volume;
   }
 
  private:
-  // A face of dimension j: its volume, the centroid of its vertices and an orthonormal basis
-  // (k x j) of its directions, which its parents need for their distance to it.
-  struct FaceData {
-    double volume = 0.0;
-    SmallVector centre;
-    SmallMatrix directions;
-  };
-  struct PlaneSetHash {
-    size_t operator()(const std::vector<int>& s) const {
-      size_t h = 1469598103934665603ull;
-      for (int p : s) h = (h ^ static_cast<size_t>(p)) * 1099511628211ull;
-      return h;
+  static constexpr int kMaxDim = 8;  // ComputeConvexHull's limit
+  // A face: the sorted planes it lies on, packed 16 bits per plane (index + 1) into a key.
+  struct PlaneSet {
+    std::array<std::uint16_t, kMaxDim> p{};
+    int n = 0;
+    bool Has(int plane) const {
+      for (int i = 0; i < n; ++i) {
+        if (p[i] == plane) return true;
+      }
+      return false;
+    }
+    PlaneSet With(int plane) const {
+      PlaneSet g;
+      int i = 0;
+      for (; i < n && p[i] < plane; ++i) g.p[i] = p[i];
+      g.p[i] = static_cast<std::uint16_t>(plane);
+      for (; i < n; ++i) g.p[i + 1] = p[i];
+      g.n = n + 1;
+      return g;
+    }
+    std::pair<std::uint64_t, std::uint64_t> Key() const {
+      std::uint64_t lo = 0, hi = 0;
+      for (int i = 0; i < n; ++i) {
+        const std::uint64_t v = static_cast<std::uint64_t>(p[i]) + 1;
+        (i < 4 ? lo : hi) |= v << (16 * (i % 4));
+      }
+      return {lo, hi};
     }
   };
+  struct KeyHash {
+    size_t operator()(const std::pair<std::uint64_t, std::uint64_t>& k) const {
+      return static_cast<size_t>((k.first * 0x9E3779B97F4A7C15ull) ^ (k.second + 0x632BE59BD9B4E019ull + (k.first >> 7)));
+    }
+  };
+  // A face of dimension j: its volume, and where its centroid (k numbers) and an orthonormal
+  // basis of its directions (k x j, column-major) start in pool_; its parents need both for
+  // their distance to it.
+  struct FaceData {
+    double volume = 0.0;
+    size_t data = 0;
+    int dim = 0;
+  };
+  Eigen::Map<const VectorXd> Centre(const FaceData& f) const { return {pool_.data() + f.data, k_}; }
+  Eigen::Map<const MatrixXd> Directions(const FaceData& f) const {
+    return {pool_.data() + f.data + k_, k_, f.dim};
+  }
 
-  // The face on the planes S (sorted) with vertices `verts` (sorted), computed once.
-  const FaceData& Face(const std::vector<int>& S, const std::vector<int>& verts) {
-    const auto it = memo_.find(S);
+  // The face on the planes S with vertices `verts` (sorted), computed once; its index in faces_.
+  int Face(const PlaneSet& S, const std::vector<int>& verts) {
+    const auto key = S.Key();
+    const auto it = memo_.find(key);
     if (it != memo_.end()) return it->second;
-    const int j = k_ - static_cast<int>(S.size());
-    FaceData face;
-    face.centre = SmallVector::Zero(k_);
-    for (int v : verts) face.centre += vertices_[v];
-    face.centre /= static_cast<double>(verts.size());
+    const int j = k_ - S.n;
+    Scratch& w = scratch_[S.n];  // sized once in Volume(), so the parents' stay in place
+
+    w.centre = VectorXd::Zero(k_);
+    for (int v : verts) w.centre += vertices_.col(v);
+    w.centre /= static_cast<double>(verts.size());
     // Its directions from the vertex positions themselves: at a degenerate vertex the planes of
     // a face of the joggled hull can be dependent, its vertices are not. Gram-Schmidt on the
     // vertex farthest from the span found so far, j times (a face too small for its directions
     // to be resolved has a volume too small to matter).
+    int found = 0;
     if (j < k_) {
-      face.directions.resize(k_, j);
-      int found = 0;
-      SmallVector e, best_e;
+      w.directions.resize(k_, j);
       for (; found < j; ++found) {
         double best = 0.0;
         for (int v : verts) {
-          e = vertices_[v] - face.centre;
-          for (int i = 0; i < found; ++i) e -= face.directions.col(i).dot(e) * face.directions.col(i);
-          const double n2 = e.squaredNorm();
+          w.e = vertices_.col(v) - w.centre;
+          for (int i = 0; i < found; ++i) w.e -= w.directions.col(i).dot(w.e) * w.directions.col(i);
+          const double n2 = w.e.squaredNorm();
           if (n2 > best) {
             best = n2;
-            best_e = e;
+            w.best = w.e;
           }
         }
         if (!(best > 0.0)) break;
-        face.directions.col(found) = best_e / std::sqrt(best);
-      }
-      face.directions.conservativeResize(k_, found);
-    }
-    if (j == 0) {
-      face.volume = 1.0;
-      return memo_.emplace(S, std::move(face)).first->second;
-    }
-    // The facets of this face: one per plane through some of its vertices and not in S, with
-    // those vertices (one pass and a sort).
-    std::vector<std::pair<int, int>> incidence;  // (plane, vertex)
-    for (int v : verts) {
-      for (int p : planes_of_[v]) {
-        if (!std::binary_search(S.begin(), S.end(), p)) incidence.emplace_back(p, v);
+        w.directions.col(found) = w.best / std::sqrt(best);
       }
     }
-    std::sort(incidence.begin(), incidence.end());
-    double vol = 0.0;
-    std::vector<int> G, sub;
-    for (size_t i = 0; i < incidence.size();) {
-      const int p = incidence[i].first;
-      sub.clear();
-      for (; i < incidence.size() && incidence[i].first == p; ++i) sub.push_back(incidence[i].second);
-      G = S;
-      G.insert(std::upper_bound(G.begin(), G.end(), p), p);
-      const FaceData& g = Face(G, sub);
-      // Distance from this face's centroid to the affine hull of g.
-      SmallVector e = face.centre - g.centre;
-      e -= g.directions * (g.directions.transpose() * e);
-      vol += e.norm() * g.volume;
+    double volume = 1.0;
+    if (j > 0) {
+      // The facets of this face: one per plane through some of its vertices and not in S,
+      // with those vertices (one pass and a sort).
+      w.incidence.clear();
+      for (int v : verts) {
+        for (int p : planes_of_[v]) {
+          if (!S.Has(p)) w.incidence.emplace_back(p, v);
+        }
+      }
+      std::sort(w.incidence.begin(), w.incidence.end());
+      double sum = 0.0;
+      for (size_t i = 0; i < w.incidence.size();) {
+        const int p = w.incidence[i].first;
+        w.sub.clear();
+        for (; i < w.incidence.size() && w.incidence[i].first == p; ++i) {
+          w.sub.push_back(w.incidence[i].second);
+        }
+        const FaceData& g = faces_[Face(S.With(p), w.sub)];
+        // Distance from this face's centroid to the affine hull of g.
+        w.e = w.centre - Centre(g);
+        w.e -= Directions(g) * (Directions(g).transpose() * w.e);
+        sum += w.e.norm() * g.volume;
+      }
+      volume = sum / j;
     }
-    face.volume = vol / j;
-    return memo_.emplace(S, std::move(face)).first->second;
+    FaceData face;
+    face.volume = volume;
+    face.data = pool_.size();
+    face.dim = found;
+    pool_.insert(pool_.end(), w.centre.data(), w.centre.data() + k_);
+    pool_.insert(pool_.end(), w.directions.data(), w.directions.data() + static_cast<size_t>(k_) * found);
+    const int index = static_cast<int>(faces_.size());
+    faces_.push_back(face);
+    memo_.emplace(key, index);
+    return index;
   }
 
-  const std::vector<Plane>& planes_;
-  std::vector<SmallVector> vertices_;
-  std::vector<std::vector<int>> planes_of_, of_plane_;
-  std::unordered_map<std::vector<int>, FaceData, PlaneSetHash> memo_;
+  // Per recursion depth, reused from face to face.
+  struct Scratch {
+    VectorXd centre, e, best;
+    MatrixXd directions;
+    std::vector<std::pair<int, int>> incidence;  // (plane, vertex)
+    std::vector<int> sub;
+  };
   int k_ = 0;
+  MatrixXd vertices_;  // k x n
+  std::vector<std::vector<int>> planes_of_, of_plane_;
+  std::vector<FaceData> faces_;
+  std::vector<double> pool_;
+  std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, int, KeyHash> memo_;
+  std::vector<Scratch> scratch_;
 };
 
 }  // namespace

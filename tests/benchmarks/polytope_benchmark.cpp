@@ -3,8 +3,8 @@
 // fingertips (F-points, mu 0.3), one REFS vertex (the weight, 1 N), friction pyramids of 8 or 16
 // sides (testing::RingGrasp), and the paper's Case 2 grasp with all F-points lifted 2 cm.
 // Arguments: fingers, pyramid sides, -log10 of the tolerance. Counters: LPs, vertices, facets,
-// rounds, simplex iterations of the gauge and support LPs and the seconds spent in the LP oracle,
-// in qhull's dual hulls and in the volume.
+// the volume TVMM (tvmm), rounds, simplex iterations of the gauge and support LPs and the
+// seconds spent in the LP oracle, in qhull's dual hulls and in the volume.
 //   polytope_benchmark --benchmark_filter=Ring/4/8/3
 #include <benchmark/benchmark.h>
 
@@ -35,6 +35,7 @@ void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent) {
   state.counters["oracle_s"] = r.stats.oracle_seconds;
   state.counters["hull_s"] = r.stats.hull_seconds;
   state.counters["volume_s"] = r.stats.volume_seconds;
+  state.counters["tvmm"] = r.volume;
   state.counters["gauge_its"] = r.stats.gauge_iterations;
   state.counters["support_its"] = r.stats.support_iterations;
 }

@@ -21,11 +21,16 @@
 //      merged). Each vertex v not yet confirmed gets a gauge LP, max t with c + t (v - c) in
 //      S_ov: reaching v within the tolerance confirms it; stopping short gives, from the LP's
 //      duals, a hyperplane supporting S_ov that cuts v off, and a support LP along its normal
-//      verifies its offset. Rounds repeat until every vertex is confirmed.
+//      verifies its offset. Rounds repeat until every vertex is confirmed. Gauge LPs run in a
+//      nearest-neighbour tour of their rays, each from the last gauge LP's basis with the dual
+//      simplex (the ray's column changes, so that basis is rarely primal feasible); support
+//      LPs from the last support LP's basis with the primal simplex (only the objective
+//      changes).
 //   5. Facets: the planes whose vertices span k - 1 dimensions. Volume (k >= 4): the pyramid
 //      decomposition over the face lattice of the facets (from one joggled qhull run on their
-//      dual points, distances from the faces' own vertices); qhull's volume of the vertices for
-//      k <= 3 or when the facets found do not close the polytope by themselves.
+//      dual points; each face's centroid and directions come from its own vertices, once per
+//      face); qhull's volume of the vertices for k <= 3 or when the facets found do not close
+//      the polytope by themselves.
 // Every loop is bounded (`max_lps`, `max_rounds`); a result that hit a bound says so (kLimit).
 #pragma once
 
@@ -42,7 +47,7 @@ enum class PolytopeStatus {
   kOk,          ///< bounded; vertices, facets and volumes describe S_ov
   kInfeasible,  ///< S_ov is empty: some REFS vertex cannot be held (failed_refs says which)
   kUnbounded,   ///< S_ov is unbounded (unbounded_direction is one of its rays)
-  kLimit,       ///< max_lps or max_rounds reached; the result is the inner hull found so far
+  kLimit,       ///< max_lps or max_rounds reached; the result is the outer approximation so far
   kFailed       ///< GLPK or qhull failed (reason says how)
 };
 /// "ok", "infeasible", "unbounded", "limit", "failed".
