@@ -699,6 +699,10 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       limit_reason = "max_lps (" + std::to_string(o.max_lps) + ") reached";
       break;
     }
+    if (cuts.empty()) {  // every open vertex confirmed: P_out stands, no need for its hull again
+      converged = true;
+      break;
+    }
   }
   st.points_kept = static_cast<int>(outer.size());
 
