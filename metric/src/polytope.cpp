@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <iterator>
 #include <string>
-#include <unordered_map>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -176,10 +175,48 @@ class SimpleVolume {
       return {lo, hi};
     }
   };
-  struct KeyHash {
-    size_t operator()(const std::pair<std::uint64_t, std::uint64_t>& k) const {
-      return static_cast<size_t>((k.first * 0x9E3779B97F4A7C15ull) ^ (k.second + 0x632BE59BD9B4E019ull + (k.first >> 7)));
+  // Face index by key: open addressing with linear probing in a power-of-two table of at most
+  // half load, one cache line per lookup (the memo's lookups were 40 % of the face recursion
+  // with a node-based map).
+  class FaceTable {
+   public:
+    int Find(const std::pair<std::uint64_t, std::uint64_t>& key) const {
+      if (slots_.empty()) return -1;
+      for (size_t i = Hash(key) & mask_;; i = (i + 1) & mask_) {
+        const Slot& s = slots_[i];
+        if (s.index < 0) return -1;
+        if (s.lo == key.first && s.hi == key.second) return s.index;
+      }
     }
+    void Insert(const std::pair<std::uint64_t, std::uint64_t>& key, int index) {
+      if (2 * (size_ + 1) > slots_.size()) Grow();
+      size_t i = Hash(key) & mask_;
+      while (slots_[i].index >= 0) i = (i + 1) & mask_;
+      slots_[i] = {key.first, key.second, index};
+      ++size_;
+    }
+
+   private:
+    struct Slot {
+      std::uint64_t lo = 0, hi = 0;
+      int index = -1;
+    };
+    static size_t Hash(const std::pair<std::uint64_t, std::uint64_t>& k) {
+      std::uint64_t h = k.first * 0x9E3779B97F4A7C15ull ^ k.second * 0xC2B2AE3D27D4EB4Full;
+      return static_cast<size_t>(h ^ (h >> 29));
+    }
+    void Grow() {
+      std::vector<Slot> old;
+      old.swap(slots_);
+      slots_.assign(std::max<size_t>(1024, 2 * old.size()), Slot());
+      mask_ = slots_.size() - 1;
+      size_ = 0;
+      for (const Slot& s : old) {
+        if (s.index >= 0) Insert({s.lo, s.hi}, s.index);
+      }
+    }
+    std::vector<Slot> slots_;
+    size_t mask_ = 0, size_ = 0;
   };
   // A face of dimension j: its volume, and where its centroid (k numbers) and an orthonormal
   // basis of its directions (k x j, column-major) start in pool_; its parents need both for
@@ -197,8 +234,7 @@ class SimpleVolume {
   // The face on the planes S with vertices `verts` (sorted), computed once; its index in faces_.
   int Face(const PlaneSet& S, const std::vector<int>& verts) {
     const auto key = S.Key();
-    const auto it = memo_.find(key);
-    if (it != memo_.end()) return it->second;
+    if (const int known = memo_.Find(key); known >= 0) return known;
     const int j = k_ - S.n;
     Scratch& w = scratch_[S.n];  // sized once in Volume(), so the parents' stay in place
 
@@ -261,7 +297,7 @@ class SimpleVolume {
     pool_.insert(pool_.end(), w.directions.data(), w.directions.data() + static_cast<size_t>(k_) * found);
     const int index = static_cast<int>(faces_.size());
     faces_.push_back(face);
-    memo_.emplace(key, index);
+    memo_.Insert(key, index);
     return index;
   }
 
@@ -277,7 +313,7 @@ class SimpleVolume {
   std::vector<std::vector<int>> planes_of_, of_plane_;
   std::vector<FaceData> faces_;
   std::vector<double> pool_;
-  std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, int, KeyHash> memo_;
+  FaceTable memo_;
   std::vector<Scratch> scratch_;
 };
 
