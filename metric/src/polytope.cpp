@@ -85,7 +85,8 @@ int Rank(const MatrixXd& A, double threshold) {
 // of 6-D vertices lying by hundreds on each facet is not.
 class SimpleVolume {
  public:
-  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c) : k_(static_cast<int>(c.size())) {
+  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c)
+      : k_(static_cast<int>(c.size())) {
     const int k = k_;
     if (k > kMaxDim || planes.size() >= 0xffff) {
       throw Error("face volume: " + std::to_string(planes.size()) + " planes in " +
@@ -294,7 +295,8 @@ class SimpleVolume {
     face.data = pool_.size();
     face.dim = found;
     pool_.insert(pool_.end(), w.centre.data(), w.centre.data() + k_);
-    pool_.insert(pool_.end(), w.directions.data(), w.directions.data() + static_cast<size_t>(k_) * found);
+    pool_.insert(pool_.end(), w.directions.data(),
+                 w.directions.data() + static_cast<size_t>(k_) * found);
     const int index = static_cast<int>(faces_.size());
     faces_.push_back(face);
     memo_.Insert(key, index);

@@ -22,7 +22,9 @@ void CheckAgainstScan(int dim, unsigned seed) {
   for (int i = 0; i < 400; ++i) {
     VectorXd p(dim);
     // Half the points sit near a wall of the 4-radius cells along every axis.
-    for (int m = 0; m < dim; ++m) p[m] = i % 2 ? box(rng) : 4.0 * radius * wall(rng) + 0.5 * jitter(rng);
+    for (int m = 0; m < dim; ++m) {
+      p[m] = i % 2 ? box(rng) : 4.0 * radius * wall(rng) + 0.5 * jitter(rng);
+    }
     grid.Insert(p, i);
     stored.push_back(p);
   }
