@@ -46,7 +46,8 @@ inline std::string PolytopeJson(const PolytopeResult& r) {
   const PolytopeStats& st = r.stats;
   o << ", \"stats\": {\"rounds\": " << st.rounds << ", \"hull_calls\": " << st.hull_calls
     << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": "
-    << st.grazing_vertices << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)
+    << st.grazing_vertices << ", \"qhull_volumes\": " << st.qhull_volumes
+    << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)
     << ", \"hull_seconds\": " << JsonNumber(st.hull_seconds) << ", \"volume_seconds\": "
     << JsonNumber(st.volume_seconds) << ", \"total_seconds\": " << JsonNumber(st.total_seconds)
     << "}}";
