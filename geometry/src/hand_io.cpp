@@ -466,15 +466,7 @@ Hand LoadHand(const std::string& path) {
       hand = LoadUrdf(path);
       for (HandJoint& j : hand.joints) AssignRange(&j, {}, "hand '" + hand.name + "'", &notes);
     } else {
-      YAML::Node root;
-      try {
-        root = YAML::LoadFile(path);
-      } catch (const YAML::BadFile&) {
-        throw Error("cannot open the hand file");
-      } catch (const YAML::Exception& e) {
-        throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-      }
-      hand = ParseHandYaml(root, path, &notes);
+      hand = ParseHandYaml(yaml::LoadFile(path, "hand file"), path, &notes);
     }
     hand.notes = notes;
     hand.Finalize();

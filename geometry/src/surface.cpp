@@ -45,6 +45,16 @@ Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3
   return {1 - v - w, v, w};
 }
 
+// Squared distance from p to triangle t of `mesh`; *w gets the closest point's weights.
+double TriangleDistance2(const TriangleMesh& mesh, int t, const Eigen::Vector3d& p,
+                         Eigen::Vector3d* w) {
+  const Eigen::Vector3i& tri = mesh.triangles[t];
+  const Eigen::Vector3d a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]),
+                        c = mesh.vertices.col(tri[2]);
+  *w = ClosestOnTriangle(p, a, b, c);
+  return ((*w)[0] * a + (*w)[1] * b + (*w)[2] * c - p).squaredNorm();
+}
+
 }  // namespace
 
 Surface::Surface(const TriangleMesh& mesh) : mesh_(mesh) {
@@ -170,10 +180,8 @@ SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
     if (n.count > 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const int t = order_[i];
-        const Eigen::Vector3i& tri = mesh_.triangles[t];
-        const Eigen::Vector3d a = mesh_.vertices.col(tri[0]), b = mesh_.vertices.col(tri[1]), c = mesh_.vertices.col(tri[2]);
-        const Eigen::Vector3d w = ClosestOnTriangle(q, a, b, c);
-        const double d = (w[0] * a + w[1] * b + w[2] * c - q).squaredNorm();
+        Eigen::Vector3d w;
+        const double d = TriangleDistance2(mesh_, t, q, &w);
         if (d < best || (d == best && t < best_t)) {  // ties: the lowest triangle, as the scan
           best = d;
           best_t = t;
@@ -195,11 +203,8 @@ SurfacePoint Surface::ClosestBruteForce(const Eigen::Vector3d& q) const {
   int best_t = 0;
   Eigen::Vector3d best_w(1, 0, 0);
   for (int t = 0; t < static_cast<int>(mesh_.triangles.size()); ++t) {
-    const Eigen::Vector3i& tri = mesh_.triangles[t];
-    const Eigen::Vector3d a = mesh_.vertices.col(tri[0]), b = mesh_.vertices.col(tri[1]),
-                          c = mesh_.vertices.col(tri[2]);
-    const Eigen::Vector3d w = ClosestOnTriangle(q, a, b, c);
-    const double d = (w[0] * a + w[1] * b + w[2] * c - q).squaredNorm();
+    Eigen::Vector3d w;
+    const double d = TriangleDistance2(mesh_, t, q, &w);
     if (d < best) {
       best = d;
       best_t = t;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <iterator>
 #include <string>
 
 #include <Eigen/LU>
@@ -238,7 +237,6 @@ class SimpleVolume {
     if (const int known = memo_.Find(key); known >= 0) return known;
     const int j = k_ - S.n;
     Scratch& w = scratch_[S.n];  // sized once in Volume(), so the parents' stay in place
-
     w.centre = VectorXd::Zero(k_);
     for (int v : verts) w.centre += vertices_.col(v);
     w.centre /= static_cast<double>(verts.size());
@@ -375,9 +373,9 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   LpSolveOptions lp_options;
   lp_options.iteration_limit = o.iteration_limit;
   // A gauge LP changes the ray's column and the rows' right-hand side: the last basis is
-  // rarely primal feasible, and the dual simplex with steepest-edge pricing takes a third of
-  // the primal's pivots there (polytope_benchmark, 4 fingers: 19,000 instead of 68,000).
-  // Support LPs only change the objective and stay with the primal.
+  // rarely primal feasible, and the dual simplex with steepest-edge pricing takes a quarter of
+  // the primal's pivots there (polytope_benchmark, 4 fingers, 16 sides: 17,000 instead of
+  // 68,000). Support LPs only change the objective and stay with the primal.
   LpSolveOptions gauge_options = lp_options;
   gauge_options.method = LpMethod::kDual;
   gauge_options.steepest_edge = true;
@@ -401,10 +399,12 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     program_.SetTwistObjective(c);
     if (!support_basis.empty()) program_.lp().SetBasis(support_basis);
     SupportPoint sp{program_.Solve(lp_options), {}};
-    if (sp.lp.status == LpStatus::kOptimal) program_.lp().GetBasis(&support_basis);
     ++st.lp_count;
     st.support_iterations += sp.lp.iterations;
-    if (sp.lp.status == LpStatus::kOptimal) sp.x = program_.Twist();
+    if (sp.lp.status == LpStatus::kOptimal) {
+      program_.lp().GetBasis(&support_basis);
+      sp.x = program_.Twist();
+    }
     st.oracle_seconds += Seconds(t0);
     return sp;
   };

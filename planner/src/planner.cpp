@@ -796,7 +796,6 @@ void Setup(Problem& p) {
       p.tip_axis.push_back(so.link_pose[f.tip_link].linear().transpose() * axis);
     }
   }
-
 }
 
 // The grasp's result fields at the start pose: joints, wrist, profile, the scored system, TVMMP
