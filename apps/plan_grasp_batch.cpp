@@ -175,15 +175,15 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         } else if (a == "--time-limit") {
           base.time_limit = NumberIn("plan-grasp batch", a, value(), 0, 1e6);
         } else if (a == "--max-candidates") {
-          base.max_candidates = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 1, 100000000));
+          base.search.max_candidates = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 1, 100000000));
         } else if (a == "--refine-evaluations") {
-          base.refine_evaluations = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 0, 1000000));
+          base.refine.evaluations = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 0, 1000000));
         } else if (a == "--simulate") {
           simulate = 8;
         } else if (a.rfind("--simulate=", 0) == 0) {
           simulate = static_cast<int>(IntegerIn("plan-grasp batch", "--simulate", a.substr(11), 1, 1000));
         } else if (a == "--friction-safety") {
-          base.friction_safety = NumberIn("plan-grasp batch", a, value(), 0.999999, 100.000001);
+          base.contact.friction_safety = NumberIn("plan-grasp batch", a, value(), 0.999999, 100.000001);
         } else {
           return false;
         }
@@ -231,14 +231,14 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         PlanJob job = e.job;
         job.simulate = simulate;
         const PlanOutcome o = RunJob(job, data, opt);
-        if (o.result.unreachable) {
+        if (o.result.status == planner::PlanStatus::kUnreachable) {
           kind = "unreachable";
           line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"unreachable\", \"reason\": " +
                  JsonString(o.result.reason) + "}\n";
         } else {
-          kind = o.result.ok ? "" : "no_grasp";
+          kind = o.result.ok() ? "" : "no_grasp";
           line = "{\"entry\": " + EntryJson(e) + ", " + ResultJson(o.result, o.hand, o.object, o.task, simulate > 0 ? &o.simulations : nullptr).substr(1);
-          if (o.result.ok && !scene_dir.empty()) {
+          if (o.result.ok() && !scene_dir.empty()) {
             const std::string stem = (fs::path(scene_dir) / (std::to_string(e.index) + "_" + o.object.name)).string();
             try {
               StagedFiles files;

@@ -97,14 +97,14 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--profile-png") profile_png = value();
         else if (a == "--seed") opt.seed = apps::SeedIn("plan-grasp", value());
         else if (a == "--time-limit") opt.time_limit = apps::NumberIn("plan-grasp", a, value(), 0, 1e6);
-        else if (a == "--max-candidates") opt.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--max-candidates") opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--threads") opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
-        else if (a == "--refine-evaluations") opt.refine_evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
+        else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
         else if (a == "--simulate") simulate = 8;
         else if (a.rfind("--simulate=", 0) == 0) simulate = static_cast<int>(apps::IntegerIn("plan-grasp", "--simulate", a.substr(11), 1, 1000));
-        else if (a == "--friction-safety") opt.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);
-        else if (a == "--sharp-edge-margin") opt.sharp_edge_margin = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
-        else if (a == "--link-clearance") opt.link_clearance = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
+        else if (a == "--friction-safety") opt.contact.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);
+        else if (a == "--sharp-edge-margin") opt.contact.sharp_edge_margin = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
+        else if (a == "--link-clearance") opt.contact.link_clearance = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
         else return false;
         return true;
       },
@@ -119,10 +119,10 @@ int Run(const std::vector<std::string>& raw) {
   job.simulate = simulate;
   const apps::PlanOutcome outcome = apps::RunJob(job, data, opt);
   const planner::PlanResult& r = outcome.result;
-  if (r.unreachable) throw Error(r.reason);
+  if (r.status == planner::PlanStatus::kUnreachable) throw Error(r.reason);
   const std::string json = apps::ResultJson(r, outcome.hand, outcome.object, outcome.task, simulate > 0 ? &outcome.simulations : nullptr);
   const bool wants_grasp = !instance.empty() || !scene.empty() || !scene_png.empty() || !profile_png.empty();
-  if (wants_grasp && !r.ok) {
+  if (wants_grasp && !r.ok()) {
     throw Error("plan-grasp: no grasp to export or draw (" + r.reason + "); the JSON result is not written either");
   }
   if (!scene_png.empty() || !profile_png.empty()) apps::RequireGnuplot("plan-grasp");

@@ -80,19 +80,19 @@ inline std::string JointsJson(const geometry::Hand& hand, const Eigen::VectorXd&
 inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand, const planner::ObjectModel& object,
                        const planner::Task& task, const std::vector<sim::SimReport>* simulations = nullptr) {
   std::ostringstream o;
-  o << "{\"status\": " << JsonString(r.ok ? "ok" : "no_grasp") << ", \"reason\": " << (r.ok ? "null" : JsonString(r.reason))
+  o << "{\"status\": " << JsonString(r.ok() ? "ok" : "no_grasp") << ", \"reason\": " << (r.ok() ? "null" : JsonString(r.reason))
     << ", \"seed\": " << r.seed << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(hand.source)
     << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(object.source) << ", \"object_scale\": " << JsonNumber(object.scale)
     << ", \"object_mass\": " << JsonNumber(r.object_mass) << ", \"friction\": " << JsonNumber(r.friction) << ", \"task\": " << JsonString(task.name) << ", \"task_file\": " << JsonString(task.source)
     << ", \"table_height\": " << JsonNumber(r.table_height) << ", \"object_pose\": " << PoseJson(r.object_pose);
   o << ", \"friction_safety\": " << JsonNumber(r.friction_safety) << ", \"friction_margin\": ";
-  if (r.ok) {
+  if (r.ok()) {
     o << "{\"required_mu\": " << JsonNumber(r.required_friction) << ", \"available_mu\": " << JsonNumber(r.friction)
       << ", \"ratio\": " << JsonNumber(r.required_friction > 0 ? r.friction / r.required_friction : INFINITY) << "}";
   } else {
     o << "null";
   }
-  o << ", \"tvmmp\": " << (r.ok ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok ? JsonNumber(r.min_tvmmp) : "null");
+  o << ", \"tvmmp\": " << (r.ok() ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok() ? JsonNumber(r.min_tvmmp) : "null");
   o << ", \"profile\": [";
   for (size_t i = 0; i < r.profile.size(); ++i) {
     o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s) << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";
@@ -104,7 +104,7 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
       << ", \"wrist_pose\": " << PoseJson(p.base) << ", \"joint_angles\": " << JointsJson(hand, p.q)
       << ", \"tvmmp\": " << JsonNumber(p.tvmmp) << "}";
   }
-  o << "], \"joint_angles\": " << (r.ok ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok ? PoseJson(r.base) : "null") << ", \"contacts\": [";
+  o << "], \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null") << ", \"contacts\": [";
   for (size_t i = 0; i < r.contacts.size(); ++i) {
     const planner::PlannedContact& c = r.contacts[i];
     o << (i ? ", " : "") << "{\"finger\": " << (c.environment ? "null" : JsonString(c.finger))
@@ -121,10 +121,10 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   }
   o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";
   size_t k = 0;
-  for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(kv.first) << ": " << kv.second;
-  o << "}, \"stopped_by\": " << JsonString(r.stopped_by) << "}";
+  for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;
+  o << "}, \"stopped_by\": " << JsonString(planner::ToString(r.stopped_by)) << "}";
   o << ", \"refinement\": {\"before\": " << JsonNumber(r.refine_before) << ", \"after\": " << JsonNumber(r.refine_after)
-    << ", \"evaluations\": " << r.refine_evaluations << "}";
+    << ", \"evaluations\": " << r.refine_evaluations << ", \"starts\": " << r.refine_starts << "}";
   if (simulations) {
     // plan-grasp --simulate: the returned grasp's simulation, and every grasp simulated.
     o << ", \"simulation\": "
@@ -137,8 +137,14 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
     }
     o << "]";
   }
-  o << ", \"timings\": {\"first_valid\": " << JsonNumber(r.seconds_to_first_valid);
-  for (const auto& kv : r.timings) o << ", " << JsonString(kv.first) << ": " << JsonNumber(kv.second);
+  // Stage durations (they add up to the total) and when the first valid candidate was found.
+  o << ", \"timings\": {\"stages\": {";
+  size_t t = 0;
+  for (const auto& kv : r.timings) {
+    if (kv.first != "total") o << (t++ ? ", " : "") << JsonString(kv.first) << ": " << JsonNumber(kv.second);
+  }
+  o << "}, \"total\": " << JsonNumber(r.timings.count("total") ? r.timings.at("total") : 0.0)
+    << ", \"first_valid_at\": " << (r.seconds_to_first_valid >= 0 ? JsonNumber(r.seconds_to_first_valid) : "null");
   o << "}, \"notes\": [";
   for (size_t i = 0; i < r.notes.size(); ++i) o << (i ? ", " : "") << JsonString(r.notes[i]);
   o << "]}\n";

@@ -89,7 +89,7 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
   const YAML::Node& j = g->json;
   planner::PlanResult& r = g->result;
   try {
-    r.ok = true;
+    r.status = planner::PlanStatus::kOk;
     r.seed = static_cast<std::uint64_t>(yaml::Number(detail::Need(j, "seed", path), "seed"));
     r.object_mass = yaml::Number(detail::Need(j, "object_mass", path), "object_mass");
     r.friction = yaml::Number(detail::Need(j, "friction", path), "friction");

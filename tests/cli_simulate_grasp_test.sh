@@ -34,7 +34,7 @@ check "the position controller and another time step also run" bash -c "test $? 
 check "--simulate 2: the returned grasp passed in MuJoCo" python3 -c "
 import json; d = json.load(open('$tmp/s.json'))
 assert d['status'] == 'ok' and d['simulation']['passed'], d.get('simulation')
-assert 1 <= len(d['simulated']) <= 3 and any(s['passed'] for s in d['simulated']) and 'verification' in d['timings']
+assert 1 <= len(d['simulated']) <= 3 and any(s['passed'] for s in d['simulated']) and 'verification' in d['timings']['stages']
 "
 
 # Errors: one line on stderr naming the culprit, exit 2, nothing written.

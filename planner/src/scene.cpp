@@ -74,13 +74,13 @@ void Scene::SetHand(const geometry::HandState& state) {
   link_pose_ = state.link_pose;
 }
 
-std::string Scene::Clearance(const Body& b, std::string* detail) {
-  if (clearance_ <= 0.0) return "";
+Verdict Scene::Clearance(const Body& b, std::string* detail) {
+  if (clearance_ <= 0.0) return std::nullopt;
   // Cheap first: the body's bounding sphere against the object's bounding box, then its cover
   // of spheres against the surface.
   const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
   const Eigen::Vector3d c = shape.translation();
-  if ((c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() - b.bound >= clearance_) return "";
+  if ((c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() - b.bound >= clearance_) return std::nullopt;
   bool near = false;
   for (const auto& sphere : b.cover) {
     if (object_.surface->Within(shape * sphere.first, sphere.second + clearance_)) {
@@ -90,15 +90,15 @@ std::string Scene::Clearance(const Body& b, std::string* detail) {
   }
   // No sphere near the surface: the body is clear, or wholly inside the object (FCL, which
   // collides surfaces, does not see that).
-  if (!near && !object_.surface->Inside(shape * b.cover.front().first)) return "";
+  if (!near && !object_.surface->Inside(shape * b.cover.front().first)) return std::nullopt;
   const double d = world_.Query(b.id, object_id_, band_).distance;
-  if (d >= clearance_) return "";
+  if (d >= clearance_) return std::nullopt;
   if (detail) *detail = "link '" + hand_.links[b.link].name + "' is " + std::to_string(d) + " m from the object (clearance " + std::to_string(clearance_) + " m)";
-  return "link_clearance";
+  return Rejection::kLinkClearance;
 }
 
-std::string Scene::ShankClearance(int finger, std::string* detail) {
-  if (clearance_ <= 0.0) return "";
+Verdict Scene::ShankClearance(int finger, std::string* detail) {
+  if (clearance_ <= 0.0) return std::nullopt;
   const Eigen::Isometry3d to_object = object_pose_.inverse();
   for (const Shank& k : shanks_) {
     if (k.finger != finger) continue;
@@ -111,11 +111,11 @@ std::string Scene::ShankClearance(int finger, std::string* detail) {
           *detail = "finger '" + hand_.fingers[finger].name + "' touches the object with the side of its tip link '" + hand_.links[k.link].name +
                     "' (" + std::to_string(sc.distance) + " m), not only with its tip";
         }
-        return "link_clearance";
+        return Rejection::kLinkClearance;
       }
     }
   }
-  return "";
+  return std::nullopt;
 }
 
 double Scene::ObjectDistance(int link) {
@@ -126,48 +126,48 @@ double Scene::ObjectDistance(int link) {
   return d;
 }
 
-std::string Scene::CheckFinger(int finger, bool touching, std::string* detail) {
+Verdict Scene::CheckFinger(int finger, bool touching, std::string* detail) {
   const double tol = band_.penetration_tol;
   for (const Body& b : bodies_) {
     if (b.finger != finger) continue;
     const std::string& name = hand_.links[b.link].name;
     if (world_.Query(b.id, table_, band_).distance < -tol) {
       if (detail) *detail = "link '" + name + "' goes through the table";
-      return "table_penetration";
+      return Rejection::kTablePenetration;
     }
     if (world_.Collide(b.id, object_id_) && world_.Query(b.id, object_id_, band_).distance < -tol) {
       if (detail) *detail = "link '" + name + "' penetrates the object";
-      return "object_penetration";
+      return Rejection::kObjectPenetration;
     }
   }
   if (touching) {
     const double d = ObjectDistance(hand_.fingers[finger].tip_link);
     if (d > band_.gap_tol || d < -tol) {
       if (detail) *detail = "finger '" + hand_.fingers[finger].name + "' tip is " + std::to_string(d) + " m from the object";
-      return "contact_out_of_band";
+      return Rejection::kContactOutOfBand;
     }
     for (const Body& b : bodies_) {
       if (b.finger != finger || b.tip) continue;
-      const std::string why = Clearance(b, detail);
-      if (!why.empty()) return why;
+      const Verdict why = Clearance(b, detail);
+      if (why) return why;
     }
     return ShankClearance(finger, detail);
   }
-  return "";
+  return std::nullopt;
 }
 
-std::string Scene::Check(const std::vector<bool>& touching, std::string* detail) {
-  auto fail = [&](const char* reason, const std::string& what) {
+Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
+  auto fail = [&](Rejection reason, const std::string& what) -> Verdict {
     if (detail) *detail = what;
-    return std::string(reason);
+    return reason;
   };
   const double tol = band_.penetration_tol;
   for (const Body& b : bodies_) {
     const std::string& name = hand_.links[b.link].name;
-    if (world_.Query(b.id, table_, band_).distance < -tol) return fail("table_penetration", "link '" + name + "' goes through the table");
+    if (world_.Query(b.id, table_, band_).distance < -tol) return fail(Rejection::kTablePenetration, "link '" + name + "' goes through the table");
     if (!world_.Collide(b.id, object_id_)) continue;
     const double d = world_.Query(b.id, object_id_, band_).distance;
-    if (d < -tol) return fail("object_penetration", "link '" + name + "' penetrates the object");
+    if (d < -tol) return fail(Rejection::kObjectPenetration, "link '" + name + "' penetrates the object");
   }
   // Every touching fingertip within the band (its closest body to the object).
   bool grasp = false;
@@ -177,32 +177,32 @@ std::string Scene::Check(const std::vector<bool>& touching, std::string* detail)
     const int tip = hand_.fingers[f].tip_link;
     const double d = ObjectDistance(tip);
     if (d > band_.gap_tol || d < -tol) {
-      return fail("contact_out_of_band", "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(d) + " m from the object");
+      return fail(Rejection::kContactOutOfBand, "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(d) + " m from the object");
     }
   }
-  const std::string pairs = FingerPairs(-1, detail);
-  if (!pairs.empty() || !grasp) return pairs;
+  const Verdict pairs = FingerPairs(-1, detail);
+  if (pairs || !grasp) return pairs;
   // At a grasp, only the touching tips touch.
   for (const Body& b : bodies_) {
     const bool touching_tip = b.tip && b.finger < static_cast<int>(touching.size()) && touching[b.finger];
     if (touching_tip) continue;
-    const std::string why = Clearance(b, detail);
-    if (!why.empty()) return why;
+    const Verdict why = Clearance(b, detail);
+    if (why) return why;
   }
   for (size_t f = 0; f < hand_.fingers.size() && f < touching.size(); ++f) {
     if (!touching[f]) continue;
-    const std::string why = ShankClearance(static_cast<int>(f), detail);
-    if (!why.empty()) return why;
+    const Verdict why = ShankClearance(static_cast<int>(f), detail);
+    if (why) return why;
   }
-  return "";
+  return std::nullopt;
 }
 
-std::string Scene::CheckMoving(int finger, std::string* detail) {
-  const std::string why = CheckFinger(finger, false, detail);
-  return why.empty() ? FingerPairs(finger, detail) : why;
+Verdict Scene::CheckMoving(int finger, std::string* detail) {
+  const Verdict why = CheckFinger(finger, false, detail);
+  return why ? why : FingerPairs(finger, detail);
 }
 
-std::string Scene::FingerPairs(int finger, std::string* detail) {
+Verdict Scene::FingerPairs(int finger, std::string* detail) {
   const double tol = band_.penetration_tol;
   for (size_t i = 0; i < bodies_.size(); ++i) {
     if (bodies_[i].finger < 0) continue;
@@ -214,11 +214,11 @@ std::string Scene::FingerPairs(int finger, std::string* detail) {
         if (detail) {
           *detail = "links '" + hand_.links[bodies_[i].link].name + "' and '" + hand_.links[bodies_[k].link].name + "' collide";
         }
-        return "finger_collision";
+        return Rejection::kFingerCollision;
       }
     }
   }
-  return "";
+  return std::nullopt;
 }
 
 }  // namespace tvmmp::planner

@@ -2,14 +2,19 @@
 // mesh and the table in one FCL world, and the validity rules of a grasp.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tvmmp/geometry/collision.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/planner/object.h"
+#include "tvmmp/planner/rejection.h"
 
 namespace tvmmp::planner {
+
+/// A check's verdict: nothing (valid) or why not.
+using Verdict = std::optional<Rejection>;
 
 class Scene {
  public:
@@ -21,21 +26,21 @@ class Scene {
   void SetObject(const Eigen::Isometry3d& pose);
   void SetHand(const geometry::HandState& state);
 
-  /// Empty when valid, else the reason key ("table_penetration", "object_penetration",
-  /// "finger_collision", "contact_out_of_band", "link_clearance") with a detail naming the link.
+  /// Nothing when valid, else the reason (table or object penetration, finger collision, contact
+  /// out of band, link clearance) with a detail naming the link.
   /// Fingers with `touching[f]` must have their tip in the contact band with the object; every
   /// body must not penetrate the object, the table or another finger beyond the tolerance; when
   /// some finger touches (a grasp), every body other than a touching tip link keeps the
   /// clearance from the object, and so does a touching capsule or cylinder tip link behind its
   /// rounded end (its shank: beyond 1.5 radii from the tip's centre).
-  std::string Check(const std::vector<bool>& touching, std::string* detail = nullptr);
+  Verdict Check(const std::vector<bool>& touching, std::string* detail = nullptr);
 
   /// The same checks for the bodies of one finger against the table and the object only.
-  std::string CheckFinger(int finger, bool touching, std::string* detail = nullptr);
+  Verdict CheckFinger(int finger, bool touching, std::string* detail = nullptr);
 
   /// One finger moving among the others at rest: its bodies against the table, the object
   /// (no contact band: it is approaching) and the other fingers' bodies.
-  std::string CheckMoving(int finger, std::string* detail = nullptr);
+  Verdict CheckMoving(int finger, std::string* detail = nullptr);
 
   /// Smallest signed distance of any body of `link` to the object [m] (+inf: no bodies).
   double ObjectDistance(int link);
@@ -69,8 +74,8 @@ class Scene {
   Eigen::Vector3d object_lo_, object_hi_;  // the object's bounding box, object frame
 
   // The clearance of body b (or of finger f's shank); empty when kept.
-  std::string Clearance(const Body& b, std::string* detail);
-  std::string ShankClearance(int finger, std::string* detail);
+  Verdict Clearance(const Body& b, std::string* detail);
+  Verdict ShankClearance(int finger, std::string* detail);
   geometry::CollisionWorld world_;
   int object_id_ = -1, table_ = -1;
   std::vector<Body> bodies_;
@@ -78,7 +83,7 @@ class Scene {
 
   // Bodies of different fingers that penetrate beyond the tolerance; only pairs with a body of
   // `finger` when finger >= 0.
-  std::string FingerPairs(int finger, std::string* detail);
+  Verdict FingerPairs(int finger, std::string* detail);
 };
 
 }  // namespace tvmmp::planner

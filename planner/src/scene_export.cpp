@@ -27,7 +27,7 @@ Eigen::Isometry3d Along(const Eigen::Vector3d& axis, const Eigen::Vector3d& orig
 }  // namespace
 
 std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const ObjectModel& object, const PlanResult& r) {
-  if (!r.ok) throw Error("grasp scene: no grasp to show (" + r.reason + ")");
+  if (!r.ok()) throw Error("grasp scene: no grasp to show (" + r.reason + ")");
   std::vector<geometry::NamedMesh> out;
   const geometry::HandState s = geometry::ForwardKinematics(hand, r.q, r.base);
   for (size_t l = 0; l < hand.links.size(); ++l) {

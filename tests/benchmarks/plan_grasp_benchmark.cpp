@@ -25,7 +25,7 @@ void Plan(benchmark::State& state, const std::string& hand_name, const std::stri
   double first = 0, sampling = 0, profile = 0, approach = 0, refinement = 0, total = 0, sampled = 0, scored = 0;
   for (auto _ : state) {
     r = planner::PlanGrasp(hand, object, task, planner::PlannerOptions{});
-    if (!r.ok) state.SkipWithError(r.reason.c_str());
+    if (!r.ok()) state.SkipWithError(r.reason.c_str());
     first += r.seconds_to_first_valid;
     sampling += r.timings["sampling"];
     profile += r.timings["profile"];

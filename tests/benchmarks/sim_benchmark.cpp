@@ -24,7 +24,7 @@ void Simulate(benchmark::State& state, const std::string& hand_name, const std::
       planner::LoadObject(kData + "/configs/objects/" + object_name + ".yaml", kData + "/configs/objects");
   const planner::Task task = planner::LoadTask(kData + "/configs/tasks/lift.yaml");
   const planner::PlanResult plan = planner::PlanGrasp(hand, object, task, planner::PlannerOptions{});
-  if (!plan.ok) {
+  if (!plan.ok()) {
     state.SkipWithError(plan.reason.c_str());
     return;
   }

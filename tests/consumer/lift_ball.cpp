@@ -13,9 +13,9 @@ int main() {
     const tvmmp::planner::ObjectModel ball = tvmmp::planner::LoadObject(data + "/configs/objects/ball.yaml");
     const tvmmp::planner::Task lift = tvmmp::planner::LoadTask(data + "/configs/tasks/lift.yaml");
     tvmmp::planner::PlannerOptions options;
-    options.max_candidates = 200;
+    options.search.max_candidates = 200;
     const tvmmp::planner::PlanResult r = tvmmp::planner::PlanGrasp(hand, ball, lift, options);
-    if (!r.ok) {
+    if (!r.ok()) {
       std::cout << "no grasp: " << r.reason << "\n";
       return 3;
     }

@@ -32,7 +32,7 @@ TEST_P(ShippedHand, LiftsTheObjectAndItsInstanceReEvaluates) {
   o.seed = 1;
   o.threads = 2;
   const PlanResult r = PlanGrasp(hand, object, lift, o);
-  ASSERT_TRUE(r.ok) << c.hand << " " << c.object << ": " << r.reason;
+  ASSERT_TRUE(r.ok()) << c.hand << " " << c.object << ": " << r.reason;
   ASSERT_EQ(r.q.size(), hand.num_dofs());
   test::TempDir dir;
   const std::string path = dir.File("grasp.yaml");

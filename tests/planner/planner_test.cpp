@@ -28,8 +28,8 @@ Task TaskNamed(const std::string& name) { return LoadTask(kData + "/configs/task
 PlannerOptions Small(std::uint64_t seed, int candidates) {
   PlannerOptions o;
   o.seed = seed;
-  o.max_candidates = candidates;
-  o.refine_evaluations = 12;
+  o.search.max_candidates = candidates;
+  o.refine.evaluations = 12;
   o.threads = 2;
   return o;
 }
@@ -88,7 +88,7 @@ PlanResult* BallLift::result_ = nullptr;
 
 TEST_F(BallLift, FindsAGraspThatHoldsAlongTheLift) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(r.seed, 7u);
   EXPECT_GT(r.tvmmp, 0.0);
   ASSERT_EQ(r.profile.size(), 11u);  // the start and 10 steps
@@ -99,14 +99,14 @@ TEST_F(BallLift, FindsAGraspThatHoldsAlongTheLift) {
   EXPECT_EQ(r.q.size(), hand_->num_dofs());
   int counted = r.scored;
   for (const auto& kv : r.rejected) {
-    if (kv.first.rfind("trajectory_", 0) != 0 && kv.first != "no_approach_path" && kv.first != "cannot_hold") counted += kv.second;
+    if (IsBeforeScoring(kv.first)) counted += kv.second;
   }
   EXPECT_EQ(counted, r.sampled) << "every sampled candidate is scored or rejected before scoring, with a reason";
 }
 
 TEST_F(BallLift, ContactsLieOnTheMeshAndTheSphere) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   // The mesh is inscribed in the sphere of radius 0.1: its faces lie up to `sag` inside it.
   const Eigen::Vector3d centre = r.object_pose.translation();
   double sag = 0.0;
@@ -133,7 +133,7 @@ TEST_F(BallLift, ContactsLieOnTheMeshAndTheSphere) {
 
 TEST_F(BallLift, NothingPenetratesAtTheGraspOrAlongTheApproach) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   const double tol = geometry::ContactBand{}.penetration_tol;
   const Clearance c = Measure(*hand_, r.q, r.base, *ball_, r.object_pose, r.table_height);
   EXPECT_GE(c.object, -tol);
@@ -165,7 +165,7 @@ TEST_F(BallLift, NothingPenetratesAtTheGraspOrAlongTheApproach) {
 
 TEST_F(BallLift, TheScoredSystemGivesTheReportedTvmmp) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   MeasureWorkspace w;
   MeasureResult m;
   w.Evaluate(r.system, {}, &m);
@@ -175,7 +175,7 @@ TEST_F(BallLift, TheScoredSystemGivesTheReportedTvmmp) {
 
 TEST_F(BallLift, RefinementIsNotWorseThanTheSampledGrasp) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_GT(r.refine_evaluations, 0);
   EXPECT_GE(r.refine_after, r.refine_before);
   EXPECT_EQ(r.refine_after, r.min_tvmmp);
@@ -184,7 +184,7 @@ TEST_F(BallLift, RefinementIsNotWorseThanTheSampledGrasp) {
 TEST_F(BallLift, SameSeedSameResult) {
   const PlanResult again = PlanGrasp(*hand_, *ball_, *lift_, Small(7, 400));
   const PlanResult& r = *result_;
-  ASSERT_EQ(again.ok, r.ok);
+  ASSERT_EQ(again.ok(), r.ok());
   EXPECT_EQ(again.q, r.q);
   EXPECT_EQ(again.tvmmp, r.tvmmp);
   EXPECT_EQ(again.min_tvmmp, r.min_tvmmp);
@@ -201,13 +201,13 @@ TEST_F(BallLift, SameSeedSameResult) {
 
 TEST_F(BallLift, EvaluatingThePlannedGraspGivesItsResult) {
   const PlanResult& r = *result_;
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   std::vector<Eigen::Vector3d> points;
   for (const PlannedContact& c : r.contacts) {
     if (!c.environment) points.push_back(c.position);
   }
   const PlanResult e = EvaluateGrasp(*hand_, *ball_, *lift_, r.q, r.base, points);
-  ASSERT_TRUE(e.ok) << e.reason;
+  ASSERT_TRUE(e.ok()) << e.reason;
   EXPECT_NEAR(e.tvmmp, r.tvmmp, 1e-9);
   EXPECT_NEAR(e.min_tvmmp, r.min_tvmmp, 1e-9);
   ASSERT_EQ(e.profile.size(), r.profile.size());
@@ -215,7 +215,7 @@ TEST_F(BallLift, EvaluatingThePlannedGraspGivesItsResult) {
   Eigen::VectorXd q = r.q;
   q[hand_->fingers[0].dofs[1]] -= 0.3;
   const PlanResult off = EvaluateGrasp(*hand_, *ball_, *lift_, q, r.base, points);
-  EXPECT_FALSE(off.ok);
+  EXPECT_FALSE(off.ok());
   EXPECT_FALSE(off.reason.empty());
   EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q.head(3), r.base, points), Error);
   EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q, r.base, {points[0]}), Error);
@@ -225,7 +225,7 @@ TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
   const geometry::Hand hand = Hand("allegro_right");
   const ObjectModel box = Object("box");
   const PlanResult r = PlanGrasp(hand, box, TaskNamed("lift"), Small(1, 1500));
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_GT(r.min_tvmmp, 0.0);
   EXPECT_EQ(r.min_tvmmp, MinProfile(r));
   EXPECT_GE(r.refine_after, r.refine_before);
@@ -251,8 +251,8 @@ TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
                                     "format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\n"
                                     "rvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n");
   const PlanResult r = PlanGrasp(Hand("paper_hand"), Object("ball"), LoadTask(task), Small(1, 50));
-  EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(r.unreachable);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.status == planner::PlanStatus::kUnreachable);
   EXPECT_NE(r.reason.find("cannot reach"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("paper_hand"), std::string::npos) << r.reason;
 }

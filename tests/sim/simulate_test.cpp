@@ -124,7 +124,7 @@ std::vector<std::pair<std::string, SimOptions>> Variations() {
 }
 
 TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
-  ASSERT_TRUE(plan_->ok) << plan_->reason;
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
   for (const auto& [name, o] : Variations()) {
     const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, *plan_, o);
     EXPECT_TRUE(r.passed) << name << ": " << r.reason << "\n" << Phases(r);
@@ -136,7 +136,7 @@ TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
 }
 
 TEST_F(BallLiftSim, OpeningTheSupportingFingerDropsTheBall) {
-  ASSERT_TRUE(plan_->ok) << plan_->reason;
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
   const int f = SupportingFinger();
   ASSERT_GE(f, 0);
   const planner::PlanResult opened = Opened(f);
@@ -148,7 +148,7 @@ TEST_F(BallLiftSim, OpeningTheSupportingFingerDropsTheBall) {
 }
 
 TEST_F(BallLiftSim, BackingEveryFingerOffDropsTheBall) {
-  ASSERT_TRUE(plan_->ok) << plan_->reason;
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
   const planner::PlanResult backed = BackedOff(0.02);
   for (const auto& [name, o] : Variations()) {
     const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, backed, o);
@@ -158,7 +158,7 @@ TEST_F(BallLiftSim, BackingEveryFingerOffDropsTheBall) {
 }
 
 TEST_F(BallLiftSim, AWrenchTheGraspCannotResistFails) {
-  ASSERT_TRUE(plan_->ok) << plan_->reason;
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
   // 20 N sideways: the RE 25 joints (1.05 N m) cannot resist that with these contacts.
   planner::Task shove = *lift_;
   shove.disturbances = {(VectorXd(6) << 20, 0, 0, 0, 0, 0).finished()};
@@ -173,7 +173,7 @@ TEST_F(BallLiftSim, AWrenchTheGraspCannotResistFails) {
 }
 
 TEST_F(BallLiftSim, TheTrajectoryKeepsEveryFingertipOnTheMovedBall) {
-  ASSERT_TRUE(plan_->ok) << plan_->reason;
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
   ASSERT_EQ(static_cast<int>(plan_->profile.size()), lift_->steps + 1);
   for (const planner::ProfilePoint& w : plan_->profile) {
     const geometry::HandState s = geometry::ForwardKinematics(*hand_, w.q, w.base);

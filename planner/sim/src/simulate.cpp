@@ -558,7 +558,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
       !(o.speed_fraction > 0)) {
     throw Error("simulation: the phase durations and squeeze must be positive");
   }
-  if (!plan.ok) throw Error("simulation: the plan has no grasp (" + plan.reason + ")");
+  if (!plan.ok()) throw Error("simulation: the plan has no grasp (" + plan.reason + ")");
   if (plan.q.size() != hand.num_dofs()) {
     throw Error("simulation: the plan has " + std::to_string(plan.q.size()) +
                 " joint values, hand '" + hand.name + "' has " + std::to_string(hand.num_dofs()) +

@@ -24,6 +24,7 @@
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/metric/grasp_system.h"
 #include "tvmmp/planner/object.h"
+#include "tvmmp/planner/rejection.h"
 #include "tvmmp/planner/task.h"
 
 namespace tvmmp::planner {
@@ -36,19 +37,23 @@ struct GraspCheck {
   std::string summary;  ///< one line: what was checked, and what failed
 };
 
-struct PlannerOptions {
-  std::uint64_t seed = 1;
-  int max_candidates = 1500;       ///< candidates sampled (each: contacts, IK, checks, TVMMP)
-  double time_limit = 60.0;        ///< [s] for the whole run; sampling stops when it is reached
-  int threads = 0;                 ///< 0: all cores
-  int profile_candidates = 128;     ///< best-scored grasps followed along the trajectory
-  int refine_evaluations = 60;     ///< NLopt objective evaluations (0: no refinement)
-  double refine_step = 0.01;       ///< [m]: the contacts move within +-2 steps on the surface
-  /// [s] safety cap per OMPL query (per finger for a fixed hand; 4x for a free hand's wrist). Each
-  /// query's budget is an iteration count, so the approach does not depend on the machine's speed
-  /// unless a query runs into this cap (8x this value).
-  double approach_time = 1.0;
-  geometry::ContactBand band;      ///< contact band and penetration tolerance
+/// How many candidates, and how they are drawn.
+struct SearchOptions {
+  int max_candidates = 1500;     ///< candidates sampled (each: contacts, IK, checks, TVMMP)
+  int profile_candidates = 128;  ///< best-scored grasps followed along the trajectory per batch
+  int finger_poses = 6;          ///< random finger poses tried per placement attempt
+  int place_attempts = 8;        ///< a free hand: placement attempts per finger and candidate
+  int wrist_attempts = 100;      ///< a free hand: wrist draws until the open hand clears the table
+  /// A fixed hand's finger-placement library: rounds of `library_round` attempts per finger,
+  /// at most `library_rounds`, until every finger has `library_target` placements it can follow
+  /// along the trajectory.
+  int library_round = 100, library_target = 40, library_rounds = 200;
+  bool IsValid(std::string* why) const;
+};
+
+/// What counts as a contact, and how much margin a grasp keeps.
+struct ContactOptions {
+  geometry::ContactBand band;  ///< contact band and penetration tolerance
   /// [m] Fingertip contacts closer than this to a sharp edge of the mesh (geometry::kSharpEdgeAngle)
   /// are not used: there a small slip turns the contact normal by the edge's angle. 0: edge
   /// contacts are kept, with their physical normal.
@@ -59,6 +64,41 @@ struct PlannerOptions {
   /// Friction safety factor k >= 1: grasps are planned with mu / k, so that they still hold when
   /// the real friction is lower than the object's nominal one. < 0: the task's (default 1.5).
   double friction_safety = -1.0;
+  bool IsValid(std::string* why) const;
+};
+
+/// The approach from the open pose (OMPL's RRT-Connect, then greedy shortcutting).
+struct ApproachOptions {
+  int iterations = 300;  ///< RRT-Connect iterations per query (the budget)
+  /// [s] safety cap per query (per finger for a fixed hand; 4x for a free hand's wrist): each
+  /// query stops at `iterations`, so the approach does not depend on the machine's speed unless
+  /// a query runs into this cap (8x this value).
+  double time_cap = 1.0;
+  double check_resolution = 0.005;  ///< OMPL's motion-check resolution (fraction of the space's extent)
+  double back_off = 0.1;            ///< [m] a free hand starts this far beyond the object's bounding sphere
+  bool IsValid(std::string* why) const;
+};
+
+/// NLopt's refinement of the contacts on the surface (maximises the minimum TVMMP along the
+/// trajectory).
+struct RefineOptions {
+  int evaluations = 60;  ///< objective evaluations per start (0: no refinement)
+  double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
+  /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
+  /// start taken by more than `distinct` (each start needs its own approach).
+  int starts = 1;
+  double distinct = 0.01;  ///< [m] the largest contact displacement that makes two grasps distinct
+  bool IsValid(std::string* why) const;
+};
+
+struct PlannerOptions {
+  std::uint64_t seed = 1;
+  double time_limit = 60.0;  ///< [s] for the whole run; sampling stops when it is reached
+  int threads = 0;           ///< 0: all cores
+  SearchOptions search;
+  ContactOptions contact;
+  ApproachOptions approach;
+  RefineOptions refine;
   std::ostream* progress = nullptr;  ///< progress lines (candidates, best so far), or none
   /// A check of every grasp before it is returned, e.g. a physics simulation (plan-grasp
   /// --simulate passes tvmmp::sim's): called with the grasp as it would be returned (joint
@@ -68,6 +108,9 @@ struct PlannerOptions {
   /// thread only.
   std::function<GraspCheck(const PlanResult&)> verify;
   int verify_candidates = 8;
+  /// False with the offending option named in `why` (e.g. "search.max_candidates = -1: must be
+  /// at least 0"); PlanGrasp throws Error with that message.
+  bool IsValid(std::string* why) const;
 };
 
 struct PlannedContact {
@@ -89,11 +132,11 @@ struct ProfilePoint {
 };
 
 struct PlanResult {
-  bool ok = false;
-  std::string reason;           ///< why no grasp, when not ok
-  /// No candidate could even touch the object (no reachable surface point, or IK failed for
-  /// all): the hand cannot reach it, an input problem rather than a search outcome.
-  bool unreachable = false;
+  PlanStatus status = PlanStatus::kNoGrasp;
+  bool ok() const { return status == PlanStatus::kOk; }
+  /// Why no grasp, when not ok. kUnreachable: no candidate could even touch the object (no
+  /// reachable surface point, or IK failed for all): an input problem rather than a search outcome.
+  std::string reason;
   std::uint64_t seed = 0;
   double tvmmp = 0.0;           ///< at the start pose
   double min_tvmmp = 0.0;       ///< over the trajectory
@@ -113,12 +156,16 @@ struct PlanResult {
   double required_friction = 0.0;
   double table_height = 0.0;
   int sampled = 0, scored = 0;
-  std::map<std::string, int> rejected;  ///< by reason
-  std::string stopped_by;       ///< "max_candidates" or "time_limit"
+  std::map<Rejection, int> rejected;  ///< by reason (ToString gives the keys)
+  StopReason stopped_by = StopReason::kMaxCandidates;
   double refine_before = 0.0, refine_after = 0.0;
   int refine_evaluations = 0;
-  double seconds_to_first_valid = -1.0;
-  std::map<std::string, double> timings;  ///< [s]: sampling, profile, approach, refinement, total
+  int refine_starts = 0;               ///< refinement starts made (RefineOptions::starts)
+  double seconds_to_first_valid = -1.0;  ///< [s] from the start of the run (-1: none)
+  /// [s] durations of the run's stages, in the order they run: setup, placements (fixed hands),
+  /// sampling, profile, approach, verification (with a check), refinement, result; they add
+  /// up to `total`.
+  std::map<std::string, double> timings;
   std::vector<std::string> notes;
   /// The checks of PlannerOptions::verify, in the order made (min TVMMP of the grasp checked and
   /// the verdict), and which of them is the returned grasp's (-1: none).
@@ -131,8 +178,9 @@ struct PlanResult {
   int check = -1;
 };
 
-/// Plans a grasp. Bad input (a task naming a finger the hand lacks, an open pose that collides)
-/// throws Error; finding nothing is a result (ok = false with the reason and the counts).
+/// Plans a grasp. Bad input (options that fail PlannerOptions::IsValid, a task naming a finger
+/// the hand lacks, an open pose that collides) throws Error; finding nothing is a result
+/// (status kNoGrasp or kUnreachable, with the reason and the counts).
 PlanResult PlanGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task,
                      const PlannerOptions& options = {});
 

@@ -126,7 +126,7 @@ struct SimReport {
   std::vector<std::string> notes;
 };
 
-/// Simulates a planned grasp (plan.ok) of `object` by `hand` for `task`. Throws Error for a plan
+/// Simulates a planned grasp (plan.ok()) of `object` by `hand` for `task`. Throws Error for a plan
 /// that does not fit the hand (wrong q size, no trajectory) or a model MuJoCo rejects; a grasp
 /// that drops the object is a result (passed = false with the reason).
 SimReport SimulateGrasp(const geometry::Hand& hand, const planner::ObjectModel& object,

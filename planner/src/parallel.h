@@ -1,8 +1,9 @@
-// Worker threads whose exceptions reach the caller: the first exception any of them throws is
-// rethrown by Join() once every thread has finished (an exception leaving a std::thread would
-// terminate the process instead).
+// The planner's threads: workers whose exceptions reach the caller (the first exception any of
+// them throws is rethrown once every thread has finished; an exception leaving a std::thread
+// would terminate the process instead), and ParallelFor over an index range on top of them.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -58,6 +59,19 @@ template <class F>
 void RunOnThreads(int n, F body) {
   Workers w(n, std::move(body));
   w.Join();
+}
+
+/// body(state, i) for i in [0, n) on up to `threads` threads, each with its own state from
+/// make() (a scene, a workspace), indexes handed out in order as threads become free (the
+/// load balances itself); rethrows the first exception once every thread has stopped.
+template <class Make, class Body>
+void ParallelFor(int threads, int n, Make make, Body body) {
+  if (n <= 0) return;
+  std::atomic<int> next{0};
+  RunOnThreads(std::max(1, std::min(threads, n)), [&]() {
+    auto state = make();
+    for (int i; (i = next.fetch_add(1)) < n;) body(state, i);
+  });
 }
 
 }  // namespace tvmmp::planner

@@ -1,0 +1,142 @@
+#include "approach.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+
+namespace tvmmp::planner {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+// One OMPL query in `si` (set up, with its validity checker) from `start` to `goal`: RRT-Connect
+// with seeded sampling and the options' iteration budget (`seconds` only as a safety cap), then
+// shortcut greedily: from each waypoint straight to the farthest later one the motion validator
+// accepts. The default budget: the approaches found take far fewer iterations, and a query that
+// fails uses all of them (300 instead of 1500: the default ball run's approach stage 8.1 s ->
+// 1.7 s with the same grasps on seeds 1-3).
+bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, const ApproachOptions& o, double seconds,
+             std::uint64_t seed, og::PathGeometric* out) {
+  if (!si->isValid(start) || !si->isValid(goal)) return false;
+  si->getStateSpace()->setStateSamplerAllocator([seed](const ob::StateSpace* sp) { return MakeSeededSampler(sp, seed); });
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  pdef->setStartAndGoalStates(start, goal);
+  auto rrt = std::make_shared<og::RRTConnect>(si);
+  rrt->setProblemDefinition(pdef);
+  rrt->setup();
+  int iterations = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerTerminationCondition ptc([&] {
+    return ++iterations > o.iterations || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds;
+  });
+  if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  const auto& g = *pdef->getSolutionPath()->as<og::PathGeometric>();
+  og::PathGeometric shortcut(si);
+  for (size_t i = 0; i < g.getStateCount();) {
+    shortcut.append(g.getState(i));
+    size_t j = g.getStateCount() - 1;
+    while (j > i + 1 && !si->checkMotion(g.getState(i), g.getState(j))) --j;
+    if (i == g.getStateCount() - 1) break;
+    i = j;
+  }
+  *out = shortcut;
+  return true;
+}
+
+}  // namespace
+
+ApproachPlanner::ApproachPlanner(const GraspProblem& p) : p_(p) {
+  if (p.free_hand) return;
+  for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
+    const std::vector<int>& dofs = p.hand.fingers[f].own_dofs;
+    const int n = static_cast<int>(dofs.size());
+    auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+    ob::RealVectorBounds jb(n);
+    for (int k = 0; k < n; ++k) {
+      jb.setLow(k, p.hand.dof(dofs[k]).lower);
+      jb.setHigh(k, std::max(p.hand.dof(dofs[k]).upper, p.hand.dof(dofs[k]).lower + 1e-9));
+    }
+    space->setBounds(jb);
+    FingerSpace fs;
+    fs.si = std::make_shared<ob::SpaceInformation>(space);
+    fs.checker = std::make_shared<HandValidityChecker>(fs.si, p, HandValidityChecker::Mode::kFinger);
+    fs.si->setStateValidityChecker(fs.checker);
+    fs.si->setStateValidityCheckingResolution(p.options.approach.check_resolution);
+    fs.si->setup();
+    fingers_.push_back(fs);
+  }
+}
+
+bool ApproachPlanner::Plan(const Candidate& c, ApproachPath* out, int* failed_finger) {
+  out->q.clear();
+  out->base.clear();
+  return p_.free_hand ? PlanFree(c, out) : PlanFixed(c, out, failed_finger);
+}
+
+bool ApproachPlanner::PlanFixed(const Candidate& c, ApproachPath* out, int* failed_finger) {
+  Eigen::VectorXd q = p_.hand.open_pose;
+  out->q.push_back(q);
+  out->base.push_back(c.base);
+  for (size_t f = 0; f < fingers_.size(); ++f) {
+    const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
+    const FingerSpace& fs = fingers_[f];
+    fs.checker->SetFinger(static_cast<int>(f), q, c.base);
+    ob::ScopedState<> start(fs.si), goal(fs.si);
+    for (size_t k = 0; k < dofs.size(); ++k) {
+      start[k] = q[dofs[k]];
+      goal[k] = c.q[dofs[k]];
+    }
+    og::PathGeometric g(fs.si);
+    if (!Connect(fs.si, start.get(), goal.get(), p_.options.approach, p_.options.approach.time_cap, Mix(p_.options.seed + 977 * f), &g)) {
+      if (failed_finger) *failed_finger = static_cast<int>(f);
+      return false;
+    }
+    for (size_t i = 1; i < g.getStateCount(); ++i) {
+      const auto* v = g.getState(i)->as<ob::RealVectorStateSpace::StateType>();
+      for (size_t k = 0; k < dofs.size(); ++k) q[dofs[k]] = v->values[k];
+      out->q.push_back(q);
+      out->base.push_back(c.base);
+    }
+    for (int d : dofs) q[d] = c.q[d];
+  }
+  return true;
+}
+
+bool ApproachPlanner::PlanFree(const Candidate& c, ApproachPath* out) {
+  Eigen::Isometry3d start_base = c.base;
+  const Eigen::Vector3d away = (c.base.translation() - p_.start * p_.object_center_local).normalized();
+  start_base.translation() += (p_.object_radius + p_.options.approach.back_off) * away;
+  // The wrist moves within the box of its two ends, widened by 0.15 m.
+  const Eigen::Vector3d lo = start_base.translation().cwiseMin(c.base.translation()) - Eigen::Vector3d::Constant(0.15);
+  Eigen::Vector3d hi = start_base.translation().cwiseMax(c.base.translation()) + Eigen::Vector3d::Constant(0.15);
+  Eigen::Vector3d low = lo;
+  low.z() = std::max(low.z(), p_.table_height);
+  auto si = std::make_shared<ob::SpaceInformation>(MakeSpace(p_, low, hi));
+  si->setStateValidityChecker(std::make_shared<HandValidityChecker>(si, p_, HandValidityChecker::Mode::kFree));
+  si->setStateValidityCheckingResolution(p_.options.approach.check_resolution);
+  si->setup();
+  ob::ScopedState<> start(si), goal(si);
+  ToState(p_, start_base, p_.hand.open_pose, start.get());
+  ToState(p_, c.base, c.q, goal.get());
+  og::PathGeometric g(si);
+  if (!Connect(si, start.get(), goal.get(), p_.options.approach, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
+    return false;
+  }
+  for (size_t i = 0; i < g.getStateCount(); ++i) {
+    Eigen::Isometry3d b;
+    Eigen::VectorXd q;
+    FromState(p_, g.getState(i), &b, &q);
+    out->q.push_back(q);
+    out->base.push_back(b);
+  }
+  return true;
+}
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,23 @@
+#include "candidate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tvmmp::planner {
+
+double SortKey(double tvmmp) { return std::round(tvmmp * 1e9); }
+
+double MinOf(const std::vector<ProfilePoint>& profile) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const ProfilePoint& p : profile) m = std::min(m, p.tvmmp);
+  return profile.empty() ? 0.0 : m;
+}
+
+double ContactDistance(const Candidate& a, const Candidate& b) {
+  double d = 0.0;
+  for (size_t f = 0; f < a.contacts.size() && f < b.contacts.size(); ++f) d = std::max(d, (a.contacts[f].point - b.contacts[f].point).norm());
+  return d;
+}
+
+}  // namespace tvmmp::planner

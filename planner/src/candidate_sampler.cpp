@@ -1,0 +1,329 @@
+#include "candidate_sampler.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "parallel.h"
+
+namespace tvmmp::planner {
+
+namespace ob = ompl::base;
+using geometry::HandState;
+
+// The valid-state sampler registered with each thread's SpaceInformation: the candidate its
+// owner numbers, as an OMPL state, valid when within the bounds and the checker accepts it.
+class GraspStateSampler : public ob::ValidStateSampler {
+ public:
+  GraspStateSampler(const ob::SpaceInformation* si, CandidateSampler* owner) : ob::ValidStateSampler(si), owner_(owner) {
+    name_ = "grasp contacts + IK";
+  }
+  bool sample(ob::State* state) override {
+    owner_->proposal_ = owner_->Propose(owner_->index_);
+    if (owner_->proposal_.reject) return false;
+    ToState(owner_->p_, owner_->proposal_.base, owner_->proposal_.q, state);
+    return si_->satisfiesBounds(state) && si_->isValid(state);
+  }
+  bool sampleNear(ob::State* state, const ob::State*, double) override { return sample(state); }
+
+ private:
+  CandidateSampler* owner_;
+};
+
+CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary* library) : p_(p), library_(library), ev_(p) {
+  // A free wrist anywhere from which the open hand could reach the object.
+  const Eigen::Vector3d c = p.start * p.object_center_local;
+  const Eigen::Vector3d r = Eigen::Vector3d::Constant(p.object_radius + p.hand_radius + 0.05);
+  Eigen::Vector3d lo = c - r;
+  lo.z() = std::max(lo.z(), p.table_height);
+  si_ = std::make_shared<ob::SpaceInformation>(MakeSpace(p, lo, c + r));
+  checker_ = std::make_shared<HandValidityChecker>(si_, p, HandValidityChecker::Mode::kGrasp);
+  si_->setStateValidityChecker(checker_);
+  si_->setValidStateSamplerAllocator([this](const ob::SpaceInformation* si) { return std::make_shared<GraspStateSampler>(si, this); });
+  si_->setup();
+  sampler_ = si_->allocValidStateSampler();
+  state_ = std::make_unique<ob::ScopedState<>>(si_);
+}
+
+// A free hand's wrist: the palm faces the object from a random direction a (from above or the
+// side), a small gap in front of the object's extent along a, turned about a at random, and
+// slid along the fingers' direction a little.
+Eigen::Isometry3d CandidateSampler::SampleWrist(std::mt19937_64& rng) const {
+  Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+  for (int attempt = 0; attempt < p_.options.search.wrist_attempts; ++attempt) {
+    B = WristOnce(rng);
+    // The open hand must clear the table: the approach starts from it.
+    if (ev_.FloorClearance(geometry::ForwardKinematics(p_.hand, p_.hand.open_pose, B)) >= 0.0) break;
+  }
+  return B;
+}
+
+Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d c = p_.start * p_.object_center_local;
+  Eigen::Vector3d a;
+  do {
+    a = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+  } while (a.z() < 0.2);
+  const Eigen::Vector3d e = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t1 = (e - e.dot(a) * a).normalized(), t2 = a.cross(t1);
+  const double phi = 2 * M_PI * u(rng);
+  const Eigen::Vector3d t = std::cos(phi) * t1 + std::sin(phi) * t2;  // the fingers' direction
+  // Rotation taking (palm normal, finger direction) in the hand to (-a, t) in the world.
+  Eigen::Matrix3d H, W;
+  H << p_.palm_normal, p_.finger_dir, p_.palm_normal.cross(p_.finger_dir);
+  W << -a, t, (-a).cross(t);
+  Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
+  B.linear() = W * H.transpose();
+  const Eigen::Matrix3Xd V = p_.start * p_.object.mesh.vertices;
+  const double extent = ((V.colwise() - c).transpose() * a).maxCoeff();
+  // The palm 5-30 mm from the object, farther by as much as the open fingers stand out in
+  // front of it (so that fingers standing on the palm can straddle the object).
+  const double gap = 0.005 + (0.025 + p_.palm_reach) * u(rng), slide = -0.04 + 0.06 * u(rng);
+  const Eigen::Vector3d face = c + (extent + gap) * a + slide * t;
+  B.translation() = face - B.linear() * p_.palm_face;
+  return B;
+}
+
+Candidate CandidateSampler::Propose(int index) {
+  std::mt19937_64 rng(Mix(p_.options.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(index)));
+  Candidate c;
+  c.base = p_.free_hand ? SampleWrist(rng) : p_.hand.base_pose;
+  const size_t F = p_.hand.fingers.size();
+  c.contacts.resize(F);
+  c.q = p_.hand.open_pose;
+  if (library_ != nullptr) {
+    // A fixed hand: one placement per finger from the fingers' libraries.
+    for (size_t f = 0; f < F; ++f) {
+      const std::vector<Placement>& lib = (*library_)[f];
+      if (lib.empty()) {
+        c.reject = Rejection::kFingerCannotTouch;
+        return c;
+      }
+      const size_t idx = std::uniform_int_distribution<size_t>(0, lib.size() - 1)(rng);
+      const Placement& pl = lib[idx];
+      c.placement.push_back(static_cast<int>(idx));
+      c.contacts[f] = pl.contact;
+      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
+    }
+  } else {
+    // A free hand: each finger placed for this wrist, a few attempts each, each preferring
+    // to push against the fingers placed before it.
+    Eigen::Vector3d pushed = Eigen::Vector3d::Zero();  // sum of their inward normals (object frame)
+    for (size_t f = 0; f < F; ++f) {
+      Placement pl;
+      const Verdict why = Place(static_cast<int>(f), c.base, c.q, rng, p_.options.search.place_attempts, &pl, pushed);
+      if (why) {
+        c.reject = why;
+        return c;
+      }
+      c.contacts[f] = pl.contact;
+      pushed -= pl.contact.outward;
+      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
+    }
+  }
+  return c;
+}
+
+Candidate CandidateSampler::Sample(int index) {
+  index_ = index;
+  Candidate& c = proposal_;
+  const bool valid = sampler_->sample(state_->get());
+  if (c.reject) return c;
+  if (!valid) {
+    c.reject = si_->satisfiesBounds(state_->get()) ? checker_->last() : Rejection::kOutOfBounds;
+    return c;
+  }
+  // The contacts where the tips are now (a dof shared by fingers moves the earlier ones).
+  const HandState s = geometry::ForwardKinematics(p_.hand, c.q, c.base);
+  for (size_t f = 0; f < c.contacts.size() && !c.reject; ++f) c.reject = ev_.Physical(static_cast<int>(f), s, &c.contacts[f]);
+  if (!c.reject) c.reject = ev_.Score(ev_.System(c.q, c.base, p_.start, c.contacts, true), &c.tvmmp);
+  return c;
+}
+
+// A contact location for finger f: random finger poses, the physical contact of the fingertip
+// sphere of the pose that comes closest to the surface (from outside), IK from that pose to
+// touch it exactly, the finger's own checks (table, object, its tip in the band, the clearance
+// of its other links), and the contact recomputed from where the tip ended up. `attempts` tries.
+Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
+                  Placement* out, const Eigen::Vector3d& pushed) {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Verdict last = Rejection::kNoReachableSurface;
+  ev_.scene().SetObject(p_.start);
+  const Eigen::Isometry3d to_object = p_.start.inverse();
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    geometry::SphereContact best_sc;
+    Eigen::VectorXd q0;
+    // Among random poses whose tips end within 5 cm of the surface (from outside), the closest,
+    // less so when its contact would push the way the earlier fingers push (a one-sided grasp
+    // cannot hold): that costs up to kOpposition of distance.
+    constexpr double kReach = 0.05, kOpposition = 0.05;  // [m]
+    const double weight = std::min(1.0, pushed.norm());
+    const Eigen::Vector3d along = pushed.norm() > 1e-9 ? Eigen::Vector3d(pushed.normalized()) : Eigen::Vector3d::Zero();
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < p_.options.search.finger_poses; ++k) {
+      Eigen::VectorXd q = q_rest;
+      for (int i : fi.own_dofs) q[i] = p_.hand.dof(i).lower + u(rng) * (p_.hand.dof(i).upper - p_.hand.dof(i).lower);
+      const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
+      if (p_.free_hand && ev_.FloorClearance(s) < 0.0) continue;
+      const Eigen::Vector3d centre = to_object * (s.link_pose[fi.tip_link] * fi.tip_point);
+      // Cheap first: the distance to the object's bounding box bounds the one to its surface.
+      if ((centre - centre.cwiseMax(p_.object_lo).cwiseMin(p_.object_hi)).norm() >= std::min(best, kReach)) continue;
+      const geometry::SphereContact sc = p_.object.surface->Touch(centre, fi.tip_radius);
+      const double d = sc.distance + fi.tip_radius;  // centre to surface; negative inside
+      if (d <= 0.0 || d >= kReach) continue;         // inside, or too far
+      const double cost = d + kOpposition * weight * std::max(0.0, -sc.normal.dot(along));
+      if (cost >= best) continue;
+      const Eigen::Vector3d axis = to_object.linear() * (s.link_pose[fi.tip_link].linear() * p_.tip_axis[f]);
+      if ((sc.point - centre).dot(axis) < 0.0) continue;  // behind the tip's cap
+      if ((p_.start * sc.point).z() + fi.tip_radius * (p_.start.linear() * sc.normal).z() < p_.table_height + fi.tip_radius) continue;
+      best = cost;
+      best_sc = sc;
+      q0 = q;
+    }
+    if (q0.size() == 0) continue;
+    const Eigen::Vector3d w = p_.start * best_sc.point, inward = -(p_.start.linear() * best_sc.normal);
+    // A finger with three or more joints of its own reaches the nearest point; one with fewer
+    // (a coupled finger moves on a curve or a surface) closes onto the object where it meets it.
+    Eigen::VectorXd q_touch;
+    bool touched = false;
+    if (fi.own_dofs.size() >= 3) {
+      const geometry::IkResult ik = ev_.TouchOne(base, f, w, inward, q0);
+      touched = ik.reached;
+      q_touch = ik.q;
+    } else {
+      touched = ev_.CloseOnto(f, base, q0, &q_touch);
+    }
+    if (!touched) {
+      last = Rejection::kIkUnreachable;
+      continue;
+    }
+    const HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
+    ev_.scene().SetHand(s);
+    Verdict why = ev_.scene().CheckFinger(f, true);
+    if (!why) why = ev_.Physical(f, s, &out->contact);
+    if (why) {
+      last = why;
+      continue;
+    }
+    out->q.resize(static_cast<int>(fi.own_dofs.size()));
+    for (size_t k = 0; k < fi.own_dofs.size(); ++k) out->q[static_cast<int>(k)] = q_touch[fi.own_dofs[k]];
+    return std::nullopt;
+  }
+  return last;
+}
+
+// Whether finger f of a fixed hand, placed at `pl`, can follow its contact along the whole
+// trajectory on its own (IK at every waypoint from the previous one, its own checks with the
+// object moved there): a fixed hand's fingers share no joint, so a grasp is followable only
+// if each of its fingers is.
+bool CandidateSampler::Follows(int f, const Placement& pl) {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  Eigen::VectorXd q = p_.hand.open_pose;
+  for (size_t k = 0; k < fi.own_dofs.size(); ++k) q[fi.own_dofs[k]] = pl.q[static_cast<int>(k)];
+  bool ok = true;
+  for (int k = 1; k <= p_.task.steps && ok; ++k) {
+    const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, static_cast<double>(k) / p_.task.steps);
+    const geometry::IkResult ik = ev_.TouchOne(p_.hand.base_pose, f, T * pl.contact.point, -(T.linear() * pl.contact.outward), q);
+    ok = ik.reached;
+    if (!ok) break;
+    q = ik.q;
+    ev_.scene().SetObject(T);
+    ev_.scene().SetHand(geometry::ForwardKinematics(p_.hand, q, p_.hand.base_pose));
+    ok = !ev_.scene().CheckFinger(f, true);
+  }
+  ev_.scene().SetObject(p_.start);
+  return ok;
+}
+
+
+SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock) {
+  const int N = p.options.search.max_candidates;
+  SampleSet out;
+  out.candidates.resize(N);
+  out.done.assign(N, 0);
+  std::atomic<int> next{0}, finished{0};
+  std::atomic<bool> out_of_time{false};
+  std::atomic<double> first_valid{-1.0};
+  std::mutex best_mutex;
+  double best = -1.0;
+  auto work = [&]() {
+    CandidateSampler sampler(p, library);
+    for (int i; (i = next.fetch_add(1)) < N;) {
+      if (clock.OutOfTime()) {
+        out_of_time = true;
+        break;
+      }
+      out.candidates[i] = sampler.Sample(i);
+      if (!out.candidates[i].reject) {
+        double expected = -1.0;
+        first_valid.compare_exchange_strong(expected, clock.Elapsed());
+        std::lock_guard<std::mutex> lock(best_mutex);
+        best = std::max(best, out.candidates[i].tvmmp);
+      }
+      out.done[i] = 1;
+      ++finished;
+    }
+  };
+  Workers pool(threads, work);
+  if (p.options.progress) {
+    double last = 0.0;
+    while (finished.load() < N && !out_of_time.load() && !pool.failed()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const double e = clock.Elapsed();
+      if (e > 1.0 && e - last >= 0.5) {
+        last = e;
+        std::lock_guard<std::mutex> lock(best_mutex);
+        *p.options.progress << "plan-grasp: " << finished.load() << "/" << N << " candidates, best TVMMP "
+                            << (best >= 0 ? std::to_string(best) : std::string("none yet")) << "\n"
+                            << std::flush;
+      }
+    }
+  }
+  pool.Join();
+  out.out_of_time = out_of_time.load();
+  out.first_valid = first_valid.load();
+  return out;
+}
+
+LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& clock) {
+  const SearchOptions& o = p.options.search;
+  const int F = static_cast<int>(p.hand.fingers.size());
+  LibraryBuild out;
+  out.library.assign(F, {});
+  out.touched.assign(F, 0);
+  // The budget is counted in attempts, not seconds, so the library (and the grasp) does not
+  // depend on the machine's speed or the thread count; the run's time limit is only a cap.
+  for (int round = 0; round < o.library_rounds && !clock.OutOfTime(); ++round) {
+    std::vector<std::pair<int, int>> items;  // (finger, attempt)
+    for (int f = 0; f < F; ++f) {
+      if (static_cast<int>(out.library[f].size()) >= o.library_target) continue;
+      for (int a = 0; a < o.library_round; ++a) items.emplace_back(f, round * o.library_round + a);
+    }
+    if (items.empty()) break;
+    out.attempts += o.library_round;
+    std::vector<Placement> slot(items.size());
+    std::vector<char> ok(items.size(), 0);  // 1: touches; 2: and follows
+    ParallelFor(
+        threads, static_cast<int>(items.size()), [&]() { return std::make_unique<CandidateSampler>(p, nullptr); },
+        [&](std::unique_ptr<CandidateSampler>& s, int k) {
+          std::mt19937_64 rng(Mix(Mix(p.options.seed) ^ (static_cast<std::uint64_t>(items[k].first) << 40) ^
+                                  static_cast<std::uint64_t>(items[k].second)));
+          if (s->Place(items[k].first, p.hand.base_pose, p.hand.open_pose, rng, 1, &slot[k])) return;
+          ok[k] = s->Follows(items[k].first, slot[k]) ? 2 : 1;
+        });
+    for (size_t k = 0; k < items.size(); ++k) {
+      if (ok[k]) ++out.touched[items[k].first];
+      if (ok[k] == 2) out.library[items[k].first].push_back(slot[k]);
+    }
+  }
+  return out;
+}
+
+}  // namespace tvmmp::planner

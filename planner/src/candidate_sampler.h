@@ -1,0 +1,82 @@
+// Candidate grasps: contact locations on the object's surface reached by IK, drawn through
+// OMPL. Each thread owns a CandidateSampler: an OMPL SpaceInformation over the hand's
+// configuration space with a registered valid-state sampler (wrist and finger placements) and a
+// validity checker running the scene's grasp checks; the sampled state's contacts are then made
+// physical and the grasp scored by TVMMP. Candidate i is drawn from a generator seeded by
+// (seed, i) alone, so a run is the same for any thread count.
+#pragma once
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/ValidStateSampler.h>
+
+#include "candidate.h"
+#include "evaluator.h"
+#include "ompl_space.h"
+#include "problem.h"
+#include "run_clock.h"
+
+namespace tvmmp::planner {
+
+class CandidateSampler {
+ public:
+  // `library`: a fixed hand's placements per finger (nullptr for a free hand).
+  CandidateSampler(const GraspProblem& p, const PlacementLibrary* library);
+
+  // Candidate `index`: proposed (wrist, placements) by the registered valid-state sampler,
+  // checked by the space's validity checker, its contacts made physical, scored.
+  Candidate Sample(int index);
+
+  // A contact location for finger f with the rest of the hand at q_rest and the wrist at base:
+  // random finger poses, the physical contact of the tip sphere of the pose closest to the
+  // surface (from outside), IK (or closing) onto it, the finger's own checks. `attempts` tries;
+  // among equally close poses, those pushing against `pushed` (the earlier fingers' inward
+  // normals, object frame) are preferred.
+  Verdict Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts, Placement* out,
+                const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero());
+  // Whether finger f of a fixed hand placed at `pl` follows its contact along the trajectory.
+  bool Follows(int f, const Placement& pl);
+
+  Evaluator& evaluator() { return ev_; }
+
+ private:
+  friend class GraspStateSampler;
+  // The wrist and the placements of candidate `index`, before the whole-hand checks.
+  Candidate Propose(int index);
+  Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const;
+  Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
+
+  const GraspProblem& p_;
+  const PlacementLibrary* library_;
+  Evaluator ev_;
+  ompl::base::SpaceInformationPtr si_;
+  std::shared_ptr<HandValidityChecker> checker_;
+  ompl::base::ValidStateSamplerPtr sampler_;
+  std::unique_ptr<ompl::base::ScopedState<>> state_;
+  int index_ = 0;
+  Candidate proposal_;
+};
+
+// Candidates 0..max_candidates-1 sampled on `threads` threads until the time limit.
+struct SampleSet {
+  std::vector<Candidate> candidates;
+  std::vector<char> done;  // sampled before the time limit
+  double first_valid = -1.0;  // [s] since the run's start
+  bool out_of_time = false;
+};
+SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock);
+
+// A fixed hand's placement library: rounds of attempts per finger (each seeded by its own
+// index), a placement kept when its finger also follows it along the trajectory.
+struct LibraryBuild {
+  PlacementLibrary library;
+  std::vector<int> touched;  // per finger: placements found, followable or not
+  int attempts = 0;          // per finger, at most
+};
+LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& clock);
+
+}  // namespace tvmmp::planner

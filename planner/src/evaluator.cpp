@@ -1,0 +1,211 @@
+#include "evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "tvmmp/geometry/grasp_builder.h"
+
+namespace tvmmp::planner {
+
+using geometry::HandState;
+
+Evaluator::Evaluator(const GraspProblem& p)
+    : p_(p),
+      scene_(p.hand, p.object, p.table_height, p.options.contact.band, p.options.contact.link_clearance),
+      touching_(p.hand.fingers.size(), true) {
+  scene_.SetObject(p.start);
+}
+
+// IK putting every fingertip sphere on its contact (world), from q0.
+geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0) const {
+  std::vector<geometry::IkTarget> targets;
+  for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
+    const geometry::Finger& fi = p_.hand.fingers[f];
+    geometry::IkTarget t;
+    t.link = fi.tip_link;
+    t.point = fi.tip_point;
+    t.target = points[f];
+    t.object_normal = inward[f];
+    t.offset = fi.tip_radius;
+    targets.push_back(t);
+  }
+  return geometry::SolveIk(p_.hand, base, targets, q0, IkOpts());
+}
+
+// IK of one fingertip sphere onto a contact (world), from q0.
+geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
+                            const Eigen::VectorXd& q0) const {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  geometry::IkTarget t;
+  t.link = fi.tip_link;
+  t.point = fi.tip_point;
+  t.target = point;
+  t.object_normal = inward;
+  t.offset = fi.tip_radius;
+  geometry::IkOptions o = IkOpts();
+  o.locked = p_.locked[f];  // the finger's own joints move; shared ones (a wrist) stay
+  return geometry::SolveIk(p_.hand, base, {t}, q0, o);
+}
+
+// Finger f's own joints moved from q0 until its tip sphere touches the object at the start
+// pose: Gauss-Newton on the one residual "gap between the sphere and the surface" (its
+// gradient is the contact normal through the tip's Jacobian), within the joint limits.
+bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out) const {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  Eigen::VectorXd q = q0;
+  const Eigen::Isometry3d to_object = p_.start.inverse();
+  for (int it = 0; it < 40; ++it) {
+    const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
+    const Eigen::Vector3d centre = s.link_pose[fi.tip_link] * fi.tip_point;
+    const geometry::SphereContact sc = p_.object.surface->Touch(to_object * centre, fi.tip_radius);
+    if (std::abs(sc.distance) < 1e-6) {
+      *q_out = q;
+      return true;
+    }
+    const Eigen::Vector3d n = p_.start.linear() * sc.normal;  // d(gap)/d(centre), world
+    const auto J = geometry::PointJacobian(p_.hand, s, fi.tip_link, centre);
+    Eigen::VectorXd g(static_cast<int>(fi.own_dofs.size()));
+    for (size_t k = 0; k < fi.own_dofs.size(); ++k) g[static_cast<int>(k)] = n.dot(J.col(fi.own_dofs[k]));
+    if (g.squaredNorm() < 1e-12) return false;  // the finger cannot move towards the surface
+    Eigen::VectorXd step = -sc.distance / g.squaredNorm() * g;
+    if (step.norm() > 0.2) step *= 0.2 / step.norm();
+    bool moved = false;
+    for (size_t k = 0; k < fi.own_dofs.size(); ++k) {
+      const int d = fi.own_dofs[k];
+      const double v = std::clamp(q[d] + step[static_cast<int>(k)], p_.hand.dof(d).lower, p_.hand.dof(d).upper);
+      moved = moved || std::abs(v - q[d]) > 1e-12;
+      q[d] = v;
+    }
+    if (!moved) return false;  // held by the limits
+  }
+  return false;
+}
+
+geometry::IkOptions Evaluator::IkOpts() const {
+  geometry::IkOptions o;
+  o.position_tolerance = 2e-6;
+  o.max_iterations = 100;
+  o.floor = p_.floor;
+  o.floor_height = p_.table_height;
+  return o;
+}
+
+// The metric's system for the hand at (q, base) touching the object (pose T) at its contacts.
+GraspSystem Evaluator::System(const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::Isometry3d& T,
+                   const std::vector<LocalContact>& contacts, bool with_table) const {
+  geometry::GraspSpec g;
+  g.q = q;
+  g.base = base;
+  g.object_pose = T;
+  for (size_t f = 0; f < contacts.size(); ++f) {
+    geometry::ContactSpec c;
+    c.name = p_.hand.fingers[f].name;
+    c.link = p_.hand.links[p_.hand.fingers[f].tip_link].name;
+    c.position = T * contacts[f].point;
+    c.normal = -(T.linear() * contacts[f].outward);
+    c.state = p_.task.StateOf(c.name);
+    c.mu = p_.mu;
+    g.contacts.push_back(c);
+  }
+  if (with_table && p_.task.table_contact) {
+    for (size_t k = 0; k < p_.table_points.size(); ++k) {
+      g.contacts.push_back(geometry::EnvironmentContact("table_" + std::to_string(k), p_.table_points[k]));
+    }
+  }
+  g.refs = p_.task.Refs(p_.mass, T.linear() * p_.object.properties.center_of_mass);
+  g.rvds = p_.task.rvds;
+  g.friction_cone_sides = p_.task.friction_cone_sides;
+  g.intended_twist = p_.task.IntendedTwist();
+  return geometry::BuildGraspSystem(p_.hand, g);
+}
+
+Verdict Evaluator::Score(const GraspSystem& s, double* tvmmp) {
+  measure_.Evaluate(s, {}, &result_);
+  if (result_.status == LpStatus::kOptimal) {
+    *tvmmp = result_.tvmmp;
+    return std::nullopt;
+  }
+  return result_.status == LpStatus::kInfeasible ? Rejection::kCannotHold
+         : result_.status == LpStatus::kUnbounded ? Rejection::kUnbounded
+                                                   : Rejection::kLpFailed;
+}
+
+// The physical contact of finger f's tip sphere at hand state `s` with the object at the start
+// pose (spec section 9): the closest surface point to the tip's centre, the normal from it to
+// the centre. Empty reason when it is usable: not within the sharp-edge margin.
+Verdict Evaluator::Physical(int f, const HandState& s, LocalContact* out) const {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  const Eigen::Vector3d centre = p_.start.inverse() * (s.link_pose[fi.tip_link] * fi.tip_point);
+  const geometry::SphereContact sc = p_.object.surface->Touch(centre, fi.tip_radius);
+  out->point = sc.point;
+  out->outward = sc.normal;
+  const double margin = p_.options.contact.sharp_edge_margin;
+  if (margin > 0 && std::isfinite(p_.object.surface->SharpEdgeDistance(sc.point, margin))) return Rejection::kNearSharpEdge;
+  return std::nullopt;
+}
+
+// Lowest clearance of the hand's floor points above the table [m] (negative: below it).
+double Evaluator::FloorClearance(const HandState& s) const {
+  double m = std::numeric_limits<double>::infinity();
+  for (const geometry::IkFloorPoint& fp : p_.floor) m = std::min(m, (s.link_pose[fp.link] * fp.point).z() - fp.radius - p_.table_height);
+  return m;
+}
+
+// TVMMP along the trajectory: the contacts move with the object, a fixed hand's fingers follow
+// by IK, a free hand's wrist moves with the object. Empty reason when every waypoint is valid.
+Verdict Evaluator::Profile(const Candidate& c, std::vector<ProfilePoint>* profile, std::string* detail) {
+  profile->clear();
+  const int steps = p_.task.steps;
+  Eigen::VectorXd q = c.q;
+  for (int k = 0; k <= steps; ++k) {
+    const double s = steps == 0 ? 0.0 : static_cast<double>(k) / steps;
+    const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, s);
+    const Eigen::Isometry3d base = p_.free_hand ? Eigen::Isometry3d(T * p_.start.inverse() * c.base) : c.base;
+    if (k > 0) {
+      std::vector<Eigen::Vector3d> points, inward;
+      for (const LocalContact& lc : c.contacts) {
+        points.push_back(T * lc.point);
+        inward.push_back(-(T.linear() * lc.outward));
+      }
+      const geometry::IkResult ik = Touch(base, points, inward, q);
+      if (!ik.reached) {
+        if (detail) *detail = "at s = " + std::to_string(s) + ": " + ik.reason;
+        return Rejection::kTrajectoryUnreachable;
+      }
+      q = ik.q;
+      scene_.SetObject(T);
+      scene_.SetHand(geometry::ForwardKinematics(p_.hand, q, base));
+      std::string what;
+      const Verdict why = scene_.Check(touching_, &what);
+      scene_.SetObject(p_.start);
+      if (why) {
+        if (detail) *detail = "at s = " + std::to_string(s) + ": " + what;
+        return AlongTrajectory(*why);
+      }
+    }
+    double t = 0.0;
+    const Verdict why = Score(System(q, base, T, c.contacts, k == 0), &t);
+    if (why) {
+      if (detail) *detail = "at s = " + std::to_string(s) + ": TVMMP " + ToString(*why);
+      return AlongTrajectory(*why);
+    }
+    profile->push_back({s, t, q, base, T});
+  }
+  return std::nullopt;
+}
+
+// Finger f's contact moved by (a, b) in its tangent plane: the tip sphere's centre moved so,
+// and the physical contact of the sphere there (object frame).
+LocalContact Evaluator::Moved(int f, const LocalContact& c, double a, double b) const {
+  const Eigen::Vector3d n = c.outward;
+  const Eigen::Vector3d e = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t1 = (e - e.dot(n) * n).normalized(), t2 = n.cross(t1);
+  const double r = p_.hand.fingers[f].tip_radius;
+  const geometry::SphereContact sc = p_.object.surface->Touch(c.point + r * n + a * t1 + b * t2, r);
+  return {sc.point, sc.normal};
+}
+
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,46 @@
+// The planning problem, derived once per run from the hand, the object, the task and the
+// options, and shared read-only by every thread and stage.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tvmmp/geometry/hand.h"
+#include "tvmmp/planner/planner.h"
+
+namespace tvmmp::planner {
+
+struct GraspProblem {
+  GraspProblem(const geometry::Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt)
+      : hand(h), object(o), task(t), options(opt) {}
+  const geometry::Hand& hand;
+  const ObjectModel& object;
+  const Task& task;
+  const PlannerOptions& options;
+  bool free_hand = false;
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();  // object pose at s = 0
+  double table_height = 0.0;
+  double mass = 0.0, mu = 0.0;  // mu: what the grasp is planned with, mu_true / safety
+  double mu_true = 0.0, safety = 1.0;
+  std::vector<Eigen::Vector3d> table_points;
+  // Per finger, tip link frame: from the last joint to the tip centre. A rounded tip touches
+  // only with the half of its sphere this way (behind it the finger's body is wider).
+  std::vector<Eigen::Vector3d> tip_axis;
+  std::vector<std::vector<bool>> locked;  // per finger: the dofs its own IK leaves alone
+  Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
+  Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
+  Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
+  double palm_reach = 0.0;                                 // [m]: open tips in front of the palm face
+  double hand_radius = 0.0;                                // [m]: the open hand's extent from its base
+  double object_radius = 0.0;
+  Eigen::Vector3d object_center_local;   // bounding-box centre, object frame
+  Eigen::Vector3d object_lo, object_hi;  // bounding box, object frame
+  std::vector<geometry::IkFloorPoint> floor;  // link points IK keeps above the table
+};
+
+// The problem's inputs checked (options, finger names) and everything derived from them.
+// Throws Error on bad input.
+GraspProblem MakeProblem(const geometry::Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options);
+
+}  // namespace tvmmp::planner

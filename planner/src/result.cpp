@@ -1,0 +1,92 @@
+#include "result.h"
+
+#include <cmath>
+
+#include "tvmmp/metric/friction_margin.h"
+#include "tvmmp/metric/measure.h"
+
+namespace tvmmp::planner {
+
+void FillGrasp(Evaluator& w, const Followed& g, PlanResult* r) {
+  const GraspProblem& p = w.problem();
+  const Candidate& grasp = g.grasp;
+  const std::vector<ProfilePoint>& profile = g.profile;
+  const geometry::Hand& hand = p.hand;
+  r->status = PlanStatus::kOk;
+  r->reason.clear();
+  r->q = grasp.q;
+  r->base = grasp.base;
+  r->profile = profile;
+  r->min_tvmmp = MinOf(profile);
+  r->system = w.System(grasp.q, grasp.base, p.start, grasp.contacts, true);
+  MeasureWorkspace ws;
+  r->tvmmp = ws.Evaluate(r->system).tvmmp;
+  // The friction it needs: the most any waypoint needs.
+  r->required_friction = 0.0;
+  for (size_t k = 0; k < profile.size(); ++k) {
+    const ProfilePoint& wp = profile[k];
+    const double need = RequiredFriction(w.System(wp.q, wp.base, wp.object_pose, grasp.contacts, k == 0), 100.0 * p.mu_true,
+                                         1e-4 * p.mu_true, &ws);
+    r->required_friction = std::isnan(need) ? need : std::max(r->required_friction, need);
+    if (std::isnan(need)) break;
+  }
+  r->contacts.clear();
+  for (const Contact& c : r->system.contacts) {
+    PlannedContact pc;
+    pc.finger = c.environment ? "" : c.name;
+    pc.link = c.environment ? "" : hand.links[hand.fingers[hand.FindFinger(c.name)].tip_link].name;
+    pc.position = c.position;
+    pc.normal = c.normal;
+    pc.state = c.state;
+    pc.environment = c.environment;
+    r->contacts.push_back(pc);
+  }
+}
+
+PlanResult StartResult(const GraspProblem& p) {
+  PlanResult r;
+  r.seed = p.options.seed;
+  r.object_mass = p.mass;
+  r.friction = p.mu_true;
+  r.friction_safety = p.safety;
+  r.table_height = p.table_height;
+  r.object_pose = p.start;
+  r.notes = p.hand.notes;
+  r.notes.insert(r.notes.end(), p.object.notes.begin(), p.object.notes.end());
+  return r;
+}
+
+
+void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r) {
+  r->status = PlanStatus::kNoGrasp;
+  if (r->sampled == 0) {
+    r->reason = "no candidate was sampled within the time limit";
+  } else if (valid == 0) {
+    Rejection top = Rejection::kNoReachableSurface;
+    int most = 0;
+    for (const auto& kv : r->rejected) {
+      if (kv.second > most) {
+        most = kv.second;
+        top = kv.first;
+      }
+    }
+    r->reason = "none of " + std::to_string(r->sampled) + " candidates was valid (most rejected: " + ToString(top) + ", " +
+                std::to_string(most) + ")";
+    auto count = [&](Rejection k) { return r->rejected.count(k) ? r->rejected.at(k) : 0; };
+    if (count(Rejection::kNoReachableSurface) + count(Rejection::kIkUnreachable) == r->sampled) {
+      r->status = PlanStatus::kUnreachable;
+      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "': none of " +
+                  std::to_string(r->sampled) + " candidates could touch it with every fingertip";
+    }
+  } else if (s.followed == 0) {
+    r->reason = "none of the " + std::to_string(s.profiled) + " valid grasps stays valid along the trajectory (the best: " + s.best_why + ")";
+  } else if (!r->checks.empty()) {
+    r->reason = "none of the " + std::to_string(r->checks.size()) + " best grasps passed the check (the best: " +
+                r->checks.front().verdict.summary + ")";
+  } else {
+    r->reason = "no collision-free approach from the open pose to any of the " + std::to_string(s.followed) +
+                " grasps that stay valid along the trajectory";
+  }
+}
+
+}  // namespace tvmmp::planner

@@ -1,0 +1,25 @@
+// The result's fields: what every run reports (seed, mass, friction, notes), the grasp's (joints,
+// wrist, profile, scored system, required friction, contacts), and why no grasp was found.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "candidate.h"
+#include "evaluator.h"
+#include "problem.h"
+
+namespace tvmmp::planner {
+
+PlanResult StartResult(const GraspProblem& p);
+// status kOk and the grasp's fields at the start pose.
+void FillGrasp(Evaluator& ev, const Followed& grasp, PlanResult* r);
+// The first rejection along the trajectory of the best grasps, for the no-grasp reason.
+struct SelectionFailure {
+  int profiled = 0, followed = 0;
+  std::string best_why;  // why the best-scored grasp did not follow, with where
+};
+// status and reason of a run that returns no grasp.
+void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r);
+
+}  // namespace tvmmp::planner

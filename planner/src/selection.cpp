@@ -1,0 +1,129 @@
+#include "selection.h"
+
+#include <algorithm>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "evaluator.h"
+#include "parallel.h"
+
+namespace tvmmp::planner {
+
+namespace {
+
+// Candidates [from, to) of `ranked` followed along the trajectory on `threads` threads: the
+// profiles and, for those that failed, why and where.
+struct Batch {
+  std::vector<std::vector<ProfilePoint>> profiles;
+  std::vector<Verdict> why;
+  std::vector<std::string> detail;
+};
+Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads) {
+  Batch b;
+  const int n = to - from;
+  b.profiles.resize(n);
+  b.why.resize(n);
+  b.detail.resize(n);
+  ParallelFor(
+      threads, n, [&]() { return std::make_unique<Evaluator>(p); },
+      [&](std::unique_ptr<Evaluator>& ev, int k) { b.why[k] = ev->Profile(*ranked[from + k], &b.profiles[k], &b.detail[k]); });
+  return b;
+}
+
+// The followed grasps of a batch, best minimum TVMMP first (ties keep the TVMMP order).
+std::vector<int> Order(const Batch& b, PlanResult* r) {
+  std::vector<int> order;
+  for (int k = 0; k < static_cast<int>(b.why.size()); ++k) {
+    if (!b.why[k]) {
+      order.push_back(k);
+    } else {
+      ++r->rejected[*b.why[k]];
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return SortKey(MinOf(b.profiles[x])) > SortKey(MinOf(b.profiles[y])); });
+  return order;
+}
+
+// Distinct refinement starts after the chosen one: the next best of the batch, each differing
+// from the chosen and the starts taken by more than the options' distance.
+std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, const Batch& b,
+                             const std::vector<int>& order, int chosen) {
+  std::vector<Followed> out;
+  const RefineOptions& o = p.options.refine;
+  std::vector<const Candidate*> taken{ranked[from + chosen]};
+  for (int k : order) {
+    if (static_cast<int>(out.size()) + 1 >= o.starts) break;
+    const Candidate* c = ranked[from + k];
+    bool distinct = true;
+    for (const Candidate* t : taken) distinct = distinct && ContactDistance(*c, *t) > o.distinct;
+    if (!distinct) continue;
+    taken.push_back(c);
+    out.push_back({*c, b.profiles[k]});
+  }
+  return out;
+}
+
+}  // namespace
+
+bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const ApproachPath& path, bool refined, PlanResult* r) {
+  if (!p.options.verify) return true;
+  PlanResult trial = *r;
+  trial.approach_path = path.q;
+  trial.approach_base = path.base;
+  FillGrasp(ev, g, &trial);
+  r->checks.push_back({MinOf(g.profile), refined, p.options.verify(trial)});
+  if (!r->checks.back().verdict.passed) return false;
+  r->check = static_cast<int>(r->checks.size()) - 1;
+  return true;
+}
+
+Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads, ApproachPlanner* approach,
+                      RunClock* clock, PlanResult* r) {
+  Selection sel;
+  Evaluator ev(p);
+  const int batch = p.options.search.profile_candidates, n = static_cast<int>(ranked.size());
+  std::set<std::pair<int, int>> blocked;  // finger placements found unreachable once
+  bool checks_spent = false;
+  for (int from = 0; from < n && !sel.found && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
+    const int to = std::min(n, from + batch);
+    const Batch b = Follow(p, ranked, from, to, threads);
+    if (from == 0 && b.why[0]) sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
+    sel.failure.profiled = to;
+    const std::vector<int> order = Order(b, r);
+    sel.failure.followed += static_cast<int>(order.size());
+    clock->Lap("profile");
+    for (int k : order) {
+      const Candidate& c = *ranked[from + k];
+      bool skip = false;
+      for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
+      int failed = -1;
+      ApproachPath path;
+      if (skip || !approach->Plan(c, &path, &failed)) {
+        if (failed >= 0 && failed < static_cast<int>(c.placement.size())) blocked.insert({failed, c.placement[failed]});
+        ++r->rejected[Rejection::kNoApproachPath];
+        continue;
+      }
+      clock->Lap("approach");
+      const Followed g{c, b.profiles[k]};
+      const bool passed = Verify(p, ev, g, path, false, r);
+      if (p.options.verify) clock->Lap("verification");
+      if (passed) {
+        sel.found = true;
+        sel.grasp = g;
+        sel.approach = path;
+        sel.others = Others(p, ranked, from, b, order, k);
+        break;
+      }
+      ++r->rejected[Rejection::kSimulationFailed];
+      if (static_cast<int>(r->checks.size()) >= p.options.verify_candidates) {
+        checks_spent = true;
+        break;
+      }
+    }
+    clock->Lap("approach");
+  }
+  return sel;
+}
+
+}  // namespace tvmmp::planner
