@@ -45,7 +45,12 @@ const char* kUsage =
     "  --time-limit S  stop sampling after S seconds (default 60)\n"
     "  --max-candidates N   candidates to sample (default 1500)\n"
     "  --threads N     worker threads (default: all cores)\n"
-    "  --refine-evaluations N   NLopt evaluations (default 60; 0: no refinement)\n"
+    "  --refine-evaluations N   NLopt evaluations per start (default 60; 0: no refinement)\n"
+    "  --refine-starts K   refine from the best grasp and the next K-1 distinct ones (contacts\n"
+    "                  more than 1 cm apart) of its batch (default 1)\n"
+    "  --profile-candidates N   best-scored grasps followed along the trajectory per batch\n"
+    "                  (default 128)\n"
+    "  --approach-iterations N   RRT-Connect iterations per approach query (default 300)\n"
     "  --simulate [K]  simulate the best K grasps (default 8) in MuJoCo (simulate-grasp's hold,\n"
     "                  disturbances and task) and return the best that passes; the JSON gets\n"
     "                  \"simulation\" (its report) and \"simulated\" (every grasp tried)\n"
@@ -100,6 +105,9 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--max-candidates") opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--threads") opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
         else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
+        else if (a == "--refine-starts") opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
+        else if (a == "--profile-candidates") opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--approach-iterations") opt.approach.iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--simulate") simulate = 8;
         else if (a.rfind("--simulate=", 0) == 0) simulate = static_cast<int>(apps::IntegerIn("plan-grasp", "--simulate", a.substr(11), 1, 1000));
         else if (a == "--friction-safety") opt.contact.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);

@@ -13,7 +13,7 @@ cmake -S "$src/tests/consumer" -B "$tmp/consumer" -DCMAKE_PREFIX_PATH="$tmp/pref
   cmake --build "$tmp/consumer" >"$tmp/build.log" 2>&1
 check "the consumer builds against the installed package" bash -c "test $? -eq 0 || { cat '$tmp/configure.log' '$tmp/build.log'; false; }"
 "$tmp/consumer/lift_ball" >"$tmp/out" 2>&1
-check "the consumer plans the ball's lift" bash -c "test $? -eq 0 && grep -q '^tvmmp 0\.[0-9]* min_tvmmp' '$tmp/out' || { cat '$tmp/out'; false; }"
+check "the consumer plans the ball's lift" bash -c "test $? -eq 0 && grep -q '^tvmmp [0-9][0-9.e+-]* min_tvmmp' '$tmp/out' || { cat '$tmp/out'; false; }"
 # The installed tool, run from elsewhere, takes its data from <prefix>/share/tvmmp.
 mkdir -p "$tmp/elsewhere"
 (cd "$tmp/elsewhere" && env -u TVMMP_DATA_DIR "$tmp/prefix/bin/plan-grasp" --max-candidates 60 --refine-evaluations 2 >"$tmp/pg.json" 2>"$tmp/err")

@@ -22,7 +22,7 @@ namespace {
 // accepts. The default budget: the approaches found take far fewer iterations, and a query that
 // fails uses all of them (300 instead of 1500: the default ball run's approach stage 8.1 s ->
 // 1.7 s with the same grasps on seeds 1-3).
-bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, const ApproachOptions& o, double seconds,
+bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, int budget, double seconds,
              std::uint64_t seed, og::PathGeometric* out) {
   if (!si->isValid(start) || !si->isValid(goal)) return false;
   si->getStateSpace()->setStateSamplerAllocator([seed](const ob::StateSpace* sp) { return MakeSeededSampler(sp, seed); });
@@ -34,7 +34,7 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
   int iterations = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerTerminationCondition ptc([&] {
-    return ++iterations > o.iterations || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds;
+    return ++iterations > budget || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds;
   });
   if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
   const auto& g = *pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -80,32 +80,41 @@ bool ApproachPlanner::Plan(const Candidate& c, ApproachPath* out, int* failed_fi
   return p_.free_hand ? PlanFree(c, out) : PlanFixed(c, out, failed_finger);
 }
 
+bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::VectorXd& goal_q,
+                                 std::vector<Eigen::VectorXd>* path, int iterations) {
+  const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
+  const FingerSpace& fs = fingers_[f];
+  fs.checker->SetFinger(f, q, base);
+  ob::ScopedState<> start(fs.si), goal(fs.si);
+  for (size_t k = 0; k < dofs.size(); ++k) {
+    start[k] = q[dofs[k]];
+    goal[k] = goal_q[dofs[k]];
+  }
+  og::PathGeometric g(fs.si);
+  if (!Connect(fs.si, start.get(), goal.get(), iterations > 0 ? iterations : p_.options.approach.iterations, p_.options.approach.time_cap,
+               Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)), &g)) {
+    return false;
+  }
+  Eigen::VectorXd x = q;
+  for (size_t i = 1; i < g.getStateCount(); ++i) {
+    const auto* v = g.getState(i)->as<ob::RealVectorStateSpace::StateType>();
+    for (size_t k = 0; k < dofs.size(); ++k) x[dofs[k]] = v->values[k];
+    path->push_back(x);
+  }
+  return true;
+}
+
 bool ApproachPlanner::PlanFixed(const Candidate& c, ApproachPath* out, int* failed_finger) {
   Eigen::VectorXd q = p_.hand.open_pose;
   out->q.push_back(q);
-  out->base.push_back(c.base);
   for (size_t f = 0; f < fingers_.size(); ++f) {
-    const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
-    const FingerSpace& fs = fingers_[f];
-    fs.checker->SetFinger(static_cast<int>(f), q, c.base);
-    ob::ScopedState<> start(fs.si), goal(fs.si);
-    for (size_t k = 0; k < dofs.size(); ++k) {
-      start[k] = q[dofs[k]];
-      goal[k] = c.q[dofs[k]];
-    }
-    og::PathGeometric g(fs.si);
-    if (!Connect(fs.si, start.get(), goal.get(), p_.options.approach, p_.options.approach.time_cap, Mix(p_.options.seed + 977 * f), &g)) {
+    if (!PlanFinger(static_cast<int>(f), q, c.base, c.q, &out->q)) {
       if (failed_finger) *failed_finger = static_cast<int>(f);
       return false;
     }
-    for (size_t i = 1; i < g.getStateCount(); ++i) {
-      const auto* v = g.getState(i)->as<ob::RealVectorStateSpace::StateType>();
-      for (size_t k = 0; k < dofs.size(); ++k) q[dofs[k]] = v->values[k];
-      out->q.push_back(q);
-      out->base.push_back(c.base);
-    }
-    for (int d : dofs) q[d] = c.q[d];
+    for (int d : p_.hand.fingers[f].own_dofs) q[d] = c.q[d];
   }
+  out->base.assign(out->q.size(), c.base);
   return true;
 }
 
@@ -126,7 +135,7 @@ bool ApproachPlanner::PlanFree(const Candidate& c, ApproachPath* out) {
   ToState(p_, start_base, p_.hand.open_pose, start.get());
   ToState(p_, c.base, c.q, goal.get());
   og::PathGeometric g(si);
-  if (!Connect(si, start.get(), goal.get(), p_.options.approach, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
+  if (!Connect(si, start.get(), goal.get(), p_.options.approach.iterations, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
     return false;
   }
   for (size_t i = 0; i < g.getStateCount(); ++i) {

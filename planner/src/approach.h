@@ -27,6 +27,11 @@ class ApproachPlanner {
   explicit ApproachPlanner(const GraspProblem& p);
   // The path to grasp `c`, or false; a fixed hand's finger that found no way in *failed_finger.
   bool Plan(const Candidate& c, ApproachPath* out, int* failed_finger = nullptr);
+  // A fixed hand's finger f alone from the hand at q to its joints in goal_q (the rest of the
+  // hand still, at q): the waypoints after q appended to *path. `iterations` > 0: that budget
+  // instead of ApproachOptions::iterations.
+  bool PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::VectorXd& goal_q,
+                  std::vector<Eigen::VectorXd>* path, int iterations = 0);
 
  private:
   struct FingerSpace {

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <thread>
 
+#include "approach.h"
 #include "parallel.h"
 
 namespace tvmmp::planner {
@@ -139,11 +140,41 @@ Candidate CandidateSampler::Sample(int index) {
     c.reject = si_->satisfiesBounds(state_->get()) ? checker_->last() : Rejection::kOutOfBounds;
     return c;
   }
-  // The contacts where the tips are now (a dof shared by fingers moves the earlier ones).
-  const HandState s = geometry::ForwardKinematics(p_.hand, c.q, c.base);
-  for (size_t f = 0; f < c.contacts.size() && !c.reject; ++f) c.reject = ev_.Physical(static_cast<int>(f), s, &c.contacts[f]);
-  if (!c.reject) c.reject = ev_.Score(ev_.System(c.q, c.base, p_.start, c.contacts, true), &c.tvmmp);
+  Score(&c);
   return c;
+}
+
+void CandidateSampler::Score(Candidate* c) {
+  // The contacts where the tips are now (a dof shared by fingers moves the earlier ones).
+  const HandState s = geometry::ForwardKinematics(p_.hand, c->q, c->base);
+  for (size_t f = 0; f < c->contacts.size() && !c->reject; ++f) c->reject = ev_.Physical(static_cast<int>(f), s, &c->contacts[f]);
+  if (!c->reject) c->reject = ev_.Score(ev_.System(c->q, c->base, p_.start, c->contacts, true), &c->tvmmp);
+}
+
+Candidate CandidateSampler::Variant(const Candidate& c, int f, int j, std::uint64_t tag) {
+  Candidate v = c;
+  v.reject.reset();
+  const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
+  Placement pl;
+  if (library_ != nullptr) {
+    pl = (*library_)[f][j];
+    v.placement[f] = j;
+  } else {
+    std::mt19937_64 rng(Mix(Mix(p_.options.seed ^ 0x5eedULL) ^ tag));
+    v.reject = Place(f, v.base, v.q, rng, 1, &pl);
+    if (v.reject) return v;
+  }
+  v.contacts[f] = pl.contact;
+  for (size_t k = 0; k < dofs.size(); ++k) v.q[dofs[k]] = pl.q[static_cast<int>(k)];
+  ToState(p_, v.base, v.q, state_->get());
+  if (!si_->satisfiesBounds(state_->get())) {
+    v.reject = Rejection::kOutOfBounds;
+  } else if (!si_->isValid(state_->get())) {
+    v.reject = checker_->last();
+  } else {
+    Score(&v);
+  }
+  return v;
 }
 
 // A contact location for finger f: random finger poses, the physical contact of the fingertip
@@ -309,14 +340,28 @@ LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& cl
     if (items.empty()) break;
     out.attempts += o.library_round;
     std::vector<Placement> slot(items.size());
-    std::vector<char> ok(items.size(), 0);  // 1: touches; 2: and follows
+    std::vector<char> ok(items.size(), 0);  // 1: touches; 2: and follows, and can be reached
+    struct Thread {
+      explicit Thread(const GraspProblem& q) : sampler(q, nullptr), approach(q) {}
+      CandidateSampler sampler;
+      ApproachPlanner approach;
+    };
     ParallelFor(
-        threads, static_cast<int>(items.size()), [&]() { return std::make_unique<CandidateSampler>(p, nullptr); },
-        [&](std::unique_ptr<CandidateSampler>& s, int k) {
-          std::mt19937_64 rng(Mix(Mix(p.options.seed) ^ (static_cast<std::uint64_t>(items[k].first) << 40) ^
-                                  static_cast<std::uint64_t>(items[k].second)));
-          if (s->Place(items[k].first, p.hand.base_pose, p.hand.open_pose, rng, 1, &slot[k])) return;
-          ok[k] = s->Follows(items[k].first, slot[k]) ? 2 : 1;
+        threads, static_cast<int>(items.size()), [&]() { return std::make_unique<Thread>(p); },
+        [&](std::unique_ptr<Thread>& t, int k) {
+          const int f = items[k].first;
+          std::mt19937_64 rng(Mix(Mix(p.options.seed) ^ (static_cast<std::uint64_t>(f) << 40) ^ static_cast<std::uint64_t>(items[k].second)));
+          if (t->sampler.Place(f, p.hand.base_pose, p.hand.open_pose, rng, 1, &slot[k])) return;
+          ok[k] = 1;
+          if (!t->sampler.Follows(f, slot[k])) return;
+          // Reachable from the open pose with the other fingers open (the approach moves the
+          // fingers one at a time; a placement in a pocket of the joint space cut off by the
+          // object is no use however well it scores).
+          Eigen::VectorXd goal = p.hand.open_pose;
+          for (size_t i = 0; i < p.hand.fingers[f].own_dofs.size(); ++i) goal[p.hand.fingers[f].own_dofs[i]] = slot[k].q[static_cast<int>(i)];
+          std::vector<Eigen::VectorXd> path;
+          const int budget = p.options.approach.library_iterations;
+          if (budget == 0 || t->approach.PlanFinger(f, p.hand.open_pose, p.hand.base_pose, goal, &path, budget)) ok[k] = 2;
         });
     for (size_t k = 0; k < items.size(); ++k) {
       if (ok[k]) ++out.touched[items[k].first];

@@ -31,6 +31,11 @@ class CandidateSampler {
   // checked by the space's validity checker, its contacts made physical, scored.
   Candidate Sample(int index);
 
+  // Candidate c with finger f's placement replaced, checked and scored like a sample: by library
+  // entry j (a fixed hand), or by a new placement for c's wrist drawn from a generator seeded by
+  // (seed, tag) alone (a free hand; j unused).
+  Candidate Variant(const Candidate& c, int f, int j, std::uint64_t tag);
+
   // A contact location for finger f with the rest of the hand at q_rest and the wrist at base:
   // random finger poses, the physical contact of the tip sphere of the pose closest to the
   // surface (from outside), IK (or closing) onto it, the finger's own checks. `attempts` tries;
@@ -47,6 +52,8 @@ class CandidateSampler {
   friend class GraspStateSampler;
   // The wrist and the placements of candidate `index`, before the whole-hand checks.
   Candidate Propose(int index);
+  // The physical contacts of a checked candidate and its TVMMP (or why not).
+  void Score(Candidate* c);
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const;
   Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
 

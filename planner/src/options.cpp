@@ -55,6 +55,9 @@ bool SearchOptions::IsValid(std::string* why) const {
   c.AtLeast("library_round", library_round, 1);
   c.AtLeast("library_target", library_target, 1);
   c.AtLeast("library_rounds", library_rounds, 1);
+  c.AtLeast("ascent_starts", ascent_starts, 0);
+  c.AtLeast("ascent_sweeps", ascent_sweeps, 1);
+  c.AtLeast("ascent_variants", ascent_variants, 1);
   return c.Done(why);
 }
 
@@ -71,6 +74,7 @@ bool ContactOptions::IsValid(std::string* why) const {
 bool ApproachOptions::IsValid(std::string* why) const {
   Checker c("approach.");
   c.AtLeast("iterations", iterations, 1);
+  c.AtLeast("library_iterations", library_iterations, 0);
   c.Positive("time_cap", time_cap);
   c.Positive("check_resolution", check_resolution);
   c.NonNegative("back_off", back_off);

@@ -13,6 +13,7 @@
 #include "approach.h"
 #include "candidate_sampler.h"
 #include "evaluator.h"
+#include "local_search.h"
 #include "problem.h"
 #include "refiner.h"
 #include "result.h"
@@ -89,6 +90,13 @@ std::vector<const Candidate*> Rank(const SampleSet& s, PlanResult* r) {
   return valid;
 }
 
+// The local search's candidates among the ranked ones, best TVMMP first (ties: the sampled ones
+// first).
+void Merge(const std::vector<Candidate>& improved, std::vector<const Candidate*>* ranked) {
+  for (const Candidate& c : improved) ranked->push_back(&c);
+  std::stable_sort(ranked->begin(), ranked->end(), [](const Candidate* a, const Candidate* b) { return SortKey(a->tvmmp) > SortKey(b->tvmmp); });
+}
+
 // Refinement from the chosen grasp and the selection's other starts; the best refined grasp that
 // has an approach (and passes the check) replaces the chosen one.
 void RefineSelected(const GraspProblem& p, ApproachPlanner* approach, RunClock* clock, Selection* sel, PlanResult* r) {
@@ -135,8 +143,11 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
     return r;
   }
   const SampleSet samples = SampleCandidates(p, p.free_hand ? nullptr : &lib.library, threads, clock);
-  const std::vector<const Candidate*> ranked = Rank(samples, &r);
+  std::vector<const Candidate*> ranked = Rank(samples, &r);
   clock.Lap("sampling");
+  const std::vector<Candidate> improved = ImproveCandidates(p, p.free_hand ? nullptr : &lib.library, ranked, threads, clock);
+  Merge(improved, &ranked);
+  clock.Lap("local_search");
 
   ApproachPlanner approach(p);
   Selection sel = SelectGrasp(p, ranked, threads, &approach, &clock, &r);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 
 #include "support/temp_dir.h"
@@ -30,6 +31,7 @@ PlannerOptions Small(std::uint64_t seed, int candidates) {
   o.seed = seed;
   o.search.max_candidates = candidates;
   o.refine.evaluations = 12;
+  o.search.library_target = 20;  // a smaller placement library: quicker, the same stages
   o.threads = 2;
   return o;
 }
@@ -173,12 +175,38 @@ TEST_F(BallLift, TheScoredSystemGivesTheReportedTvmmp) {
   EXPECT_NEAR(m.tvmmp, r.tvmmp, 1e-9 * std::max(1.0, r.tvmmp));
 }
 
-TEST_F(BallLift, RefinementIsNotWorseThanTheSampledGrasp) {
+// The same run without refinement selects the same grasp: its minimum TVMMP is the refined
+// run's starting value, and refinement returns nothing worse.
+TEST_F(BallLift, RefinementStartsFromTheSelectedGraspAndIsNotWorse) {
   const PlanResult& r = *result_;
   ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_GT(r.refine_evaluations, 0);
-  EXPECT_GE(r.refine_after, r.refine_before);
   EXPECT_EQ(r.refine_after, r.min_tvmmp);
+  PlannerOptions none = Small(7, 400);
+  none.refine.evaluations = 0;
+  const PlanResult u = PlanGrasp(*hand_, *ball_, *lift_, none);
+  ASSERT_TRUE(u.ok()) << u.reason;
+  EXPECT_EQ(u.refine_evaluations, 0);
+  EXPECT_NEAR(u.min_tvmmp, r.refine_before, 1e-9);
+  EXPECT_GE(r.min_tvmmp, u.min_tvmmp - 1e-9);
+}
+
+// Stage durations, measured as consecutive laps of one clock, add up to the total.
+TEST_F(BallLift, TimingsAreStageDurationsThatAddUpToTheTotal) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.timings.count("total"));
+  double sum = 0.0;
+  for (const auto& kv : r.timings) {
+    if (kv.first == "total") continue;
+    EXPECT_GE(kv.second, 0.0) << kv.first;
+    sum += kv.second;
+  }
+  for (const char* stage : {"setup", "placements", "sampling", "local_search", "profile", "approach", "refinement", "result"}) {
+    EXPECT_TRUE(r.timings.count(stage)) << stage;
+  }
+  EXPECT_NEAR(sum, r.timings.at("total"), 0.02 * r.timings.at("total"));
+  EXPECT_GE(r.seconds_to_first_valid, 0.0);
+  EXPECT_LE(r.seconds_to_first_valid, r.timings.at("total"));
 }
 
 TEST_F(BallLift, SameSeedSameResult) {
@@ -267,6 +295,40 @@ TEST(Planner, AnErrorInAWorkerThreadReachesTheCaller) {
   const geometry::Hand hand = Hand("paper_hand");
   const Task lift = TaskNamed("lift");
   EXPECT_THROW(PlanGrasp(hand, heavy, lift, Small(1, 50)), Error);
+}
+
+// Options are checked by the library: out-of-range values are one-line errors naming the option.
+TEST(Planner, InvalidOptionsAreErrorsNamingTheOption) {
+  const geometry::Hand hand = Hand("paper_hand");
+  const ObjectModel ball = Object("ball");
+  const Task lift = TaskNamed("lift");
+  auto message = [&](const PlannerOptions& o) {
+    try {
+      PlanGrasp(hand, ball, lift, o);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  PlannerOptions o = Small(1, 10);
+  o.search.max_candidates = -1;
+  EXPECT_NE(message(o).find("search.max_candidates = -1"), std::string::npos) << message(o);
+  o = Small(1, 10);
+  o.refine.step = std::nan("");
+  EXPECT_NE(message(o).find("refine.step"), std::string::npos) << message(o);
+  o = Small(1, 10);
+  o.contact.friction_safety = 0.5;
+  EXPECT_NE(message(o).find("contact.friction_safety = 0.5"), std::string::npos) << message(o);
+  o = Small(1, 10);
+  o.time_limit = 0.0;
+  EXPECT_NE(message(o).find("time_limit"), std::string::npos) << message(o);
+  std::string why;
+  EXPECT_TRUE(PlannerOptions{}.IsValid(&why)) << why;
+  // Every rejection has its own JSON key.
+  std::set<std::string> keys;
+  for (int k = 0; k <= static_cast<int>(Rejection::kSimulationFailed); ++k) keys.insert(ToString(static_cast<Rejection>(k)));
+  EXPECT_EQ(keys.size(), static_cast<size_t>(Rejection::kSimulationFailed) + 1);
+  EXPECT_EQ(keys.count("unknown"), 0u);
 }
 
 TEST(Planner, BadNamesAndFilesAreOneLineErrors) {

@@ -48,6 +48,11 @@ struct SearchOptions {
   /// at most `library_rounds`, until every finger has `library_target` placements it can follow
   /// along the trajectory.
   int library_round = 100, library_target = 40, library_rounds = 200;
+  /// Local search after sampling: coordinate ascent on TVMMP from the best `ascent_starts`
+  /// distinct candidates, replacing one finger's placement at a time (each library entry for a
+  /// fixed hand; `ascent_variants` fresh placements per finger for a free hand), at most
+  /// `ascent_sweeps` sweeps over the fingers. 0 starts: none.
+  int ascent_starts = 8, ascent_sweeps = 2, ascent_variants = 8;
   bool IsValid(std::string* why) const;
 };
 
@@ -70,6 +75,12 @@ struct ContactOptions {
 /// The approach from the open pose (OMPL's RRT-Connect, then greedy shortcutting).
 struct ApproachOptions {
   int iterations = 300;  ///< RRT-Connect iterations per query (the budget)
+  /// A fixed hand's placement enters the library only when its finger reaches it from the open
+  /// pose (the other fingers open) within this many iterations (0: no such check). The
+  /// approaches found take few; the check drops placements in pockets of the joint space the
+  /// object cuts off (on the ball with the paper hand, the best-scoring combinations were all
+  /// such, and every approach to them failed).
+  int library_iterations = 60;
   /// [s] safety cap per query (per finger for a fixed hand; 4x for a free hand's wrist): each
   /// query stops at `iterations`, so the approach does not depend on the machine's speed unless
   /// a query runs into this cap (8x this value).
