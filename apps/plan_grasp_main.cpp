@@ -51,6 +51,10 @@ const char* kUsage =
     "  --profile-candidates N   best-scored grasps followed along the trajectory per batch\n"
     "                  (default 128)\n"
     "  --approach-iterations N   RRT-Connect iterations per approach query (default 300)\n"
+    "  --library-iterations N   a fixed hand's placements must be reachable from the open pose\n"
+    "                  in N RRT-Connect iterations (default 60; 0: no such check)\n"
+    "  --num-grasps K  return the best grasp and up to K-1 alternatives (\"alternatives\"), ranked,\n"
+    "                  each with its approach, contacts more than 1 cm apart (default 1)\n"
     "  --simulate [K]  simulate the best K grasps (default 8) in MuJoCo (simulate-grasp's hold,\n"
     "                  disturbances and task) and return the best that passes; the JSON gets\n"
     "                  \"simulation\" (its report) and \"simulated\" (every grasp tried)\n"
@@ -108,6 +112,8 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--refine-starts") opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
         else if (a == "--profile-candidates") opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--approach-iterations") opt.approach.iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--library-iterations") opt.approach.library_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
+        else if (a == "--num-grasps") opt.num_grasps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
         else if (a == "--simulate") simulate = 8;
         else if (a.rfind("--simulate=", 0) == 0) simulate = static_cast<int>(apps::IntegerIn("plan-grasp", "--simulate", a.substr(11), 1, 1000));
         else if (a == "--friction-safety") opt.contact.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);

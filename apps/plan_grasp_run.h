@@ -77,6 +77,31 @@ inline std::string JointsJson(const geometry::Hand& hand, const Eigen::VectorXd&
   return o + "}";
 }
 
+inline std::string ContactsJson(const std::vector<planner::PlannedContact>& contacts) {
+  std::string o = "[";
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const planner::PlannedContact& c = contacts[i];
+    o += std::string(i ? ", " : "") + "{\"finger\": " + (c.environment ? "null" : JsonString(c.finger)) +
+         ", \"link\": " + (c.environment ? JsonString("table") : JsonString(c.link)) + ", \"position\": " + JsonArray(c.position) +
+         ", \"normal\": " + JsonArray(c.normal) + ", \"state\": " + JsonString(ToString(c.state)) + "}";
+  }
+  return o + "]";
+}
+
+/// ", approach_path: [...]" and for a free hand ", approach_wrist: [...]".
+inline std::string ApproachJson(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path,
+                                const std::vector<Eigen::Isometry3d>& wrist) {
+  std::string o = ", \"approach_path\": [";
+  for (size_t i = 0; i < path.size(); ++i) o += (i ? ", " : "") + JsonArray(path[i]);
+  o += "]";
+  if (hand.mount == geometry::Mount::kFree) {
+    o += ", \"approach_wrist\": [";
+    for (size_t i = 0; i < wrist.size(); ++i) o += (i ? ", " : "") + PoseJson(wrist[i]);
+    o += "]";
+  }
+  return o;
+}
+
 inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand, const planner::ObjectModel& object,
                        const planner::Task& task, const std::vector<sim::SimReport>* simulations = nullptr) {
   std::ostringstream o;
@@ -104,21 +129,19 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
       << ", \"wrist_pose\": " << PoseJson(p.base) << ", \"joint_angles\": " << JointsJson(hand, p.q)
       << ", \"tvmmp\": " << JsonNumber(p.tvmmp) << "}";
   }
-  o << "], \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null") << ", \"contacts\": [";
-  for (size_t i = 0; i < r.contacts.size(); ++i) {
-    const planner::PlannedContact& c = r.contacts[i];
-    o << (i ? ", " : "") << "{\"finger\": " << (c.environment ? "null" : JsonString(c.finger))
-      << ", \"link\": " << (c.environment ? JsonString("table") : JsonString(c.link)) << ", \"position\": " << JsonArray(c.position)
-      << ", \"normal\": " << JsonArray(c.normal) << ", \"state\": " << JsonString(ToString(c.state)) << "}";
+  o << "], \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null")
+    << ", \"contacts\": " << ContactsJson(r.contacts) << ApproachJson(hand, r.approach_path, r.approach_base);
+  o << ", \"alternatives\": [";
+  for (size_t i = 0; i < r.alternatives.size(); ++i) {
+    const planner::PlanResult::Alternative& a = r.alternatives[i];
+    o << (i ? ", " : "") << "{\"tvmmp\": " << JsonNumber(a.tvmmp) << ", \"min_tvmmp\": " << JsonNumber(a.min_tvmmp) << ", \"profile\": [";
+    for (size_t k = 0; k < a.profile.size(); ++k) {
+      o << (k ? ", " : "") << "{\"s\": " << JsonNumber(a.profile[k].s) << ", \"tvmmp\": " << JsonNumber(a.profile[k].tvmmp) << "}";
+    }
+    o << "], \"joint_angles\": " << JointsJson(hand, a.q) << ", \"wrist_pose\": " << PoseJson(a.base) << ", \"contacts\": " << ContactsJson(a.contacts)
+      << ApproachJson(hand, a.approach_path, a.approach_base) << "}";
   }
-  o << "], \"approach_path\": [";
-  for (size_t i = 0; i < r.approach_path.size(); ++i) o << (i ? ", " : "") << JsonArray(r.approach_path[i]);
   o << "]";
-  if (hand.mount == geometry::Mount::kFree) {
-    o << ", \"approach_wrist\": [";
-    for (size_t i = 0; i < r.approach_base.size(); ++i) o << (i ? ", " : "") << PoseJson(r.approach_base[i]);
-    o << "]";
-  }
   o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";
   size_t k = 0;
   for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;

@@ -53,6 +53,12 @@ target_link_libraries(planner_tests PRIVATE tvmmp::planner GTest::gtest_main tvm
 target_compile_definitions(planner_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # One process: the ball-lift suite plans once and checks the result from every side.
 add_test(NAME planner_tests COMMAND planner_tests)
+# The planner's stages on their own, through its internal headers.
+add_executable(planner_stage_tests planner/stages_test.cpp)
+target_include_directories(planner_stage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/planner/src)
+target_link_libraries(planner_stage_tests PRIVATE tvmmp::planner tvmmp::ompl GTest::gtest_main tvmmp_warnings)
+target_compile_definitions(planner_stage_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME planner_stage_tests COMMAND planner_stage_tests)
 # The shipped hands that plan, as bare URDF and as YAML (one process: eight plans).
 add_executable(hands_tests planner/hands_test.cpp)
 target_include_directories(hands_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -48,6 +48,23 @@ import json; a = json.load(open('$tmp/r.json')); b = json.load(open('$tmp/r2.jso
 a.pop('timings'); b.pop('timings')
 assert a == b
 "
+"$pg" "${small[@]}" --num-grasps 3 --out "$tmp/k.json" 2>"$tmp/err"
+check "--num-grasps 3: the same best grasp, then distinct alternatives with approaches, ranked" python3 -c "
+import json; a = json.load(open('$tmp/r.json')); k = json.load(open('$tmp/k.json'))
+assert a['alternatives'] == [] and k['joint_angles'] == a['joint_angles'] and k['min_tvmmp'] == a['min_tvmmp']
+alts = k['alternatives']
+assert 1 <= len(alts) <= 2, len(alts)
+grasps = [k] + alts
+def fingers(g): return [c['position'] for c in g['contacts'] if c['finger'] is not None]
+for i in range(len(grasps)):
+    for j in range(i):
+        d = max(sum((x - y) ** 2 for x, y in zip(p, q)) ** 0.5 for p, q in zip(fingers(grasps[i]), fingers(grasps[j])))
+        assert d > 0.01 - 1e-9, (i, j, d)
+mins = [g['min_tvmmp'] for g in alts]
+assert mins == sorted(mins, reverse=True)
+for g in alts:
+    assert g['min_tvmmp'] == min(p['tvmmp'] for p in g['profile']) and len(g['approach_path']) >= 2 and len(g['joint_angles']) == 16
+"
 "$pg" "${small[@]}" --seed 2 --out "$tmp/r3.json" 2>"$tmp/err"
 check "--seed 2: printed, another grasp" python3 -c "
 import json; a = json.load(open('$tmp/r.json')); b = json.load(open('$tmp/r3.json'))

@@ -84,6 +84,7 @@ bool ApproachOptions::IsValid(std::string* why) const {
 bool RefineOptions::IsValid(std::string* why) const {
   Checker c("refine.");
   c.AtLeast("evaluations", evaluations, 0);
+  c.AtLeast("rounds", rounds, 1);
   c.Positive("step", step);
   c.AtLeast("starts", starts, 1);
   c.NonNegative("distinct", distinct);
@@ -95,6 +96,8 @@ bool PlannerOptions::IsValid(std::string* why) const {
   c.Positive("time_limit", time_limit);
   c.AtLeast("threads", threads, 0);
   c.AtLeast("verify_candidates", verify_candidates, 1);
+  c.AtLeast("num_grasps", num_grasps, 1);
+  c.NonNegative("grasp_distance", grasp_distance);
   return c.Done(why) && search.IsValid(why) && contact.IsValid(why) && approach.IsValid(why) && refine.IsValid(why);
 }
 

@@ -163,6 +163,11 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   FillGrasp(ev, sel.grasp, &r);
   r.approach_path = sel.approach.q;
   r.approach_base = sel.approach.base;
+  for (const Selection::Alternative& a : sel.alternatives) {
+    PlanResult x = StartResult(p);
+    FillGrasp(ev, a.grasp, &x);
+    r.alternatives.push_back({x.tvmmp, x.min_tvmmp, x.q, x.base, x.contacts, x.profile, a.approach.q, a.approach.base});
+  }
   r.timings = clock.Timings("result");
   return r;
 }

@@ -37,15 +37,31 @@ double Evaluate(Evaluator& ev, const Candidate& start, const std::vector<double>
   return MinOf(out->profile);
 }
 
+// One BOBYQA run from `start`, its evaluations and best grasp recorded into *out.
+void RefineRound(Evaluator& ev, const Followed& start, const RunClock& clock, Refinement* out);
+
 }  // namespace
 
 Refinement Refine(Evaluator& ev, const Followed& start, const RunClock& clock) {
   const RefineOptions& o = ev.problem().options.refine;
-  const unsigned n = static_cast<unsigned>(2 * ev.problem().hand.fingers.size());
   Refinement r;
   r.best = start;
   r.before = r.after = MinOf(start.profile);
-  if (o.evaluations <= 0) return r;
+  // Rounds: each a BOBYQA run in the box about the best grasp so far, while a round improves.
+  for (int round = 0; round < o.rounds && o.evaluations > 0 && !clock.OutOfTime(); ++round) {
+    const double was = r.after;
+    const Followed from = r.best;
+    RefineRound(ev, from, clock, &r);
+    if (!(r.after > was * (1.0 + 1e-6))) break;
+  }
+  return r;
+}
+
+namespace {
+void RefineRound(Evaluator& ev, const Followed& start, const RunClock& clock, Refinement* out) {
+  const RefineOptions& o = ev.problem().options.refine;
+  const unsigned n = static_cast<unsigned>(2 * ev.problem().hand.fingers.size());
+  Refinement& r = *out;
   struct Data {
     Evaluator* ev;
     const Followed* start;
@@ -86,7 +102,7 @@ Refinement Refine(Evaluator& ev, const Followed& start, const RunClock& clock) {
     // NLopt's roundoff or forced stops (the time limit): keep the best point seen.
   }
   if (data.error) std::rethrow_exception(data.error);
-  return r;
 }
+}  // namespace
 
 }  // namespace tvmmp::planner

@@ -1,6 +1,8 @@
 #include "selection.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <set>
 #include <string>
@@ -78,14 +80,29 @@ bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const Appro
   return true;
 }
 
+namespace {
+
+// Whether candidate c has contacts within the options' distance of a grasp already taken.
+bool NearTaken(const GraspProblem& p, const Candidate& c, const Selection& sel) {
+  if (!sel.found) return false;
+  if (ContactDistance(c, sel.grasp.grasp) <= p.options.grasp_distance) return true;
+  for (const auto& alt : sel.alternatives) {
+    if (ContactDistance(c, alt.grasp.grasp) <= p.options.grasp_distance) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads, ApproachPlanner* approach,
                       RunClock* clock, PlanResult* r) {
   Selection sel;
   Evaluator ev(p);
   const int batch = p.options.search.profile_candidates, n = static_cast<int>(ranked.size());
+  auto enough = [&]() { return sel.found && static_cast<int>(sel.alternatives.size()) + 1 >= p.options.num_grasps; };
   std::set<std::pair<int, int>> blocked;  // finger placements found unreachable once
   bool checks_spent = false;
-  for (int from = 0; from < n && !sel.found && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
+  for (int from = 0; from < n && !enough() && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
     const int to = std::min(n, from + batch);
     const Batch b = Follow(p, ranked, from, to, threads);
     if (from == 0 && b.why[0]) sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
@@ -94,7 +111,9 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
     sel.failure.followed += static_cast<int>(order.size());
     clock->Lap("profile");
     for (int k : order) {
+      if (enough() || (sel.found && clock->OutOfTime())) break;
       const Candidate& c = *ranked[from + k];
+      if (NearTaken(p, c, sel)) continue;
       bool skip = false;
       for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
       int failed = -1;
@@ -108,14 +127,16 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
       const Followed g{c, b.profiles[k]};
       const bool passed = Verify(p, ev, g, path, false, r);
       if (p.options.verify) clock->Lap("verification");
-      if (passed) {
+      if (passed && !sel.found) {
         sel.found = true;
         sel.grasp = g;
         sel.approach = path;
         sel.others = Others(p, ranked, from, b, order, k);
-        break;
+      } else if (passed) {
+        sel.alternatives.push_back({g, path});
+      } else {
+        ++r->rejected[Rejection::kSimulationFailed];
       }
-      ++r->rejected[Rejection::kSimulationFailed];
       if (static_cast<int>(r->checks.size()) >= p.options.verify_candidates) {
         checks_spent = true;
         break;

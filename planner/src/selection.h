@@ -21,6 +21,14 @@ struct Selection {
   // contacts differ from the chosen one's and from each other's by more than
   // RefineOptions::distinct: further refinement starts (at most RefineOptions::starts - 1).
   std::vector<Followed> others;
+  // PlannerOptions::num_grasps > 1: the next grasps with an approach (and passing the check),
+  // best first, each differing from the chosen one and from every earlier one by more than
+  // PlannerOptions::grasp_distance.
+  struct Alternative {
+    Followed grasp;
+    ApproachPath approach;
+  };
+  std::vector<Alternative> alternatives;
   SelectionFailure failure;
 };
 

@@ -41,7 +41,7 @@ struct GraspCheck {
 struct SearchOptions {
   int max_candidates = 1500;     ///< candidates sampled (each: contacts, IK, checks, TVMMP)
   int profile_candidates = 128;  ///< best-scored grasps followed along the trajectory per batch
-  int finger_poses = 6;          ///< random finger poses tried per placement attempt
+  int finger_poses = 12;          ///< random finger poses tried per placement attempt
   int place_attempts = 8;        ///< a free hand: placement attempts per finger and candidate
   int wrist_attempts = 100;      ///< a free hand: wrist draws until the open hand clears the table
   /// A fixed hand's finger-placement library: rounds of `library_round` attempts per finger,
@@ -93,7 +93,10 @@ struct ApproachOptions {
 /// NLopt's refinement of the contacts on the surface (maximises the minimum TVMMP along the
 /// trajectory).
 struct RefineOptions {
-  int evaluations = 60;  ///< objective evaluations per start (0: no refinement)
+  int evaluations = 60;  ///< objective evaluations per round (0: no refinement)
+  /// Rounds per start: each a new BOBYQA run in the box about the best grasp so far, while the
+  /// previous round improved (the optimum often lies beyond the first box).
+  int rounds = 3;
   double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
   /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
   /// start taken by more than `distinct` (each start needs its own approach).
@@ -106,6 +109,11 @@ struct PlannerOptions {
   std::uint64_t seed = 1;
   double time_limit = 60.0;  ///< [s] for the whole run; sampling stops when it is reached
   int threads = 0;           ///< 0: all cores
+  /// Grasps returned: the best and up to num_grasps - 1 alternatives (PlanResult::alternatives),
+  /// each with its approach, their contacts more than `grasp_distance` [m] apart (the largest
+  /// displacement of a finger's contact between two grasps).
+  int num_grasps = 1;
+  double grasp_distance = 0.01;
   SearchOptions search;
   ContactOptions contact;
   ApproachOptions approach;
@@ -178,6 +186,18 @@ struct PlanResult {
   /// up to `total`.
   std::map<std::string, double> timings;
   std::vector<std::string> notes;
+  /// PlannerOptions::num_grasps > 1: the next best distinct grasps, ranked by min_tvmmp (not
+  /// refined; refinement is for the returned grasp).
+  struct Alternative {
+    double tvmmp = 0.0, min_tvmmp = 0.0;
+    Eigen::VectorXd q;
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    std::vector<PlannedContact> contacts;
+    std::vector<ProfilePoint> profile;
+    std::vector<Eigen::VectorXd> approach_path;
+    std::vector<Eigen::Isometry3d> approach_base;
+  };
+  std::vector<Alternative> alternatives;
   /// The checks of PlannerOptions::verify, in the order made (min TVMMP of the grasp checked and
   /// the verdict), and which of them is the returned grasp's (-1: none).
   struct Check {
