@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -36,12 +37,14 @@ class BallLiftSim : public ::testing::Test {
     delete hand_;
   }
 
-  // The plan with finger f's joints at the open pose, at the start and along the trajectory.
-  static planner::PlanResult Opened(int f) {
+  // The plan with the joints of `fingers` at the open pose, at the start and along the trajectory.
+  static planner::PlanResult Opened(const std::vector<int>& fingers) {
     planner::PlanResult p = *plan_;
-    for (int i : hand_->fingers[f].dofs) {
-      p.q[i] = hand_->open_pose[i];
-      for (planner::ProfilePoint& w : p.profile) w.q[i] = hand_->open_pose[i];
+    for (int f : fingers) {
+      for (int i : hand_->fingers[f].dofs) {
+        p.q[i] = hand_->open_pose[i];
+        for (planner::ProfilePoint& w : p.profile) w.q[i] = hand_->open_pose[i];
+      }
     }
     return p;
   }
@@ -73,17 +76,15 @@ class BallLiftSim : public ::testing::Test {
     return p;
   }
 
-  // The finger pushing the ball up the most (its contact normal into the ball most upward).
-  static int SupportingFinger() {
-    int best = -1;
-    double up = -2.0;
+  // The fingers whose friction cone (the planned friction) contains an upward force: every
+  // other finger can only push the ball down or sideways, so without these it falls.
+  static std::vector<int> SupportingFingers() {
+    std::vector<int> out;
+    const double cone = std::atan(plan_->friction);
     for (const planner::PlannedContact& c : plan_->contacts) {
-      if (!c.environment && c.normal.z() > up) {
-        up = c.normal.z();
-        best = hand_->FindFinger(c.finger);
-      }
+      if (!c.environment && std::asin(std::clamp(c.normal.z(), -1.0, 1.0)) + cone > 0.0) out.push_back(hand_->FindFinger(c.finger));
     }
-    return best;
+    return out;
   }
 
   static geometry::Hand* hand_;
@@ -138,15 +139,16 @@ TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
   }
 }
 
-TEST_F(BallLiftSim, OpeningTheSupportingFingerDropsTheBall) {
+// Without the fingers that can push it up, the ball falls (the simulation sees a failed grasp).
+TEST_F(BallLiftSim, OpeningTheSupportingFingersDropsTheBall) {
   ASSERT_TRUE(plan_->ok()) << plan_->reason;
-  const int f = SupportingFinger();
-  ASSERT_GE(f, 0);
-  const planner::PlanResult opened = Opened(f);
+  const std::vector<int> fingers = SupportingFingers();
+  ASSERT_FALSE(fingers.empty());
+  ASSERT_LT(fingers.size(), hand_->fingers.size()) << "some fingers stay closed";
+  const planner::PlanResult opened = Opened(fingers);
   for (const auto& [name, o] : Variations()) {
     const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, opened, o);
-    EXPECT_FALSE(r.passed) << name << ", finger " << hand_->fingers[f].name
-                           << " opened: " << Phases(r);
+    EXPECT_FALSE(r.passed) << name << ", " << fingers.size() << " supporting fingers opened: " << Phases(r);
   }
 }
 
