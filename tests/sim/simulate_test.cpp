@@ -130,10 +130,7 @@ TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
     const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, *plan_, o);
     EXPECT_TRUE(r.passed) << name << ": " << r.reason << "\n" << Phases(r);
     EXPECT_LT(r.tracking_error, o.max_tracking_error) << name;
-    // The default grasp (found by the local search) has a finger under the ball near the table
-    // that carries load at the start and leaves the ball during the lift while the other three
-    // carry it: at most one finger may be off at the end.
-    EXPECT_GE(r.fingers_in_contact.size() + 1, hand_->fingers.size()) << name;
+    EXPECT_EQ(r.fingers_in_contact.size(), hand_->fingers.size()) << name;
     EXPECT_TRUE(r.other_links_in_contact.empty()) << name;
     EXPECT_LT(r.max_penetration, 2e-3) << name;
   }
