@@ -50,7 +50,8 @@ const char* kUsage =
     "                  more than 1 cm apart) of its batch (default 1)\n"
     "  --profile-candidates N   best-scored grasps followed along the trajectory per batch\n"
     "                  (default 128)\n"
-    "  --approach-iterations N   RRT-Connect iterations per approach query (default 300)\n"
+    "  --approach-iterations N   RRT-Connect iterations per approach query (default 300 per\n"
+    "                  finger of a fixed hand, 3000 for a free hand's wrist and joints)\n"
     "  --library-iterations N   a fixed hand's placements must be reachable from the open pose\n"
     "                  in N RRT-Connect iterations (default 60; 0: no such check)\n"
     "  --num-grasps K  return the best grasp and up to K-1 alternatives (\"alternatives\"), ranked,\n"
@@ -111,7 +112,7 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
         else if (a == "--refine-starts") opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
         else if (a == "--profile-candidates") opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
-        else if (a == "--approach-iterations") opt.approach.iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--approach-iterations") opt.approach.iterations = opt.approach.free_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--library-iterations") opt.approach.library_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
         else if (a == "--num-grasps") opt.num_grasps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
         else if (a == "--simulate") simulate = 8;

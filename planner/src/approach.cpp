@@ -135,7 +135,7 @@ bool ApproachPlanner::PlanFree(const Candidate& c, ApproachPath* out) {
   ToState(p_, start_base, p_.hand.open_pose, start.get());
   ToState(p_, c.base, c.q, goal.get());
   og::PathGeometric g(si);
-  if (!Connect(si, start.get(), goal.get(), p_.options.approach.iterations, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
+  if (!Connect(si, start.get(), goal.get(), p_.options.approach.free_iterations, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
     return false;
   }
   for (size_t i = 0; i < g.getStateCount(); ++i) {

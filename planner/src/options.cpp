@@ -74,6 +74,7 @@ bool ContactOptions::IsValid(std::string* why) const {
 bool ApproachOptions::IsValid(std::string* why) const {
   Checker c("approach.");
   c.AtLeast("iterations", iterations, 1);
+  c.AtLeast("free_iterations", free_iterations, 1);
   c.AtLeast("library_iterations", library_iterations, 0);
   c.Positive("time_cap", time_cap);
   c.Positive("check_resolution", check_resolution);

@@ -74,7 +74,10 @@ struct ContactOptions {
 
 /// The approach from the open pose (OMPL's RRT-Connect, then greedy shortcutting).
 struct ApproachOptions {
-  int iterations = 300;  ///< RRT-Connect iterations per query (the budget)
+  int iterations = 300;  ///< RRT-Connect iterations per query of a fixed hand's finger (the budget)
+  /// A free hand's query (wrist and every joint at once: 6 + n dimensions). The Shadow hand's
+  /// box lift finds no approach within 300 and finds one within 3000.
+  int free_iterations = 3000;
   /// A fixed hand's placement enters the library only when its finger reaches it from the open
   /// pose (the other fingers open) within this many iterations (0: no such check). The
   /// approaches found take few; the check drops placements in pockets of the joint space the
