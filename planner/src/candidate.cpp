@@ -20,4 +20,11 @@ double ContactDistance(const Candidate& a, const Candidate& b) {
   return d;
 }
 
+bool FarFromAll(const Candidate& c, const std::vector<const Candidate*>& taken, double distance) {
+  for (const Candidate* t : taken) {
+    if (ContactDistance(c, *t) <= distance) return false;
+  }
+  return true;
+}
+
 }  // namespace tvmmp::planner

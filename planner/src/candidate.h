@@ -58,5 +58,7 @@ double MinOf(const std::vector<ProfilePoint>& profile);
 
 // The largest distance between corresponding contacts of two grasps [m].
 double ContactDistance(const Candidate& a, const Candidate& b);
+// Whether c's contacts differ from those of every grasp in `taken` by more than `distance` [m].
+bool FarFromAll(const Candidate& c, const std::vector<const Candidate*>& taken, double distance);
 
 }  // namespace tvmmp::planner

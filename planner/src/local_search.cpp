@@ -44,9 +44,7 @@ std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementL
   std::vector<const Candidate*> starts;
   for (const Candidate* c : ranked) {
     if (static_cast<int>(starts.size()) >= p.options.search.ascent_starts) break;
-    bool distinct = true;
-    for (const Candidate* t : starts) distinct = distinct && ContactDistance(*c, *t) > p.options.refine.distinct;
-    if (distinct) starts.push_back(c);
+    if (FarFromAll(*c, starts, p.options.refine.distinct)) starts.push_back(c);
   }
   std::vector<Candidate> out(starts.size());
   ParallelFor(

@@ -46,7 +46,6 @@ class HandValidityChecker : public ompl::base::StateValidityChecker {
   // The verdict and detail of the last isValid call.
   const Verdict& last() const { return last_; }
   const std::string& detail() const { return detail_; }
-  Scene& scene() const { return *scene_; }
 
  private:
   const GraspProblem& p_;

@@ -57,9 +57,7 @@ std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Cand
   for (int k : order) {
     if (static_cast<int>(out.size()) + 1 >= o.starts) break;
     const Candidate* c = ranked[from + k];
-    bool distinct = true;
-    for (const Candidate* t : taken) distinct = distinct && ContactDistance(*c, *t) > o.distinct;
-    if (!distinct) continue;
+    if (!FarFromAll(*c, taken, o.distinct)) continue;
     taken.push_back(c);
     out.push_back({*c, b.profiles[k]});
   }
@@ -80,26 +78,13 @@ bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const Appro
   return true;
 }
 
-namespace {
-
-// Whether candidate c has contacts within the options' distance of a grasp already taken.
-bool NearTaken(const GraspProblem& p, const Candidate& c, const Selection& sel) {
-  if (!sel.found) return false;
-  if (ContactDistance(c, sel.grasp.grasp) <= p.options.grasp_distance) return true;
-  for (const auto& alt : sel.alternatives) {
-    if (ContactDistance(c, alt.grasp.grasp) <= p.options.grasp_distance) return true;
-  }
-  return false;
-}
-
-}  // namespace
-
 Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads, ApproachPlanner* approach,
                       RunClock* clock, PlanResult* r) {
   Selection sel;
   Evaluator ev(p);
   const int batch = p.options.search.profile_candidates, n = static_cast<int>(ranked.size());
   auto enough = [&]() { return sel.found && static_cast<int>(sel.alternatives.size()) + 1 >= p.options.num_grasps; };
+  std::vector<const Candidate*> taken;     // the grasps returned so far
   std::set<std::pair<int, int>> blocked;  // finger placements found unreachable once
   bool checks_spent = false;
   for (int from = 0; from < n && !enough() && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
@@ -113,7 +98,7 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
     for (int k : order) {
       if (enough() || (sel.found && clock->OutOfTime())) break;
       const Candidate& c = *ranked[from + k];
-      if (NearTaken(p, c, sel)) continue;
+      if (!FarFromAll(c, taken, p.options.grasp_distance)) continue;
       bool skip = false;
       for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
       int failed = -1;
@@ -127,6 +112,7 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
       const Followed g{c, b.profiles[k]};
       const bool passed = Verify(p, ev, g, path, false, r);
       if (p.options.verify) clock->Lap("verification");
+      if (passed) taken.push_back(&c);
       if (passed && !sel.found) {
         sel.found = true;
         sel.grasp = g;
