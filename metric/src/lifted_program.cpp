@@ -44,6 +44,23 @@ void LiftedProgram::AddCoef(int row, int col, double value) {
 }
 
 bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
+  const std::vector<int> sig = Assemble(s, mode, blocks);
+  const int nrows = static_cast<int>(row_lo_.size()), ncols = static_cast<int>(col_lo_.size());
+  const bool rebuild = sig != signature_ || lp_.rows() != nrows || lp_.cols() != ncols;
+  if (rebuild) {
+    lp_.Reset(nrows, ncols);
+    signature_ = sig;
+    lp_.SetMaximize(true);
+    if (col_alpha_ >= 0) lp_.SetObjective(col_alpha_, 1.0);
+  }
+  for (int c = 0; c < ncols; ++c) lp_.SetColBounds(c, col_lo_[c], col_hi_[c]);
+  for (int i = 0; i < nrows; ++i) lp_.SetRowBounds(i, row_lo_[i], row_hi_[i]);
+  lp_.LoadMatrix(tr_row_, tr_col_, tr_val_);
+  if (col_ray_ >= 0) lp_.SetObjective(col_ray_, 0.0);
+  return rebuild;
+}
+
+std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int blocks) {
   const int d = s.dimension;
   const int D = s.twist_dim();
   const int M = s.num_joints();
@@ -311,20 +328,48 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
       }
     }
   }
-  const int nrows = r;
+  return sig;
+}
 
-  const bool rebuild = sig != signature_ || lp_.rows() != nrows || lp_.cols() != ncols;
-  if (rebuild) {
-    lp_.Reset(nrows, ncols);
-    signature_ = sig;
-    lp_.SetMaximize(true);
-    if (col_alpha_ >= 0) lp_.SetObjective(col_alpha_, 1.0);
+LpPoint LiftedProgram::Point() const {
+  LpPoint p;
+  p.x.resize(lp_.cols());
+  p.pi.resize(lp_.rows());
+  for (int c = 0; c < lp_.cols(); ++c) p.x[c] = lp_.col_value(c);
+  for (int i = 0; i < lp_.rows(); ++i) p.pi[i] = lp_.row_dual(i);
+  return p;
+}
+
+double LiftedProgram::Lagrangian(const GraspSystem& s, int blocks, const VectorXd* w, const VectorXd& rhat,
+                                 const LpPoint& at) {
+  Assemble(s, Mode::kMeasure, blocks);
+  const int nrows = static_cast<int>(row_lo_.size()), ncols = static_cast<int>(col_lo_.size());
+  if (at.x.size() != ncols || at.pi.size() != nrows) {
+    throw Error("LiftedProgram::Lagrangian: the system's LP has " + std::to_string(nrows) + " rows and " +
+                std::to_string(ncols) + " columns, the point " + std::to_string(at.pi.size()) + " and " +
+                std::to_string(at.x.size()));
   }
-  for (int c = 0; c < ncols; ++c) lp_.SetColBounds(c, col_lo_[c], col_hi_[c]);
-  for (int i = 0; i < nrows; ++i) lp_.SetRowBounds(i, row_lo_[i], row_hi_[i]);
-  lp_.LoadMatrix(tr_row_, tr_col_, tr_val_);
-  if (col_ray_ >= 0) lp_.SetObjective(col_ray_, 0.0);
-  return rebuild;
+  if (w != nullptr) {
+    for (int m = 0; m < D_; ++m) row_lo_[row_equilibrium_[0] + m] = row_hi_[row_equilibrium_[0] + m] = -(*w)[m];
+  }
+  // Row activities a_i . x at the fixed point, the alpha column included (rdot = alpha rhat).
+  VectorXd activity = VectorXd::Zero(nrows);
+  for (size_t k = 0; k < tr_val_.size(); ++k) activity[tr_row_[k]] += tr_val_[k] * at.x[tr_col_[k]];
+  const VectorXd alpha_column = velocity_twist_ * rhat;
+  for (int i = 0; i < alpha_column.size(); ++i) activity[row_velocity_ + i] += alpha_column[i] * at.x[col_alpha_];
+  // c . x + sum_i pi_i (b_i - a_i . x), b_i the bound the dual's sign says is active (a
+  // maximisation: pi_i > 0 at an upper bound, < 0 at a lower one). Column bounds do not depend
+  // on a system's contacts, joints' gravity torques or REFS, so their terms are constant zeros.
+  double value = at.x[col_alpha_];
+  for (int i = 0; i < nrows; ++i) {
+    const double pi = at.pi[i];
+    if (pi == 0.0) continue;
+    double b = pi > 0 ? row_hi_[i] : row_lo_[i];
+    if (!std::isfinite(b)) b = pi > 0 ? row_lo_[i] : row_hi_[i];
+    if (!std::isfinite(b)) continue;  // a free row: its dual is round-off
+    value += pi * (b - activity[i]);
+  }
+  return value;
 }
 
 void LiftedProgram::SetRefs(int block, const VectorXd& w) {

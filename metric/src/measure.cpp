@@ -145,6 +145,45 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   }
 }
 
+MeasureSensitivity MeasureWorkspace::Sensitivity(const GraspSystem& s, const MeasureOptions& options,
+                                                 const MeasureResult& result) {
+  if (result.status != LpStatus::kOptimal || result.binding_rvds < 0) {
+    throw Error(std::string("TVMMP sensitivity: the measure is ") + ToString(result.status) + ", not optimal");
+  }
+  MeasureSensitivity out;
+  out.robust = options.robust;
+  out.refs = result.binding_refs;
+  out.rvds = result.binding_rvds;
+  const int K = static_cast<int>(s.refs.size()), R = static_cast<int>(s.rvds.size());
+  if (program_.Load(s, LiftedProgram::Mode::kMeasure, options.robust ? K : 1)) {
+    ++rebuilds_;
+    bases_.assign(static_cast<size_t>(K) * R, Basis{});
+  }
+  if (!options.robust) program_.SetRefs(0, s.refs[out.refs]);
+  program_.SetDirection(s.rvds[out.rvds]);
+  const Basis& basis = bases_[static_cast<size_t>(options.robust ? 0 : out.refs) * R + out.rvds];
+  if (!basis.empty()) program_.lp().SetBasis(basis);
+  LpSolveOptions lp_options;
+  lp_options.exact = options.exact;
+  lp_options.iteration_limit = options.iteration_limit;
+  const LpOutcome o = program_.Solve(lp_options);
+  if (o.status != LpStatus::kOptimal) {
+    throw Error(std::string("TVMMP sensitivity: the binding pair's LP re-solved as ") + ToString(o.status) + ": " + o.reason);
+  }
+  out.point = program_.Point();
+  return out;
+}
+
+double MeasureWorkspace::Lagrangian(const GraspSystem& s, const MeasureSensitivity& at) {
+  const int K = static_cast<int>(s.refs.size()), R = static_cast<int>(s.rvds.size());
+  if (at.rvds < 0 || at.rvds >= R || (!at.robust && (at.refs < 0 || at.refs >= K))) {
+    throw Error("TVMMP sensitivity: pair (refs " + std::to_string(at.refs) + ", rvds " + std::to_string(at.rvds) +
+                ") is not a pair of a system with " + std::to_string(K) + " REFS and " + std::to_string(R) +
+                " RVDS vertices");
+  }
+  return scratch_.Lagrangian(s, at.robust ? K : 1, at.robust ? nullptr : &s.refs[at.refs], s.rvds[at.rvds], at.point);
+}
+
 MeasureResult MeasureWorkspace::Evaluate(const GraspSystem& system, const MeasureOptions& options) {
   MeasureResult r;
   Evaluate(system, options, &r);

@@ -20,6 +20,11 @@
 
 namespace tvmmp {
 
+/// A point of the LP: primal columns x and row duals pi (d objective / d row bound).
+struct LpPoint {
+  VectorXd x, pi;
+};
+
 class LiftedProgram {
  public:
   enum class Mode { kMeasure, kPolytope };
@@ -52,11 +57,27 @@ class LiftedProgram {
   VectorXd Twist() const;
   double Alpha() const { return lp_.col_value(col_alpha_); }
 
+  /// Primal and row duals of the last optimal Solve().
+  LpPoint Point() const;
+  /// Measure mode, sensitivity: the Lagrangian  c.x + sum_i pi_i (b_i - a_i(system) . x)  of the
+  /// LP that Load(system, kMeasure, blocks), SetRefs(0, *w) (when w is given) and
+  /// SetDirection(rhat) would pose, at the fixed point `at`; b_i is the bound of row i that the
+  /// sign of pi_i says is active. At the system whose optimum `at` is, it equals the optimum
+  /// alpha, and its derivative along a smooth change of the data (contacts, Jacobians, gravity
+  /// torques, REFS) is alpha's (the envelope theorem, where the optimal basis is unique and
+  /// stays optimal). Assembles only: the GLPK problem is not touched, so use a second program
+  /// (the structure must be the one of `at`).
+  double Lagrangian(const GraspSystem& system, int blocks, const VectorXd* w, const VectorXd& rhat,
+                    const LpPoint& at);
+
   int twist_dim() const { return D_; }
   LinearProgram& lp() { return lp_; }
 
  private:
   void AddCoef(int row, int col, double value);
+  // Builds the triplets, bounds and column layout for `system` without touching GLPK; returns
+  // the structure's signature.
+  std::vector<int> Assemble(const GraspSystem& system, Mode mode, int blocks);
 
   LinearProgram lp_;
   std::vector<int> signature_;

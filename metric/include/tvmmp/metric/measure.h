@@ -48,6 +48,13 @@ struct MeasureResult {
   int lp_count = 0;
 };
 
+/// The binding pair's LP solution, for first-order sensitivities of TVMMP (envelope theorem).
+struct MeasureSensitivity {
+  bool robust = false;
+  int refs = -1, rvds = -1;  ///< the binding pair (refs -1 in the robust variant)
+  LpPoint point;             ///< its optimal primal and row duals
+};
+
 /// Keeps the GLPK problem and its basis between the LPs of one grasp and between grasps of the
 /// same structure (Pinocchio's Model/Data split: the GraspSystem is the model, this the data).
 /// One workspace per thread.
@@ -60,8 +67,22 @@ class MeasureWorkspace {
 
   int rebuilds() const { return rebuilds_; }  ///< LP structures built from scratch so far
 
+  /// After Evaluate(system, options, &result) returned an optimal TVMMP: the binding pair's
+  /// optimal primal and dual solution (its LP re-solved from the basis kept for it). Throws Error
+  /// when `result` is not optimal.
+  MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options,
+                                 const MeasureResult& result);
+  /// The binding LP's Lagrangian at `system`, a system of the structure Sensitivity() was taken
+  /// at (the same contacts, states, joints and vertex counts; other positions, normals,
+  /// Jacobians, gravity torques or REFS). It equals that TVMMP there, and its derivative along
+  /// any smooth change of the data is d TVMMP, while the binding pair stays the minimum and its
+  /// LP's optimal basis is unique (a kink of the min over pairs, or a degenerate LP, makes it a
+  /// one-sided derivative). Costs one LP assembly and no solve: difference it for gradients.
+  double Lagrangian(const GraspSystem& system, const MeasureSensitivity& at);
+
  private:
   LiftedProgram program_;
+  LiftedProgram scratch_;  // Lagrangian(): assembled only
   int rebuilds_ = 0;
   // The optimal basis of every (REFS, RVDS) pair of the last grasp: the next grasp of the same
   // structure starts each pair from its own previous optimum.
