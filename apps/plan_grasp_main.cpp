@@ -22,7 +22,7 @@ const char* kUsage =
     "usage: plan-grasp [--object FILE] [--task NAME|FILE] [--hand NAME|FILE] [--seed N]\n"
     "                  [--out FILE] [--export-instance FILE] [--scene FILE] [--scene-png FILE]\n"
     "                  [--profile-png FILE] [--time-limit S] [--max-candidates N] [--threads N]\n"
-    "                  [--refine-evaluations N] [--simulate [K]] [--friction-safety K]\n"
+    "                  [--refine-evaluations N] [--ascent-steps N] [--simulate [K]] [--friction-safety K]\n"
     "                  [--sharp-edge-margin M] [--link-clearance C]\n"
     "       plan-grasp batch MANIFEST --out FILE [--jobs N] [--shard i/n] ...  (see batch --help)\n"
     "\n"
@@ -46,6 +46,8 @@ const char* kUsage =
     "  --max-candidates N   candidates to sample (default 1500)\n"
     "  --threads N     worker threads (default: all cores)\n"
     "  --refine-evaluations N   NLopt evaluations per start (default 60; 0: no refinement)\n"
+    "  --ascent-steps N   gradient-ascent steps of the refinement after NLopt (default 40; 0:\n"
+    "                  none)\n"
     "  --refine-starts K   refine from the best grasp and the next K-1 distinct ones (contacts\n"
     "                  more than 1 cm apart) of its batch (default 1)\n"
     "  --profile-candidates N   best-scored grasps followed along the trajectory per batch\n"
@@ -110,6 +112,7 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--max-candidates") opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--threads") opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
         else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
+        else if (a == "--ascent-steps") opt.refine.ascent_steps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
         else if (a == "--refine-starts") opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
         else if (a == "--profile-candidates") opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--approach-iterations") opt.approach.iterations = opt.approach.free_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));

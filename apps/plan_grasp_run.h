@@ -147,7 +147,8 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;
   o << "}, \"stopped_by\": " << JsonString(planner::ToString(r.stopped_by)) << "}";
   o << ", \"refinement\": {\"before\": " << JsonNumber(r.refine_before) << ", \"after\": " << JsonNumber(r.refine_after)
-    << ", \"evaluations\": " << r.refine_evaluations << ", \"starts\": " << r.refine_starts << "}";
+    << ", \"evaluations\": " << r.refine_evaluations << ", \"gradients\": " << r.refine_gradients
+    << ", \"starts\": " << r.refine_starts << "}";
   if (simulations) {
     // plan-grasp --simulate: the returned grasp's simulation, and every grasp simulated.
     o << ", \"simulation\": "

@@ -150,10 +150,20 @@ MeasureSensitivity MeasureWorkspace::Sensitivity(const GraspSystem& s, const Mea
   if (result.status != LpStatus::kOptimal || result.binding_rvds < 0) {
     throw Error(std::string("TVMMP sensitivity: the measure is ") + ToString(result.status) + ", not optimal");
   }
+  return Sensitivity(s, options, result.binding_refs, result.binding_rvds);
+}
+
+MeasureSensitivity MeasureWorkspace::Sensitivity(const GraspSystem& s, const MeasureOptions& options, int refs,
+                                                 int rvds) {
   MeasureSensitivity out;
   out.robust = options.robust;
-  out.refs = result.binding_refs;
-  out.rvds = result.binding_rvds;
+  out.refs = options.robust ? -1 : refs;
+  out.rvds = rvds;
+  if (rvds < 0 || rvds >= static_cast<int>(s.rvds.size()) ||
+      (!options.robust && (refs < 0 || refs >= static_cast<int>(s.refs.size())))) {
+    throw Error("TVMMP sensitivity: (refs " + std::to_string(refs) + ", rvds " + std::to_string(rvds) +
+                ") is not a pair of the system");
+  }
   const int K = static_cast<int>(s.refs.size()), R = static_cast<int>(s.rvds.size());
   if (program_.Load(s, LiftedProgram::Mode::kMeasure, options.robust ? K : 1)) {
     ++rebuilds_;
@@ -168,7 +178,7 @@ MeasureSensitivity MeasureWorkspace::Sensitivity(const GraspSystem& s, const Mea
   lp_options.iteration_limit = options.iteration_limit;
   const LpOutcome o = program_.Solve(lp_options);
   if (o.status != LpStatus::kOptimal) {
-    throw Error(std::string("TVMMP sensitivity: the binding pair's LP re-solved as ") + ToString(o.status) + ": " + o.reason);
+    throw Error(std::string("TVMMP sensitivity: the pair's LP re-solved as ") + ToString(o.status) + ": " + o.reason);
   }
   out.point = program_.Point();
   return out;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tvmmp/error.h"
 #include "tvmmp/geometry/grasp_builder.h"
 
 namespace tvmmp::planner {
@@ -19,7 +20,7 @@ Evaluator::Evaluator(const GraspProblem& p)
 
 // IK putting every fingertip sphere on its contact (world), from q0.
 geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                         const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0) const {
+                         const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0, double tolerance) const {
   std::vector<geometry::IkTarget> targets;
   for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
     const geometry::Finger& fi = p_.hand.fingers[f];
@@ -31,7 +32,9 @@ geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::ve
     t.offset = fi.tip_radius;
     targets.push_back(t);
   }
-  return geometry::SolveIk(p_.hand, base, targets, q0, IkOpts());
+  geometry::IkOptions o = IkOpts();
+  if (tolerance > 0) o.position_tolerance = tolerance;
+  return geometry::SolveIk(p_.hand, base, targets, q0, o);
 }
 
 // IK of one fingertip sphere onto a contact (world), from q0.
@@ -207,5 +210,82 @@ LocalContact Evaluator::Moved(int f, const LocalContact& c, double a, double b) 
   return {sc.point, sc.normal};
 }
 
+// The systems at waypoints ks with the hand closed on `contacts`, every waypoint's IK from the
+// previous one's joints (Profile()'s chain; waypoint 0 too, since the contacts moved).
+bool Evaluator::SystemsAt(const Candidate& c, const std::vector<LocalContact>& contacts, const std::vector<int>& ks,
+                          double tolerance, std::vector<GraspSystem>* out) const {
+  const int steps = p_.task.steps;
+  out->clear();
+  Eigen::VectorXd q = c.q;
+  std::vector<Eigen::Vector3d> points(contacts.size()), inward(contacts.size());
+  size_t next = 0;
+  for (int j = 0; next < ks.size(); ++j) {
+    const double s = steps == 0 ? 0.0 : static_cast<double>(j) / steps;
+    const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, s);
+    const Eigen::Isometry3d base = p_.free_hand ? Eigen::Isometry3d(T * p_.start.inverse() * c.base) : c.base;
+    for (size_t f = 0; f < contacts.size(); ++f) {
+      points[f] = T * contacts[f].point;
+      inward[f] = -(T.linear() * contacts[f].outward);
+    }
+    const geometry::IkResult ik = Touch(base, points, inward, q, tolerance);
+    if (!ik.reached) return false;
+    q = ik.q;
+    for (; next < ks.size() && ks[next] == j; ++next) out->push_back(System(q, base, T, contacts, j == 0));
+  }
+  return true;
+}
+
+bool Evaluator::Gradients(const Candidate& c, const std::vector<ProfilePoint>& profile, double band,
+                          std::vector<Eigen::VectorXd>* pieces) {
+  if (profile.empty()) throw Error("TVMMP gradient: the grasp has no profile");
+  size_t lowest = 0;
+  for (size_t k = 1; k < profile.size(); ++k) {
+    if (profile[k].tvmmp < profile[lowest].tvmmp) lowest = k;
+  }
+  const double cut = profile[lowest].tvmmp * (1.0 + band);
+  // The pieces: (waypoint, sensitivity of an optimal pair within the band), the binding pair of
+  // the lowest waypoint first.
+  std::vector<int> waypoints;  // ascending, distinct
+  std::vector<std::pair<int, MeasureSensitivity>> at;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t w = 0; w < profile.size(); ++w) {
+      if ((pass == 0) != (w == lowest) || profile[w].tvmmp > cut) continue;
+      const ProfilePoint& pt = profile[w];
+      const GraspSystem central = System(pt.q, pt.base, pt.object_pose, c.contacts, w == 0);
+      measure_.Evaluate(central, {}, &result_);
+      if (result_.status != LpStatus::kOptimal) {
+        throw Error("TVMMP gradient: waypoint " + std::to_string(w) + " is not optimal: " + result_.reason);
+      }
+      const int binding = result_.binding_refs * 100000 + result_.binding_rvds;
+      at.emplace_back(static_cast<int>(w), measure_.Sensitivity(central, {}, result_));
+      const std::vector<PairResult> pairs = result_.pairs;
+      for (const PairResult& pr : pairs) {
+        if (pr.status != LpStatus::kOptimal || pr.alpha > cut || pr.refs * 100000 + pr.rvds == binding) continue;
+        at.emplace_back(static_cast<int>(w), measure_.Sensitivity(central, {}, pr.refs, pr.rvds));
+      }
+      waypoints.push_back(static_cast<int>(w));
+    }
+  }
+  std::sort(waypoints.begin(), waypoints.end());
+  // Central differences of the Lagrangians over the data: h well inside a mesh face or an edge's
+  // rounding, the IK 1e6 times tighter than h so its residual is below the differences' noise.
+  constexpr double kStep = 1e-5, kTolerance = 1e-11;
+  const int F = static_cast<int>(c.contacts.size());
+  pieces->assign(at.size(), Eigen::VectorXd::Zero(2 * F));
+  std::vector<GraspSystem> systems;
+  for (int i = 0; i < 2 * F; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      const double h = k == 0 ? kStep : -kStep;
+      std::vector<LocalContact> contacts = c.contacts;
+      contacts[i / 2] = Moved(i / 2, c.contacts[i / 2], i % 2 == 0 ? h : 0.0, i % 2 == 1 ? h : 0.0);
+      if (!SystemsAt(c, contacts, waypoints, kTolerance, &systems)) return false;
+      for (size_t n = 0; n < at.size(); ++n) {
+        const size_t slot = std::lower_bound(waypoints.begin(), waypoints.end(), at[n].first) - waypoints.begin();
+        (*pieces)[n][i] += measure_.Lagrangian(systems[slot], at[n].second) * (h > 0 ? 1.0 : -1.0) / (2 * kStep);
+      }
+    }
+  }
+  return true;
+}
 
 }  // namespace tvmmp::planner

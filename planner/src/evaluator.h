@@ -21,8 +21,10 @@ class Evaluator {
   Scene& scene() { return scene_; }
 
   // IK putting every fingertip sphere on its contact (world), from q0.
+  // `tolerance` > 0 replaces the IK's position tolerance [m].
   geometry::IkResult Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                           const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0) const;
+                           const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0,
+                           double tolerance = 0.0) const;
   // IK of finger f's tip sphere onto a contact (world), from q0: the finger's own joints only.
   geometry::IkResult TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
                               const Eigen::VectorXd& q0) const;
@@ -49,6 +51,25 @@ class Evaluator {
   // Finger f's contact moved by (a, b) [m] in its tangent plane: the physical contact of the tip
   // sphere with its centre moved so (object frame).
   LocalContact Moved(int f, const LocalContact& c, double a, double b) const;
+
+  // The grasp systems at waypoints `ks` (ascending) of the trajectory with the hand closed on
+  // `contacts` (object frame) starting from c's joints: IK to `tolerance` at every waypoint up to
+  // the last, each from the previous one's joints, as Profile() follows them. False when an IK
+  // fails.
+  bool SystemsAt(const Candidate& c, const std::vector<LocalContact>& contacts, const std::vector<int>& ks,
+                 double tolerance, std::vector<GraspSystem>* out) const;
+  // Gradients of the pieces of c's minimum TVMMP along the trajectory (`profile`, from
+  // Profile(c)) with respect to its contact offsets: 2 per finger [1/m], finger f's contact moved
+  // by (x[2f], x[2f + 1]) as Moved() does. A piece is an optimal (REFS, RVDS) pair at a waypoint
+  // whose alpha is within a factor (1 + band) of the minimum; the first is the binding pair of
+  // the lowest waypoint, whose gradient is the minimum's where nothing else is tied (elsewhere
+  // the pieces' convex hull is the band's subdifferential). Each is its LP's Lagrangian
+  // (envelope theorem, tvmmp::MeasureWorkspace::Lagrangian) differenced centrally over the data,
+  // which follow the offsets through the surface, the hand's IK along the trajectory, its
+  // Jacobians and gravity torques: no LP is re-solved. False when an IK of the differences fails
+  // (the grasp is at the edge of the hand's reach).
+  bool Gradients(const Candidate& c, const std::vector<ProfilePoint>& profile, double band,
+                 std::vector<Eigen::VectorXd>* pieces);
 
  private:
   const GraspProblem& p_;

@@ -89,6 +89,7 @@ bool RefineOptions::IsValid(std::string* why) const {
   c.Positive("step", step);
   c.AtLeast("starts", starts, 1);
   c.NonNegative("distinct", distinct);
+  c.AtLeast("ascent_steps", ascent_steps, 0);
   return c.Done(why);
 }
 

@@ -111,6 +111,7 @@ void RefineSelected(const GraspProblem& p, ApproachPlanner* approach, RunClock* 
     if (clock->OutOfTime()) break;
     refined.push_back(Refine(ev, s, *clock));
     r->refine_evaluations += refined.back().evaluations;
+    r->refine_gradients += refined.back().gradients;
     ++r->refine_starts;
   }
   std::stable_sort(refined.begin(), refined.end(), [](const Refinement& a, const Refinement& b) { return SortKey(a.after) > SortKey(b.after); });

@@ -1,5 +1,6 @@
 #include "refiner.h"
 
+#include <algorithm>
 #include <exception>
 #include <vector>
 
@@ -39,6 +40,9 @@ double Evaluate(Evaluator& ev, const Candidate& start, const std::vector<double>
 
 // One BOBYQA run from `start`, its evaluations and best grasp recorded into *out.
 void RefineRound(Evaluator& ev, const Followed& start, const RunClock& clock, Refinement* out);
+// Gradient ascent from out->best on the surface: a step along the gradient re-centred at every
+// iterate (Moved() is the retraction), its length halved until the minimum TVMMP rises.
+void Ascend(Evaluator& ev, const RunClock& clock, Refinement* out);
 
 }  // namespace
 
@@ -54,6 +58,8 @@ Refinement Refine(Evaluator& ev, const Followed& start, const RunClock& clock) {
     RefineRound(ev, from, clock, &r);
     if (!(r.after > was * (1.0 + 1e-6))) break;
   }
+  r.after_bobyqa = r.after;
+  if (o.ascent_steps > 0) Ascend(ev, clock, &r);
   return r;
 }
 
@@ -102,6 +108,58 @@ void RefineRound(Evaluator& ev, const Followed& start, const RunClock& clock, Re
     // NLopt's roundoff or forced stops (the time limit): keep the best point seen.
   }
   if (data.error) std::rethrow_exception(data.error);
+}
+
+// The element of least norm of the convex hull of `g` (Frank-Wolfe with exact line search):
+// the steepest ascent direction of the minimum of the pieces whose gradients they are.
+Eigen::VectorXd LeastNormInHull(const std::vector<Eigen::VectorXd>& g) {
+  Eigen::VectorXd x = g[0];
+  for (int it = 0; it < 200 && g.size() > 1; ++it) {
+    size_t best = 0;
+    for (size_t i = 1; i < g.size(); ++i) {
+      if (g[i].dot(x) < g[best].dot(x)) best = i;
+    }
+    const Eigen::VectorXd d = g[best] - x;
+    const double dd = d.squaredNorm();
+    if (dd <= 0.0 || -x.dot(d) <= 1e-12 * x.squaredNorm()) break;  // x is the least-norm point
+    x += std::clamp(-x.dot(d) / dd, 0.0, 1.0) * d;
+  }
+  return x;
+}
+
+void Ascend(Evaluator& ev, const RunClock& clock, Refinement* out) {
+  const RefineOptions& o = ev.problem().options.refine;
+  Refinement& r = *out;
+  const double longest = 2 * o.step, shortest = 1e-4;
+  double length = o.step;
+  std::vector<Eigen::VectorXd> pieces;
+  for (int k = 0; k < o.ascent_steps && !clock.OutOfTime(); ++k) {
+    bool rose = false;
+    // The pieces within 2 % of the minimum first (a direction raising every one of them goes
+    // furthest), then the ties within 0.5 %, then the binding piece alone.
+    for (double band : {0.02, 0.005, 0.0}) {
+      if (rose || clock.OutOfTime()) break;
+      if (!ev.Gradients(r.best.grasp, r.best.profile, band, &pieces)) return;
+      ++r.gradients;
+      const Eigen::VectorXd g = band > 0 ? LeastNormInHull(pieces) : pieces[0];
+      if (!(g.norm() > 0)) continue;  // stationary with these pieces
+      const Eigen::VectorXd d = g.normalized();
+      for (double len = length; len >= shortest && !clock.OutOfTime(); len *= 0.5) {
+        const Eigen::VectorXd x = len * d;
+        Followed trial;
+        ++r.evaluations;
+        const double v = Evaluate(ev, r.best.grasp, std::vector<double>(x.data(), x.data() + x.size()), &trial);
+        if (v > r.after) {
+          r.after = v;
+          r.best = trial;
+          rose = true;
+          length = std::min(2 * len, longest);
+          break;
+        }
+      }
+    }
+    if (!rose) break;  // no piece's direction rises: a local maximum, or the edge of the valid grasps
+  }
 }
 }  // namespace
 

@@ -13,11 +13,14 @@ struct Refinement {
   Followed best;         // the best grasp seen (the start when nothing better was found)
   double before = 0.0;   // the start's minimum TVMMP
   double after = 0.0;    // the best's
-  int evaluations = 0;
+  int evaluations = 0;   // objective evaluations, BOBYQA's and the line searches'
+  int gradients = 0;     // gradients taken by the ascent
+  double after_bobyqa = 0.0;  // the best's minimum TVMMP before the gradient ascent
 };
 
 // Refines `start` within +-2 RefineOptions::step per contact coordinate, at most
-// RefineOptions::evaluations objective evaluations, stopping at the run's time limit.
+// RefineOptions::evaluations objective evaluations per round, then by gradient ascent
+// (RefineOptions::ascent_steps), stopping at the run's time limit.
 Refinement Refine(Evaluator& ev, const Followed& start, const RunClock& clock);
 
 }  // namespace tvmmp::planner

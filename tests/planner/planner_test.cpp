@@ -320,6 +320,9 @@ TEST(Planner, InvalidOptionsAreErrorsNamingTheOption) {
   o.contact.friction_safety = 0.5;
   EXPECT_NE(message(o).find("contact.friction_safety = 0.5"), std::string::npos) << message(o);
   o = Small(1, 10);
+  o.refine.ascent_steps = -1;
+  EXPECT_NE(message(o).find("refine.ascent_steps = -1"), std::string::npos) << message(o);
+  o = Small(1, 10);
   o.time_limit = 0.0;
   EXPECT_NE(message(o).find("time_limit"), std::string::npos) << message(o);
   std::string why;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "candidate_sampler.h"
 #include "evaluator.h"
@@ -27,6 +28,15 @@ struct BallProblem {
     options.search.library_target = 20;
     options.threads = 2;
   }
+};
+
+// The ball problem with its placement library and one batch of sampled candidates.
+struct SampledBall {
+  BallProblem b;
+  GraspProblem p = MakeProblem(b.hand, b.ball, b.lift, b.options);
+  RunClock clock{60.0};
+  LibraryBuild lib = BuildLibrary(p, 2, clock);
+  SampleSet set = SampleCandidates(p, &lib.library, 2, clock);
 };
 
 // The planned grasp as the stages see it: contacts in the object's frame, followed along the
@@ -97,11 +107,11 @@ TEST(Refiner, FindsTheBetterGraspFromOneCentimetreAway) {
 }
 
 TEST(LocalSearch, ReturnsOnlyValidImprovementsOfItsStarts) {
-  BallProblem b;
-  const GraspProblem p = MakeProblem(b.hand, b.ball, b.lift, b.options);
-  const RunClock clock(60.0);
-  const LibraryBuild lib = BuildLibrary(p, 2, clock);
-  const SampleSet s = SampleCandidates(p, &lib.library, 2, clock);
+  SampledBall sb;
+  const GraspProblem& p = sb.p;
+  const RunClock& clock = sb.clock;
+  LibraryBuild& lib = sb.lib;
+  const SampleSet& s = sb.set;
   std::vector<const Candidate*> ranked;
   for (size_t i = 0; i < s.candidates.size(); ++i) {
     if (s.done[i] && !s.candidates[i].reject) ranked.push_back(&s.candidates[i]);
@@ -121,6 +131,63 @@ TEST(LocalSearch, ReturnsOnlyValidImprovementsOfItsStarts) {
   }
   // The same for one thread.
   EXPECT_EQ(ImproveCandidates(p, &lib.library, ranked, 1, clock).size(), improved.size());
+}
+
+// The gradient of the minimum TVMMP along the lift with respect to the contact offsets (the
+// binding LP's duals chained through the surface, IK and kinematics) against central finite
+// differences of TVMMP itself (every LP re-solved) on sampled grasps of the ball, where the
+// binding pair and the one-sided slopes do not change.
+TEST(Gradient, EqualsFiniteDifferencesOfTvmmpOnSampledGrasps) {
+  SampledBall sb;
+  const SampleSet& set = sb.set;
+  Evaluator ev(sb.p);
+  MeasureWorkspace ws;
+  int grasps = 0, compared = 0, skipped = 0;
+  double worst = 0.0;
+  for (size_t n = 0; n < set.candidates.size() && grasps < 12; ++n) {
+    const Candidate& c = set.candidates[n];
+    if (!set.done[n] || c.reject) continue;
+    std::vector<ProfilePoint> profile;
+    if (ev.Profile(c, &profile)) continue;
+    std::vector<Eigen::VectorXd> pieces;
+    if (!ev.Gradients(c, profile, 0.0, &pieces)) continue;
+    const Eigen::VectorXd& g = pieces[0];
+    ++grasps;
+    size_t w = 0;
+    for (size_t k = 1; k < profile.size(); ++k) {
+      if (profile[k].tvmmp < profile[w].tvmmp) w = k;
+    }
+    // TVMMP at the lowest waypoint with contact offset i set to t, and its binding pair.
+    auto tvmmp_at = [&](int i, double t, int* pair) {
+      std::vector<LocalContact> contacts = c.contacts;
+      contacts[i / 2] = ev.Moved(i / 2, c.contacts[i / 2], i % 2 == 0 ? t : 0.0, i % 2 == 1 ? t : 0.0);
+      std::vector<GraspSystem> s;
+      if (!ev.SystemsAt(c, contacts, {static_cast<int>(w)}, 1e-11, &s)) return std::nan("");
+      const MeasureResult r = ws.Evaluate(s[0]);
+      *pair = r.binding_refs * 1000 + r.binding_rvds;
+      return r.status == LpStatus::kOptimal ? r.tvmmp : std::nan("");
+    };
+    for (int i = 0; i < g.size(); ++i) {
+      const double h = 3e-5;
+      int p0 = 0, pp = 0, pm = 0;
+      const double f0 = tvmmp_at(i, 0.0, &p0), fp = tvmmp_at(i, h, &pp), fm = tvmmp_at(i, -h, &pm);
+      const double fd = (fp - fm) / (2 * h), forward = (fp - f0) / h, backward = (f0 - fm) / h;
+      // Slopes in TVMMP per metre: `scale` is a change of the whole TVMMP over 1 cm.
+      const double scale = f0 / 0.01;
+      if (!std::isfinite(fd) || pp != p0 || pm != p0 ||
+          std::abs(forward - backward) > 1e-2 * std::abs(fd) + 1e-5 * scale) {
+        ++skipped;  // a kink: the LP's optimal basis changes at the grasp
+        continue;
+      }
+      const double err = std::abs(g[i] - fd) / std::max(std::abs(fd), 1e-4 * scale);
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-4) << "grasp " << n << ", offset " << i << ": gradient " << g[i] << ", finite difference " << fd << " (forward " << forward << ", backward " << backward << ", f0 " << f0 << ")";
+      ++compared;
+    }
+  }
+  std::printf("%d grasps, %d derivatives compared, %d skipped, worst relative error %.3g\n", grasps, compared, skipped, worst);
+  EXPECT_GE(grasps, 5);
+  EXPECT_GE(compared, 3 * grasps);
 }
 
 }  // namespace

@@ -72,6 +72,9 @@ class MeasureWorkspace {
   /// when `result` is not optimal.
   MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options,
                                  const MeasureResult& result);
+  /// The same for any optimal pair (refs, rvds) of the last Evaluate() (refs -1 when robust):
+  /// near-binding pairs give the pieces of TVMMP's subdifferential at a kink of the minimum.
+  MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options, int refs, int rvds);
   /// The binding LP's Lagrangian at `system`, a system of the structure Sensitivity() was taken
   /// at (the same contacts, states, joints and vertex counts; other positions, normals,
   /// Jacobians, gravity torques or REFS). It equals that TVMMP there, and its derivative along

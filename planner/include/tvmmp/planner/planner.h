@@ -98,13 +98,21 @@ struct ApproachOptions {
 struct RefineOptions {
   int evaluations = 60;  ///< objective evaluations per round (0: no refinement)
   /// Rounds per start: each a new BOBYQA run in the box about the best grasp so far, while the
-  /// previous round improved (the optimum often lies beyond the first box).
-  int rounds = 3;
+  /// previous round improved. One by default: the gradient ascent goes on from it (3 rounds
+  /// without the ascent reached the same grasps of the ball in twice the time).
+  int rounds = 1;
   double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
   /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
   /// start taken by more than `distinct` (each start needs its own approach).
   int starts = 1;
   double distinct = 0.01;  ///< [m] the largest contact displacement that makes two grasps distinct
+  /// Gradient ascent after the BOBYQA rounds, at most this many steps (0: none). TVMMP's
+  /// gradient with respect to the contacts is the binding LP's duals (envelope theorem) chained
+  /// through the surface, the hand's IK and kinematics; at a kink of the minimum over
+  /// waypoints and pairs the step follows the least-norm element of the hull of the gradients
+  /// of every piece within 2 % of the minimum (then 0.5 %, then the binding piece alone), with a
+  /// backtracking line search from `step` (doubling after a success, at most 2 steps).
+  int ascent_steps = 40;
   bool IsValid(std::string* why) const;
 };
 
@@ -181,7 +189,8 @@ struct PlanResult {
   std::map<Rejection, int> rejected;  ///< by reason (ToString gives the keys)
   StopReason stopped_by = StopReason::kMaxCandidates;
   double refine_before = 0.0, refine_after = 0.0;
-  int refine_evaluations = 0;
+  int refine_evaluations = 0;          ///< objective evaluations (BOBYQA and line searches)
+  int refine_gradients = 0;            ///< TVMMP gradients taken by the ascent
   int refine_starts = 0;               ///< refinement starts made (RefineOptions::starts)
   double seconds_to_first_valid = -1.0;  ///< [s] from the start of the run (-1: none)
   /// [s] durations of the run's stages, in the order they run: setup, placements (fixed hands),
