@@ -5,10 +5,13 @@ option(BUILD_TESTING "Build the GoogleTest suite" ON)
 option(BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TVMMP_WERROR "Treat compiler warnings as errors" OFF)
 option(TVMMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TVMMP_PYTHON "Build the tvmmp Python module (pybind11; not with the sanitizers)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The static libraries are linked into the Python module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -63,6 +66,16 @@ add_subdirectory(metric)
 add_subdirectory(geometry)
 add_subdirectory(planner)
 add_subdirectory(apps)
+if(TVMMP_PYTHON AND NOT TVMMP_SANITIZE)
+  # Debian's python3 (its NumPy, pytest and matplotlib are Debian packages), not another
+  # interpreter earlier on PATH.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  add_subdirectory(apps/python)
+endif()
 
 # ---- installation: headers, static libraries, the tools, configs and meshes, and a CMake
 # package (find_package(tvmmp) -> tvmmp::metric, tvmmp::metric_io, tvmmp::geometry,

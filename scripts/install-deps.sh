@@ -20,6 +20,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   gnuplot-nox
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -90,3 +90,17 @@ add_test(NAME cli.simulate_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_si
 # End-to-end runs (the command-line tools, MuJoCo) are labelled "integration": .ci/run runs them
 # in the release build only; the sanitizer build runs every other test (the library's own).
 set_tests_properties(hands_tests cli.plan_grasp cli.plan_grasp_batch sim_tests cli.simulate_grasp PROPERTIES LABELS integration)
+
+# The Python module (apps/python): pytest on Debian's python3, against the build tree's package
+# and tools. One ctest test per file.
+if(TARGET _tvmmp)
+  foreach(suite metric planner examples)
+    add_test(NAME python_${suite}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${TVMMP_PYTHON_DIR};TVMMP_BIN=${PROJECT_BINARY_DIR}/apps;TVMMP_SOURCE=${PROJECT_SOURCE_DIR}"
+      LABELS python)
+  endforeach()
+  # Their timing comparisons (two threads against two calls in a row) need the machine to themselves.
+  set_tests_properties(python_metric python_planner PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -21,4 +21,17 @@ check "the installed plan-grasp uses the installed configs" python3 -c "
 import json; d = json.load(open('$tmp/pg.json'))
 assert d['hand_file'].startswith('$tmp/prefix/share/tvmmp/'), d['hand_file']
 "
+# The installed Python package, from the prefix, with the installed configs.
+if [ -d "$build/python/tvmmp" ]; then
+  site=$(ls -d "$tmp"/prefix/lib/python3*/dist-packages 2>/dev/null | head -1)
+  (cd "$tmp/elsewhere" && env -u TVMMP_DATA_DIR PYTHONPATH="$site" /usr/bin/python3 -c "
+import tvmmp
+assert tvmmp.__file__.startswith('$tmp/prefix/'), tvmmp.__file__
+assert tvmmp.DATA_DIR == '$tmp/prefix/share/tvmmp', tvmmp.DATA_DIR
+r = tvmmp.measure(tvmmp.load_instance(tvmmp.DATA_DIR + '/configs/instances/paper_case2_s.yaml'))
+assert r['status'] == 'optimal', r
+print('tvmmp', r['tvmmp'])
+" >"$tmp/py.out" 2>&1)
+  check "the installed Python package imports from the prefix and uses its configs" bash -c "test $? -eq 0 || { cat '$tmp/py.out'; false; }"
+fi
 exit $fail

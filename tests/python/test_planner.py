@@ -1,0 +1,78 @@
+# tvmmp.plan_grasp / evaluate_grasp against plan-grasp's JSON, their errors, and the GIL.
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import tvmmp
+from conftest import BIN, serial_and_parallel
+
+
+def without_timings(node):
+    """The JSON without what differs between two runs of the same plan: timings."""
+    if isinstance(node, dict):
+        return {k: without_timings(v) for k, v in node.items() if k not in ("timings",)}
+    if isinstance(node, list):
+        return [without_timings(x) for x in node]
+    return node
+
+
+def as_json_values(node):
+    """A plan_grasp() result back in JSON's types (arrays to lists, derived keys dropped)."""
+    if isinstance(node, dict):
+        if set(node) == {"position", "quaternion_xyzw", "matrix"}:
+            node = {"position": node["position"], "quaternion_xyzw": node["quaternion_xyzw"]}
+        return {k: as_json_values(v) for k, v in node.items() if not (k == "q" and "joint_angles" in node)}
+    if isinstance(node, np.ndarray):
+        return node.tolist()
+    if isinstance(node, list):
+        return [as_json_values(x) for x in node]
+    return node
+
+
+def test_plan_grasp_equals_the_cli_for_the_default_run(tmp_path):
+    out = tmp_path / "r.json"
+    subprocess.run([str(BIN / "plan-grasp"), "--seed", "1", "--out", str(out)], check=True, capture_output=True)
+    cli = without_timings(json.loads(out.read_text()))
+    py = tvmmp.plan_grasp(seed=1)  # the CLI's defaults: the ball mesh, lift, paper_hand
+    assert py["status"] == "ok"
+    assert isinstance(py["q"], np.ndarray) and py["q"].shape == (16,)
+    assert py["wrist_pose"]["matrix"].shape == (4, 4)
+    assert py["approach_path"].shape[1] == 16
+    assert as_json_values(without_timings(py)) == cli
+    # The planned grasp, evaluated: the same minimum TVMMP along the lift.
+    contacts = np.array([c["position"] for c in py["contacts"] if c["finger"] is not None])
+    e = tvmmp.evaluate_grasp(py["q"], contacts, base=py["wrist_pose"]["matrix"])
+    assert e["status"] == "ok", e["reason"]
+    assert e["min_tvmmp"] == pytest.approx(py["min_tvmmp"], rel=1e-3)
+
+
+def test_bad_input_raises_value_error_and_no_grasp_is_a_status():
+    with pytest.raises(ValueError, match="unknown task 'juggle'"):
+        tvmmp.plan_grasp(task="juggle")
+    with pytest.raises(ValueError, match="unknown option 'max_candidate'"):
+        tvmmp.plan_grasp(max_candidate=10)
+    with pytest.raises(ValueError, match="max_candidates"):
+        tvmmp.plan_grasp(max_candidates=-1)
+    with pytest.raises(ValueError, match="expected an integer"):
+        tvmmp.plan_grasp(max_candidates=0.5)
+    with pytest.raises(ValueError, match="seed"):
+        tvmmp.plan_grasp(seed=-1)
+    with pytest.raises(ValueError, match="contacts"):
+        tvmmp.evaluate_grasp(np.zeros(16), np.zeros((4, 2)))
+    # A task the hand cannot do within its budget: a result, not an exception.
+    r = tvmmp.plan_grasp(max_candidates=1, threads=1, seed=2)
+    assert r["status"] in ("ok", "no_grasp")
+    if r["status"] == "no_grasp":
+        assert r["reason"]
+
+
+def test_two_threads_plan_in_about_half_the_time():
+    options = dict(max_candidates=100, threads=1, seed=1, refine_evaluations=0, library_iterations=0,
+                   local_search_starts=0)
+    serial, parallel, results = serial_and_parallel(lambda: tvmmp.plan_grasp(**options))
+    a = tvmmp.plan_grasp(**options)
+    print(f"two plans: {serial:.2f} s in a row, {parallel:.2f} s in two threads")
+    assert [r["min_tvmmp"] for r in results] == [a["min_tvmmp"]] * 2  # seeded: the same plan
+    assert parallel < 0.75 * serial
