@@ -138,8 +138,12 @@ GraspSystem MakeSystem(const RowMatrix& positions, const RowMatrix& normals, con
   return s;
 }
 
-py::dict MeasureDict(const MeasureResult& r, const GraspSystem& s) {
+// The measure with the binding pair's contact forces (its LP re-solved from its basis).
+py::dict MeasureWith(MeasureWorkspace& ws, const GraspSystem& s, const MeasureOptions& o, bool forces);
+
+py::dict MeasureDict(const MeasureResult& r, const GraspSystem& s, const std::vector<VectorXd>& forces) {
   py::dict out;
+  out["forces"] = Stack(forces, s.dimension);
   out["status"] = std::string(ToString(r.status));
   out["tvmmp"] = r.tvmmp;
   out["binding_refs"] = r.binding_refs;
@@ -162,6 +166,17 @@ py::dict MeasureDict(const MeasureResult& r, const GraspSystem& s) {
   out["pair_statuses"] = statuses;
   out["distribution"] = Stack(r.distribution, s.twist_dim());
   return out;
+}
+
+py::dict MeasureWith(MeasureWorkspace& ws, const GraspSystem& s, const MeasureOptions& o, bool with_forces) {
+  MeasureResult r;
+  std::vector<VectorXd> forces;
+  {
+    py::gil_scoped_release release;
+    ws.Evaluate(s, o, &r);
+    if (with_forces && r.status == LpStatus::kOptimal) forces = ws.Sensitivity(s, o, r).forces;
+  }
+  return MeasureDict(r, s, forces);
 }
 
 py::dict PolytopeDict(const PolytopeResult& r, const GraspSystem& s) {
@@ -337,18 +352,14 @@ field for bad input.)doc");
 Keeps the GLPK problem and the simplex bases between evaluations: re-evaluating grasps of the
 same structure in a loop is several times faster than measure(). One per thread.)doc")
       .def(py::init<>())
-      .def("evaluate", [](MeasureWorkspace& ws, const GraspSystem& s, bool robust, bool exact) {
+      .def("evaluate", [](MeasureWorkspace& ws, const GraspSystem& s, bool robust, bool exact, bool forces) {
         MeasureOptions o;
         o.robust = robust;
         o.exact = exact;
-        MeasureResult r;
-        {
-          py::gil_scoped_release release;
-          ws.Evaluate(s, o, &r);
-        }
-        return MeasureDict(r, s);
-      }, py::arg("system"), py::arg("robust") = false, py::arg("exact") = false,
-      "evaluate(system, robust=False, exact=False) -> dict, as measure().")
+        return MeasureWith(ws, s, o, forces);
+      }, py::arg("system"), py::arg("robust") = false, py::arg("exact") = false, py::arg("forces") = false,
+      "evaluate(system, robust=False, exact=False, forces=False) -> dict, as measure(); the contact forces\n"
+      "only with forces=True (one more LP, from the binding pair's optimal basis).")
       .def("tvmmp", [](MeasureWorkspace& ws, const GraspSystem& s) {
         MeasureResult r;
         {
@@ -359,18 +370,14 @@ same structure in a loop is several times faster than measure(). One per thread.
       }, py::arg("system"), "tvmmp(system) -> float: TVMMP alone (NaN unless optimal), the cheapest call.")
       .def_property_readonly("rebuilds", &MeasureWorkspace::rebuilds, "LP structures built from scratch so far");
 
-  m.def("measure", [](const GraspSystem& s, bool robust, bool exact) {
+  m.def("measure", [](const GraspSystem& s, bool robust, bool exact, bool forces) {
     MeasureOptions o;
     o.robust = robust;
     o.exact = exact;
-    MeasureResult r;
-    {
-      py::gil_scoped_release release;
-      r = ComputeTvmmp(s, o);
-    }
-    return MeasureDict(r, s);
-  }, py::arg("system"), py::arg("robust") = false, py::arg("exact") = false, R"doc(
-measure(system, robust=False, exact=False) -> dict
+    MeasureWorkspace ws;
+    return MeasureWith(ws, s, o, forces);
+  }, py::arg("system"), py::arg("robust") = false, py::arg("exact") = false, py::arg("forces") = true, R"doc(
+measure(system, robust=False, exact=False, forces=True) -> dict
 
 TVMMP (eqs. (27)-(29)): alpha_kl = max alpha with rdot = alpha rhat_l while holding w_k, and
 TVMMP = min over pairs [m/s or rad/s, as the RVDS]. Keys:
@@ -380,6 +387,9 @@ TVMMP = min over pairs [m/s or rad/s, as the RVDS]. Keys:
   binding_refs, binding_rvds   the pair reaching the minimum (-1 when none)
   pairs (P, 2) int, alphas (P,), pair_statuses   every (REFS, RVDS) pair solved
   distribution  (R, D) Remark 4: (min_k alpha_kl) rhat_l
+  forces        (n, d) contact forces on the object [N] at the binding pair's optimum (F: f_i;
+                N, S: lambda_i along their force direction; D: 0); one optimal distribution of
+                possibly many; (0, d) unless optimal or with forces=False
   reason, failed_refs, robust, lp_count
 robust=True: one shared joint motion for every REFS vertex (never larger). exact=True confirms
 every LP with GLPK's exact simplex. Raises ValueError when no RVDS vertex is non-zero.)doc");

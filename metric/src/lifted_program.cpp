@@ -119,6 +119,11 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
   }
   const int col_force0 = col;
   col += blocks * nf;
+  col_force0_ = col_force0;
+  forces_per_block_ = nf;
+  force_offset_ = force_offset;
+  force_size_.resize(nc);
+  for (int i = 0; i < nc; ++i) force_size_[i] = ForceSize(s.contacts[i], d);
   const int ncols = col;
 
   col_lo_.assign(ncols, -kInf);
@@ -163,6 +168,7 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
     }
     if (n_slip > 0) phat.normalize();
   }
+  force_direction_ = u;
 
   tr_row_.clear();
   tr_col_.clear();
@@ -338,6 +344,22 @@ LpPoint LiftedProgram::Point() const {
   for (int c = 0; c < lp_.cols(); ++c) p.x[c] = lp_.col_value(c);
   for (int i = 0; i < lp_.rows(); ++i) p.pi[i] = lp_.row_dual(i);
   return p;
+}
+
+std::vector<VectorXd> LiftedProgram::ContactForces(int block) const {
+  std::vector<VectorXd> f;
+  const int d = D_ == 6 ? 3 : 2;
+  for (size_t i = 0; i < force_size_.size(); ++i) {
+    const int c0 = col_force0_ + block * forces_per_block_ + force_offset_[i];
+    VectorXd v = VectorXd::Zero(d);
+    if (force_size_[i] == d) {
+      for (int k = 0; k < d; ++k) v[k] = lp_.col_value(c0 + k);
+    } else if (force_size_[i] == 1) {
+      v = lp_.col_value(c0) * force_direction_[i];
+    }
+    f.push_back(v);
+  }
+  return f;
 }
 
 double LiftedProgram::Lagrangian(const GraspSystem& s, int blocks, const VectorXd* w, const VectorXd& rhat,

@@ -181,6 +181,7 @@ MeasureSensitivity MeasureWorkspace::Sensitivity(const GraspSystem& s, const Mea
     throw Error(std::string("TVMMP sensitivity: the pair's LP re-solved as ") + ToString(o.status) + ": " + o.reason);
   }
   out.point = program_.Point();
+  out.forces = program_.ContactForces(0);
   return out;
 }
 

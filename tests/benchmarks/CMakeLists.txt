@@ -1,6 +1,7 @@
 add_executable(measure_benchmark measure_benchmark.cpp)
 target_include_directories(measure_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(measure_benchmark PRIVATE tvmmp::metric benchmark::benchmark tvmmp_warnings)
+target_link_libraries(measure_benchmark PRIVATE tvmmp::metric tvmmp::metric_io benchmark::benchmark tvmmp_warnings)
+target_compile_definitions(measure_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(polytope_benchmark polytope_benchmark.cpp)
 target_include_directories(polytope_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)

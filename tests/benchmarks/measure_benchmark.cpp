@@ -7,6 +7,7 @@
 #include <random>
 
 #include "support/paper_hand.h"
+#include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/measure.h"
 
 namespace {
@@ -82,5 +83,18 @@ void BM_MeasureWarmRobust(benchmark::State& state) {
 BENCHMARK(BM_MeasureWarmRobust)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+// The shipped instance of the Case 2 grasp evaluated again and again on one workspace: the
+// C++ side of tests/benchmarks/python_overhead.py (the same call from Python).
+void BM_MeasureWarmInstance(benchmark::State& state) {
+  const GraspSystem s = LoadInstance(std::string(TVMMP_SOURCE_DIR) + "/configs/instances/paper_case2_s.yaml");
+  MeasureWorkspace ws;
+  MeasureResult r;
+  for (auto _ : state) {
+    ws.Evaluate(s, {}, &r);
+    if (!Check(state, r)) break;
+  }
+}
+BENCHMARK(BM_MeasureWarmInstance)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

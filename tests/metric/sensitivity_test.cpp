@@ -177,6 +177,33 @@ TEST(Sensitivity, ASignFlippedDualIsCaught) {
   EXPECT_GE(wrong, tried / 2);
 }
 
+TEST(Sensitivity, ContactForcesHoldTheBindingRefsVertex) {
+  // eq. (19) at the binding pair's optimum: sum_i G_i f_i = -w_k; F-point forces in the cone.
+  std::mt19937 rng(17);
+  MeasureWorkspace ws;
+  int checked = 0;
+  for (int n = 0; n < 20; ++n) {
+    RandomGraspOptions o;
+    o.fingers = 3 + n % 2;
+    const GraspSystem s = RandomSpatialGrasp(rng, o);
+    const MeasureResult r = ws.Evaluate(s);
+    if (r.status != LpStatus::kOptimal) continue;
+    const MeasureSensitivity at = ws.Sensitivity(s, {}, r);
+    ASSERT_EQ(at.forces.size(), s.contacts.size());
+    VectorXd w = s.refs[at.refs];
+    for (size_t i = 0; i < s.contacts.size(); ++i) {
+      const Contact& c = s.contacts[i];
+      w += GraspBlock(c.position, s.object_origin) * at.forces[i];
+      const double normal = at.forces[i].dot(c.normal);
+      EXPECT_GE(normal, -1e-9);
+      EXPECT_LE((at.forces[i] - normal * c.normal).norm(), c.mu * normal * 1.0 / std::cos(M_PI / s.friction_cone_sides) + 1e-9);
+    }
+    EXPECT_LT(w.norm(), 1e-9) << "instance " << n;
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+}
+
 TEST(Sensitivity, RefusesANonOptimalMeasure) {
   std::mt19937 rng(5);
   GraspSystem s = RandomSpatialGrasp(rng);

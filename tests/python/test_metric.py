@@ -106,7 +106,6 @@ def test_polytope_equals_the_cli():
 
 
 def test_bad_input_raises_value_error_with_the_message():
-    rng = np.random.default_rng(1)
     good = dict(positions=np.array([[0.05, 0, 0.1], [-0.05, 0, 0.1]]), normals=np.array([[-1.0, 0, 0], [1.0, 0, 0]]),
                 jacobians=[np.eye(3, 6), np.eye(3, 6, 3)], states=["F", "F"], mu=0.5,
                 ranges=[np.array([[0, 0], [1.0, 0], [1.0, 20.0], [0, 25.0]])], refs=np.array([[0, 0, -1.0, 0, 0, 0]]),
@@ -159,3 +158,26 @@ def test_long_calls_release_the_gil():
     serial, parallel, _ = serial_and_parallel(lambda: tvmmp.polytope(s, tolerance=1e-4))
     print(f"two polytopes: {serial:.3f} s in a row, {parallel:.3f} s in two threads")
     assert parallel < 0.8 * serial
+
+
+def test_forces_hold_the_load_and_results_have_attributes():
+    rng = np.random.default_rng(8)
+    checked = 0
+    for _ in range(10):
+        s = random_system(rng, fingers=4)
+        r = tvmmp.measure(s)
+        assert r.status == r["status"]
+        if r.status != "optimal":
+            assert r.forces.shape == (0, 3)
+            continue
+        assert r.forces.shape == (4, 3)
+        origin = np.array(s.to_yaml().split("object_origin: [")[1].split("]")[0].split(","), dtype=float)
+        w = s.refs[r.binding_refs].copy()
+        for p, f in zip(s.positions, r.forces):
+            w[:3] += f
+            w[3:] += np.cross(p - origin, f)
+        assert np.abs(w).max() < 1e-9  # eq. (19): sum_i G_i f_i = -w_k
+        checked += 1
+    assert checked >= 5
+    with pytest.raises(AttributeError):
+        tvmmp.measure(s).no_such_key

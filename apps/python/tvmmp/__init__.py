@@ -20,12 +20,45 @@ import numpy as _np
 from ._tvmmp import (  # noqa: F401
     GraspSystem,
     Hand,
-    MeasureWorkspace,
     load_instance,
-    measure,
-    polytope,
 )
 from . import _tvmmp
+
+
+class Result(dict):
+    """A result: a dict whose keys are also attributes (r["tvmmp"] or r.tvmmp)."""
+
+    def __getattr__(self, key):
+        try:
+            return self[key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+    def __dir__(self):
+        return list(self.keys()) + list(super().__dir__())
+
+
+def measure(system, robust=False, exact=False, forces=True):
+    return Result(_tvmmp.measure(system, robust=robust, exact=exact, forces=forces))
+
+
+measure.__doc__ = _tvmmp.measure.__doc__
+
+
+def polytope(system, tolerance=1e-4, volume=True):
+    return Result(_tvmmp.polytope(system, tolerance=tolerance, volume=volume))
+
+
+polytope.__doc__ = _tvmmp.polytope.__doc__
+
+
+class MeasureWorkspace(_tvmmp.MeasureWorkspace):
+    __doc__ = _tvmmp.MeasureWorkspace.__doc__
+
+    def evaluate(self, system, robust=False, exact=False, forces=False):
+        return Result(super().evaluate(system, robust=robust, exact=exact, forces=forces))
+
+    evaluate.__doc__ = _tvmmp.MeasureWorkspace.evaluate.__doc__
 
 
 def _data_dir():
@@ -45,7 +78,7 @@ def _data_dir():
 
 DATA_DIR = _data_dir()
 
-__all__ = ["GraspSystem", "Hand", "MeasureWorkspace", "load_instance", "measure", "polytope",
+__all__ = ["GraspSystem", "Hand", "MeasureWorkspace", "Result", "load_instance", "measure", "polytope",
            "plan_grasp", "evaluate_grasp", "DATA_DIR"]
 
 _POSE_KEYS = ("object_pose", "wrist_pose")
@@ -113,7 +146,7 @@ def plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=Non
     data = data_dir or DATA_DIR
     text = _tvmmp._plan_grasp_json(str(object or _os.path.join(data, "meshes", "ball.obj")), str(task), str(hand), seed,
                                    data, options)
-    return _arrays(_json.loads(text))
+    return Result(_arrays(_json.loads(text)))
 
 
 def evaluate_grasp(q, contacts, object=None, task="lift", hand="paper_hand", base=None, data_dir=None, **options):
@@ -130,4 +163,4 @@ def evaluate_grasp(q, contacts, object=None, task="lift", hand="paper_hand", bas
     data = data_dir or DATA_DIR
     text = _tvmmp._evaluate_grasp_json(str(object or _os.path.join(data, "meshes", "ball.obj")), str(task), str(hand), q,
                                        base, contacts, data, options)
-    return _arrays(_json.loads(text))
+    return Result(_arrays(_json.loads(text)))

@@ -59,6 +59,10 @@ class LiftedProgram {
 
   /// Primal and row duals of the last optimal Solve().
   LpPoint Point() const;
+  /// Measure mode: the contact forces f_i on the object [N] of REFS block b in the last optimal
+  /// Solve(), one d-vector per contact of the loaded system (F: f_i; N and S: lambda_i times
+  /// their force direction; D: zero).
+  std::vector<VectorXd> ContactForces(int block = 0) const;
   /// Measure mode, sensitivity: the Lagrangian  c.x + sum_i pi_i (b_i - a_i(system) . x)  of the
   /// LP that Load(system, kMeasure, blocks), SetRefs(0, *w) (when w is given) and
   /// SetDirection(rhat) would pose, at the fixed point `at`; b_i is the bound of row i that the
@@ -90,6 +94,11 @@ class LiftedProgram {
   MatrixXd velocity_twist_;  // their rdot coefficients, -H G^T (one row per velocity row)
   VectorXd direction_;       // measure mode: the current rhat
   std::vector<int> row_equilibrium_;  // first equilibrium row per block
+  // Force columns: the first of block 0, per-block stride, each contact's offset, its size (d,
+  // 1 or 0) and, for N and S points, its force direction.
+  int col_force0_ = 0, forces_per_block_ = 0;
+  std::vector<int> force_offset_, force_size_;
+  std::vector<VectorXd> force_direction_;
   // Triplet scratch, reused between loads.
   std::vector<int> tr_row_, tr_col_;
   std::vector<double> tr_val_;

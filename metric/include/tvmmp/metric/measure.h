@@ -53,6 +53,10 @@ struct MeasureSensitivity {
   bool robust = false;
   int refs = -1, rvds = -1;  ///< the binding pair (refs -1 in the robust variant)
   LpPoint point;             ///< its optimal primal and row duals
+  /// The contact forces on the object at that optimum [N], one d-vector per contact (F: f_i;
+  /// N, S: lambda_i times the force direction; D and environment points as solved), for the
+  /// pair's REFS vertex (robust: the first REFS block). One optimal distribution of possibly many.
+  std::vector<VectorXd> forces;
 };
 
 /// Keeps the GLPK problem and its basis between the LPs of one grasp and between grasps of the
