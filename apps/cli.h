@@ -2,6 +2,9 @@
 // stderr, nothing on stdout; internal error: exit 1) and one option loop.
 #pragma once
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdint>
 
@@ -63,6 +66,136 @@ inline std::vector<std::string> ParseOptions(const std::vector<std::string>& arg
   }
   return positional;
 }
+
+/// Where an output path writes. An existing symlink is followed to its final target (the link
+/// stays a link); a character device, FIFO or socket (`/dev/null`, `/dev/stdout`, a pipe) is
+/// written straight through, never replaced; anything else gets a temporary file beside it and
+/// an atomic rename.
+struct OutputTarget {
+  std::filesystem::path path;  ///< the file written (the symlink's target)
+  bool direct = false;         ///< a device or pipe: write into it, no temporary file
+};
+
+inline OutputTarget ResolveOutput(const std::string& target) {
+  namespace fs = std::filesystem;
+  OutputTarget t;
+  t.path = target;
+  std::error_code ec;
+  // A device or pipe, also through links (/dev/stdout -> /proc/self/fd/1 -> pipe:[...]): written
+  // through the path as given.
+  const fs::file_status through = fs::status(t.path, ec);
+  if (fs::is_character_file(through) || fs::is_fifo(through) || fs::is_socket(through) || fs::is_block_file(through)) {
+    t.direct = true;
+    return t;
+  }
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(t.path, ec)); ++hops) {
+    if (hops == 40) throw Error(target + ": too many levels of symbolic links");
+    const fs::path next = fs::read_symlink(t.path, ec);
+    if (ec) throw Error(target + ": cannot read the symbolic link: " + ec.message());
+    t.path = next.is_absolute() ? next : t.path.parent_path() / next;
+  }
+  if (fs::is_directory(fs::status(t.path, ec))) throw Error(target + ": is a directory, not a file to write");
+  return t;
+}
+
+/// Error when an output (option, path) is the same file as an input or as another output: by
+/// identity (device and inode, so another spelling, a hard link or a symlink is caught too),
+/// for outputs that exist; by their resolved paths otherwise. Devices and pipes may repeat.
+inline void RefuseOverlaps(const std::string& tool, const std::vector<std::pair<std::string, std::string>>& outputs,
+                           const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].second.empty() || outputs[i].second == "-") continue;
+    const OutputTarget t = ResolveOutput(outputs[i].second);
+    if (t.direct) continue;
+    for (const std::string& in : inputs) {
+      if (!in.empty() && fs::exists(t.path, ec) && fs::equivalent(t.path, in, ec)) {
+        throw Error(tool + ": " + outputs[i].first + " " + outputs[i].second + " is the input file " + in +
+                    "; refusing to overwrite an input");
+      }
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (outputs[j].second.empty() || outputs[j].second == "-") continue;
+      const OutputTarget u = ResolveOutput(outputs[j].second);
+      const bool same = fs::exists(t.path, ec) && fs::exists(u.path, ec)
+                            ? fs::equivalent(t.path, u.path, ec)
+                            : fs::weakly_canonical(fs::absolute(t.path), ec) == fs::weakly_canonical(fs::absolute(u.path), ec);
+      if (same) {
+        throw Error(tool + ": " + outputs[j].first + " and " + outputs[i].first + " name the same file (" + outputs[i].second +
+                    "); give each output its own path");
+      }
+    }
+  }
+}
+
+/// Output files that appear together or not at all: each is written to a temporary path beside
+/// its target (same extension), and Commit() renames them all; whatever was not committed is
+/// removed when this goes out of scope.
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles() {
+    for (const auto& f : files_) {
+      std::error_code ec;
+      std::filesystem::remove_all(f.first, ec);
+    }
+  }
+  /// Files that must never be written (the run's inputs).
+  void Protect(const std::string& input) { inputs_.push_back(input); }
+  /// A path to write `target` to: a temporary file beside it (beside a symlink's final target),
+  /// or the target itself for a device or pipe (ResolveOutput). Error when the target is a
+  /// protected input or was staged already.
+  std::string Stage(const std::string& target) {
+    staged_.emplace_back("output", target);
+    RefuseOverlaps("output", staged_, inputs_);
+    const OutputTarget out = ResolveOutput(target);
+    const std::filesystem::path& t = out.path;
+    // A device or pipe is written into at Commit(), from a temporary file elsewhere (the
+    // writers may rename their own temporary files, which must never replace a device).
+    const std::filesystem::path dir = out.direct ? std::filesystem::temp_directory_path() : t.parent_path();
+    const std::filesystem::path tmp =
+        dir / ("." + t.filename().string() + ".part" + std::to_string(::getpid()) + "_" + std::to_string(files_.size()) + t.extension().string());
+    files_.emplace_back(tmp.string(), t.string());
+    direct_.push_back(out.direct);
+    return tmp.string();
+  }
+  /// Moves every staged file into place, each flushed to the disk first.
+  void Commit() {
+    for (size_t i = 0; i < files_.size(); ++i) {
+      const auto& f = files_[i];
+      if (direct_[i]) {
+        std::ifstream in(f.first, std::ios::binary);
+        std::ofstream dev(f.second, std::ios::binary);
+        dev << in.rdbuf();
+        if (!dev.flush()) throw Error(f.second + ": cannot write");
+        continue;
+      }
+      const int fd = ::open(f.first.c_str(), O_RDONLY);
+      if (fd >= 0) {
+        ::fsync(fd);
+        ::close(fd);
+      }
+      std::error_code ec;
+      std::filesystem::rename(f.first, f.second, ec);
+      if (ec) throw Error(f.second + ": cannot move into place: " + ec.message());
+    }
+    for (size_t i = 0; i < files_.size(); ++i) {
+      std::error_code ec;
+      if (direct_[i]) std::filesystem::remove(files_[i].first, ec);
+    }
+    files_.clear();
+    direct_.clear();
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, target)
+  std::vector<bool> direct_;  // per staged file: a device or pipe
+  std::vector<std::pair<std::string, std::string>> staged_;  // ("output", target) as given
+  std::vector<std::string> inputs_;
+};
 
 /// Writes `text` to `path`; Error "<path>: cannot write" when it cannot.
 inline void WriteTextFile(const std::filesystem::path& path, const std::string& text) {

@@ -1,5 +1,7 @@
 #include "plan_grasp_batch.h"
 
+#include <sys/file.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -193,6 +195,7 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   if (help) return 0;
   if (pos.size() != 1) throw Error("plan-grasp batch: expected one MANIFEST (see plan-grasp batch --help)");
   if (out.empty()) throw Error("plan-grasp batch: --out FILE is required");
+  RefuseOverlaps("plan-grasp batch", {{"--out", out}}, {pos[0]});
   const std::vector<Entry> all = ReadManifest(pos[0]);
   if (!scene_dir.empty()) {
     RequireGnuplot("plan-grasp batch");
@@ -204,13 +207,19 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   for (const Entry& e : all) {
     if (e.index % shard_n == shard_i) mine.push_back(e);
   }
+  std::FILE* f = std::fopen(out.c_str(), "ab");
+  if (!f) throw Error(out + ": cannot open for appending");
+  // One writer per results file: a second batch on the same --out is refused, not interleaved
+  // (the lock goes with the process, also when it is killed).
+  if (::flock(::fileno(f), LOCK_EX | LOCK_NB) != 0) {
+    std::fclose(f);
+    throw Error("plan-grasp batch: " + out + " is being written by another plan-grasp batch (locked); wait for it or use another --out");
+  }
   const std::set<int> done = DoneEntries(out, mine);
   std::vector<const Entry*> todo;
   for (const Entry& e : mine) {
     if (!done.count(e.index)) todo.push_back(&e);
   }
-  std::FILE* f = std::fopen(out.c_str(), "ab");
-  if (!f) throw Error(out + ": cannot open for appending");
 
   const auto t0 = std::chrono::steady_clock::now();
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -130,6 +130,14 @@ int Run(const std::vector<std::string>& raw) {
   if (help) return 0;
   if (!pos.empty()) throw Error("plan-grasp: unexpected argument '" + pos[0] + "' (see plan-grasp --help)");
   if (::isatty(2)) opt.progress = &std::cerr;
+  if (out == "-") out.clear();  // stdout
+  // Inputs are never outputs, and no two outputs share a file: refused before planning.
+  const std::vector<std::pair<std::string, std::string>> outputs = {
+      {"--out", out}, {"--export-instance", instance}, {"--scene", scene}, {"--scene-png", scene_png}, {"--profile-png", profile_png}};
+  apps::RefuseOverlaps("plan-grasp", outputs,
+                       {planner::ResolveNamed(object_arg, data + "/configs/objects", "object"),
+                        planner::ResolveNamed(task_arg, data + "/configs/tasks", "task"),
+                        planner::ResolveNamed(hand_arg, data + "/configs/hands", "hand")});
   apps::PlanJob job;
   job.hand = hand_arg;
   job.task = task_arg;
@@ -147,6 +155,7 @@ int Run(const std::vector<std::string>& raw) {
   // Everything is computed: write every file beside its target, then move them all into place
   // (all of them or none on an error).
   apps::StagedFiles files;
+  for (const std::string& in : {outcome.object.source, outcome.object.mesh_path, outcome.task.source, outcome.hand.source}) files.Protect(in);
   if (!instance.empty()) SaveInstance(r.system, files.Stage(instance));
   if (!scene.empty() || !scene_png.empty()) {
     const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(outcome.hand, outcome.object, r);

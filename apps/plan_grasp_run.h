@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli.h"
 #include "gnuplot.h"
 #include "json_writer.h"
 #include "tvmmp/error.h"
@@ -175,40 +176,6 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   return o.str();
 }
 
-/// Output files that appear together or not at all: each is written to a temporary path beside
-/// its target (same extension), and Commit() renames them all; whatever was not committed is
-/// removed when this goes out of scope.
-class StagedFiles {
- public:
-  StagedFiles() = default;
-  StagedFiles(const StagedFiles&) = delete;
-  StagedFiles& operator=(const StagedFiles&) = delete;
-  ~StagedFiles() {
-    for (const auto& f : files_) {
-      std::error_code ec;
-      std::filesystem::remove_all(f.first, ec);
-    }
-  }
-  /// A temporary path to write `target` to.
-  std::string Stage(const std::string& target) {
-    const std::filesystem::path t(target);
-    const std::filesystem::path tmp =
-        t.parent_path() / ("." + t.stem().string() + ".part" + std::to_string(::getpid()) + "_" + std::to_string(files_.size()) + t.extension().string());
-    files_.emplace_back(tmp.string(), target);
-    return tmp.string();
-  }
-  void Commit() {
-    for (const auto& f : files_) {
-      std::error_code ec;
-      std::filesystem::rename(f.first, f.second, ec);
-      if (ec) throw Error(f.second + ": cannot move into place: " + ec.message());
-    }
-    files_.clear();
-  }
-
- private:
-  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, target)
-};
 
 /// The TVMMP profile along the trajectory as a PNG.
 inline void ProfilePng(const std::string& tool, const std::string& png, const PlanOutcome& o) {

@@ -142,10 +142,14 @@ int Run(const std::vector<std::string>& args) {
   const planner::ObjectModel object =
       planner::LoadObject(Locate(g.object_file, pos[0]), data + "/configs/objects", g.object_scale);
   apps::ReadPlanGrasp(pos[0], hand, &g);
+  // Inputs are never outputs; the outputs appear together, after the simulation, or not at all.
+  apps::StagedFiles files;
+  for (const std::string& in : {pos[0], hand.source, task.source, object.source, object.mesh_path}) files.Protect(in);
+  apps::RefuseOverlaps("simulate-grasp", {{"--mjcf", mjcf}, {"--png", png}}, {pos[0], hand.source, task.source, object.source, object.mesh_path});
   if (!mjcf.empty()) {
     const planner::PlanResult& r = g.result;
     apps::WriteTextFile(
-        mjcf,
+        files.Stage(mjcf),
         sim::BuildMjcf(hand, object, r.object_mass, r.friction, r.table_height, options.model).xml);
   }
   if (!png.empty()) apps::RequireGnuplot("simulate-grasp");
@@ -156,10 +160,9 @@ int Run(const std::vector<std::string>& args) {
     final_state.result.base = rep.final_base;
     final_state.result.object_pose = rep.final_object_pose;
     final_state.result.contacts.clear();
-    apps::StagedFiles files;
     SimPng(files.Stage(png), final_state, rep, options);
-    files.Commit();
   }
+  files.Commit();
   if (json) {
     std::cout << apps::SimReportJson(rep) << "\n";
   } else {

@@ -221,7 +221,10 @@ int Polytope(const std::vector<std::string>& args) {
       throw Error(obj + ": the polytope projected on axes " + axes_text + ": " + e.what() +
                   "; choose other --axes");
     }
-    geometry::WriteMeshes(obj, {{"tvmp", mesh.vertices, mesh.triangles}});
+    apps::StagedFiles staged;
+    staged.Protect(files[0]);
+    geometry::WriteMeshes(staged.Stage(obj), {{"tvmp", mesh.vertices, mesh.triangles}});
+    staged.Commit();
   }
   std::cout << (json ? PolytopeJson(r) + "\n" : PolytopeTable(files[0], r)) << std::flush;
   return 0;

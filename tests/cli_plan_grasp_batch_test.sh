@@ -95,4 +95,14 @@ bad = [r for r in rows if r['entry']['index'] == 0][0]
 good = [r for r in rows if r['entry']['index'] == 1][0]
 assert bad['status'] == 'error' and bad['error'] == 'input', bad
 assert good['status'] == 'ok', good['status']"
+# The manifest is never the output; a second batch on a locked --out is refused.
+cp "$tmp/manifest.yaml" "$tmp/m_copy.yaml"
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/./manifest.yaml" "${small[@]}" >"$tmp/out" 2>"$tmp/err"
+check "batch --out naming the manifest: exit 2, the manifest intact" bash -c "test $? -eq 2 && grep -q 'refusing to overwrite an input' '$tmp/err' && cmp -s '$tmp/manifest.yaml' '$tmp/m_copy.yaml'"
+python3 -c "
+import fcntl, subprocess, sys
+f = open('$tmp/locked.jsonl', 'a'); fcntl.flock(f, fcntl.LOCK_EX)
+r = subprocess.run(['$pg', 'batch', '$tmp/manifest.yaml', '--out', '$tmp/locked.jsonl'], capture_output=True, text=True)
+sys.exit(0 if r.returncode == 2 and 'locked' in r.stderr else 1)"
+check "batch on an --out another batch holds: exit 2, says it is locked" test $? -eq 0
 exit $fail

@@ -117,4 +117,18 @@ for bad in "--seed 1.5" "--seed -3" "--threads 0.5" "--max-candidates 0.5" "--si
   "$pg" $bad --out "$tmp/bad.json" >"$tmp/out" 2>"$tmp/err"
   check "$bad: exit 2, one line naming the option, nothing written" bash -c "test $? -eq 2 && grep -q -- \"\${opt}\" '$tmp/err' && test \$(wc -l <'$tmp/err') -eq 1 && test ! -e '$tmp/bad.json'"
 done
+# Inputs are never outputs (by file identity), outputs never share a file, devices and symlinks
+# are written through.
+cp "$src/configs/tasks/lift.yaml" "$tmp/t.yaml"
+ln -s t.yaml "$tmp/t_link.yaml"
+"$pg" --task "$tmp/t_link.yaml" --out "$tmp/./t.yaml" >"$tmp/out" 2>"$tmp/err"
+check "--out naming the task (through a symlink): exit 2, named, the task intact" bash -c "test $? -eq 2 && grep -q 'refusing to overwrite an input' '$tmp/err' && cmp -s '$tmp/t.yaml' '$src/configs/tasks/lift.yaml'"
+"$pg" --out "$tmp/same.json" --export-instance "$tmp/./same.json" >"$tmp/out" 2>"$tmp/err"
+check "--out and --export-instance on one file: exit 2 before planning, nothing written" bash -c "test $? -eq 2 && grep -q 'name the same file' '$tmp/err' && test ! -e '$tmp/same.json'"
+echo '{}' >"$tmp/target.json"
+ln -s target.json "$tmp/link.json"
+"$pg" --max-candidates 60 --refine-evaluations 2 --out "$tmp/link.json" --export-instance /dev/null >"$tmp/out" 2>"$tmp/err"
+check "--out a symlink writes its target, the link stays; /dev/null stays a device" bash -c "test $? -eq 0 && test -L '$tmp/link.json' && grep -q '\"status\": \"ok\"' '$tmp/target.json' && test -c /dev/null"
+"$pg" --max-candidates 60 --refine-evaluations 2 --out - >"$tmp/out" 2>"$tmp/err"
+check "--out - is stdout" bash -c "test $? -eq 0 && grep -q '\"status\": \"ok\"' '$tmp/out' && test ! -e ./-"
 exit $fail
