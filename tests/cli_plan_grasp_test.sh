@@ -131,4 +131,17 @@ ln -s target.json "$tmp/link.json"
 check "--out a symlink writes its target, the link stays; /dev/null stays a device" bash -c "test $? -eq 0 && test -L '$tmp/link.json' && grep -q '\"status\": \"ok\"' '$tmp/target.json' && test -c /dev/null"
 "$pg" --max-candidates 60 --refine-evaluations 2 --out - >"$tmp/out" 2>"$tmp/err"
 check "--out - is stdout" bash -c "test $? -eq 0 && grep -q '\"status\": \"ok\"' '$tmp/out' && test ! -e ./-"
+# Duplicate keys and tab indentation are errors (two parsers would read two files); a FIFO is
+# refused at once, not waited on.
+printf 'format: tvmmp-object/1\nmesh: %s\nmass: 0.1\nmass: 0.2\nfriction: 0.5\n' "$src/meshes/ball.obj" >"$tmp/dup.yaml"
+"$pg" --object "$tmp/dup.yaml" --out "$tmp/d.json" >"$tmp/out" 2>"$tmp/err"
+check "a repeated YAML key: exit 2, one line naming the key and both lines" bash -c "test $? -eq 2 && grep -q \"dup.yaml: line 4: key 'mass' repeated (first at line 3)\" '$tmp/err' && test ! -e '$tmp/d.json'"
+sed 's/^  /\t/' "$src/configs/tasks/lift.yaml" >"$tmp/tabs.yaml"
+"$pg" --task "$tmp/tabs.yaml" >"$tmp/out" 2>"$tmp/err"
+check "tab-indented YAML: exit 2, the line named" bash -c "test $? -eq 2 && grep -q 'tabs.yaml: line [0-9]*: a tab in the indentation' '$tmp/err'"
+mkfifo "$tmp/pipe.yaml"
+timeout 20 "$pg" --task "$tmp/pipe.yaml" >"$tmp/out" 2>"$tmp/err"
+check "a FIFO as the task: exit 2 at once, not a regular file" bash -c "test $? -eq 2 && grep -q 'not a regular file' '$tmp/err'"
+timeout 20 "$pg" --object "$tmp/pipe.yaml" >"$tmp/out" 2>"$tmp/err"
+check "a FIFO as the object: exit 2 at once" bash -c "test $? -eq 2 && grep -q 'not a regular file' '$tmp/err'"
 exit $fail

@@ -72,13 +72,26 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
     throw Error(path + ": scale " + Num(o.scale) + " must be a positive number");
   }
   {
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st)) {
+      throw Error(path + ": not a regular file (a mesh must be a file, not a pipe, device or folder)");
+    }
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw Error(path + ": cannot open the mesh file (missing or unreadable)");
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{1} << 30;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (!ec && bytes > kMaxBytes) {
+      throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the 1024 MiB a mesh may have (simplify it first)");
+    }
   }
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
+  // assimp's own validation too: indices, counts and names checked before any use.
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_ValidateDataStructure);
   if (scene == nullptr || scene->mRootNode == nullptr) {
-    throw Error(path + ": assimp cannot read the mesh: " + importer.GetErrorString());
+    const std::string why = importer.GetErrorString();
+    if (why.find("contains no faces") != std::string::npos) throw Error(path + ": the file has no triangles (" + why + ")");
+    throw Error(path + ": assimp cannot read the mesh: " + why);
   }
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3i> raw;

@@ -247,7 +247,7 @@ std::string PolygonText(const OperatingRange::Polygon& p) {
 
 GraspSystem ParseInstance(const std::string& text, const std::string& source) {
   try {
-    return Parse(YAML::Load(text));
+    return Parse(yaml::Parse(text));
   } catch (const YAML::Exception& e) {
     throw Error(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
                 ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);

@@ -148,12 +148,12 @@ TEST(Mesh, BrokenFilesGiveOneLineErrors) {
   EXPECT_TRUE(one_line(nan) && nan.find("NaN") != std::string::npos) << nan;
   const std::string flat = ErrorOf(tmp.File("flat.obj", "v 0 0 0\nv 0.1 0 0\nv 0.2 0 0\nf 1 2 3\n"));
   EXPECT_TRUE(one_line(flat) && flat.find("degenerate") != std::string::npos) << flat;
-  // A face indexing a vertex the file does not have (assimp passes it through): an error, not
-  // an invalid read.
+  // A face indexing a vertex the file does not have: assimp's validation (and our own check
+  // behind it) make it an error, not an invalid read.
   const std::string index = ErrorOf(tmp.File("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                                                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
                                                           "end_header\n0 0 0\n0.1 0 0\n0 0.1 0\n3 0 1 100000\n"));
-  EXPECT_TRUE(one_line(index) && index.find("indexes vertex 100000 of a mesh with 3 vertices") != std::string::npos) << index;
+  EXPECT_TRUE(one_line(index) && index.find("index.ply") != std::string::npos && index.find("out of range") != std::string::npos) << index;
   MeshLoadOptions bad;
   bad.scale = -1.0;
   const std::string scale = ErrorOf(kMeshes + "box.obj", bad);

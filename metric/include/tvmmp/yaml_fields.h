@@ -6,7 +6,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "tvmmp/error.h"
@@ -14,15 +18,67 @@
 
 namespace tvmmp::yaml {
 
-/// Parses the YAML file at `path`; Error "<path>: cannot open the <what>" or "<path>: malformed
-/// YAML at line N: ..." otherwise.
-inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
+/// Error "line N: key 'k' repeated (first at line M)" for a map with a key twice, anywhere in
+/// `n` (yaml-cpp keeps one of them silently; other parsers keep the other).
+inline void CheckUniqueKeys(const YAML::Node& n) {
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+      const int line = kv.first.Mark().line + 1;
+      if (kv.first.IsScalar()) {
+        const auto [it, fresh] = seen.emplace(key, line);
+        if (!fresh) {
+          throw Error("line " + std::to_string(line) + ": key '" + key + "' repeated (first at line " + std::to_string(it->second) + ")");
+        }
+      }
+      CheckUniqueKeys(kv.second);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) CheckUniqueKeys(e);
+  }
+}
+
+/// Parses YAML text: Error "line N: ..." for a tab in an indentation, a repeated key or
+/// malformed YAML.
+inline YAML::Node Parse(const std::string& text) {
+  int line = 1;
+  bool indent = true;
+  for (const char c : text) {
+    if (c == '\n') {
+      ++line;
+      indent = true;
+    } else if (indent && c == '\t') {
+      throw Error("line " + std::to_string(line) + ": a tab in the indentation (YAML indents with spaces)");
+    } else if (c != ' ') {
+      indent = false;
+    }
+  }
+  YAML::Node n;
   try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open the " + what);
+    n = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  CheckUniqueKeys(n);
+  return n;
+}
+
+/// Parses the YAML file at `path`; Error "<path>: cannot open the <what>", "<path>: not a
+/// regular file", "<path>: malformed YAML at line N: ...", or Parse()'s otherwise.
+inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw Error(path + ": cannot open the " + what);
+  if (!std::filesystem::is_regular_file(st)) throw Error(path + ": not a regular file (the " + what + " must be a file)");
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream text;
+  text << f.rdbuf();
+  if (!f) throw Error(path + ": cannot open the " + what);
+  try {
+    return Parse(text.str());
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
   }
 }
 
