@@ -37,7 +37,7 @@ add_test(NAME cli.mesh_info COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_mesh_in
          $<TARGET_FILE:mesh-info> ${PROJECT_SOURCE_DIR})
 
 # The paper's examples (apps/paper_cases) and the reproduce-paper tool.
-add_executable(paper_tests apps/paper_cases_test.cpp)
+add_executable(paper_tests apps/paper_cases_test.cpp apps/json_writer_test.cpp)
 target_include_directories(paper_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(paper_tests PRIVATE tvmmp_paper GTest::gtest_main tvmmp_warnings)
 target_compile_definitions(paper_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
