@@ -144,4 +144,19 @@ timeout 20 "$pg" --task "$tmp/pipe.yaml" >"$tmp/out" 2>"$tmp/err"
 check "a FIFO as the task: exit 2 at once, not a regular file" bash -c "test $? -eq 2 && grep -q 'not a regular file' '$tmp/err'"
 timeout 20 "$pg" --object "$tmp/pipe.yaml" >"$tmp/out" 2>"$tmp/err"
 check "a FIFO as the object: exit 2 at once" bash -c "test $? -eq 2 && grep -q 'not a regular file' '$tmp/err'"
+# --time-limit bounds every stage: a task with 3000 RVDS rows (every LP pair costly) stops at
+# the limit, says so, and writes its result.
+python3 -c "
+import random
+random.seed(1)
+print('format: tvmmp-task/1\nname: many_rvds\nrefs: {weight: true}\nrvds:')
+for _ in range(3000):
+    print('  - [' + ', '.join('%.4f' % random.uniform(-1, 1) for _ in range(3)) + ', 0, 0, 0]')
+print('trajectory: {translation: [0, 0, 0.05], steps: 10}')" >"$tmp/many.yaml"
+"$pg" --task "$tmp/many.yaml" --time-limit 6 --out "$tmp/many.json" >"$tmp/out" 2>"$tmp/err"
+check "a 3000-row RVDS under --time-limit 6: stops within 9 s, says time_limit" python3 -c "
+import json; d = json.load(open('$tmp/many.json'))
+assert d['candidates']['stopped_by'] == 'time_limit', d['candidates']
+assert d['timings']['total'] < 9.0, d['timings']
+assert d['status'] == 'ok' or 'time limit' in d['reason'] or 'within the time limit' in d['reason'], d['reason']"
 exit $fail

@@ -1,6 +1,7 @@
 #include "result.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "tvmmp/metric/friction_margin.h"
 #include "tvmmp/metric/measure.h"
@@ -57,6 +58,14 @@ PlanResult StartResult(const GraspProblem& p) {
 }
 
 
+namespace {
+std::string Seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g s", t);
+  return buf;
+}
+}  // namespace
+
 void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r) {
   r->status = PlanStatus::kNoGrasp;
   if (r->sampled == 0) {
@@ -78,11 +87,18 @@ void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanRe
       r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "': none of " +
                   std::to_string(r->sampled) + " candidates could touch it with every fingertip";
     }
+  } else if (s.followed == 0 && s.out_of_time) {
+    r->reason = "the time limit (" + Seconds(p.options.time_limit) + ") was reached while following the valid grasps along the trajectory: " +
+                std::to_string(s.profiled) + " of " + std::to_string(valid) + " followed, none stays valid" +
+                (s.best_why.empty() ? "" : " (the best: " + s.best_why + ")") + "; give --time-limit more";
   } else if (s.followed == 0) {
     r->reason = "none of the " + std::to_string(s.profiled) + " valid grasps stays valid along the trajectory (the best: " + s.best_why + ")";
   } else if (!r->checks.empty()) {
     r->reason = "none of the " + std::to_string(r->checks.size()) + " best grasps passed the check (the best: " +
                 r->checks.front().verdict.summary + ")";
+  } else if (s.out_of_time) {
+    r->reason = "the time limit (" + Seconds(p.options.time_limit) + ") was reached while planning the approaches to the " +
+                std::to_string(s.followed) + " grasps that stay valid along the trajectory, none found yet; give --time-limit more";
   } else {
     r->reason = "no collision-free approach from the open pose to any of the " + std::to_string(s.followed) +
                 " grasps that stay valid along the trajectory";

@@ -17,6 +17,7 @@ void FillGrasp(Evaluator& ev, const Followed& grasp, PlanResult* r);
 // The first rejection along the trajectory of the best grasps, for the no-grasp reason.
 struct SelectionFailure {
   int profiled = 0, followed = 0;
+  bool out_of_time = false;  // the time limit stopped the profiles
   std::string best_why;  // why the best-scored grasp did not follow, with where
 };
 // status and reason of a run that returns no grasp.

@@ -16,20 +16,30 @@ namespace {
 
 // Candidates [from, to) of `ranked` followed along the trajectory on `threads` threads: the
 // profiles and, for those that failed, why and where.
+// Candidates not started before the time limit are left out (`skipped`).
 struct Batch {
   std::vector<std::vector<ProfilePoint>> profiles;
   std::vector<Verdict> why;
   std::vector<std::string> detail;
+  std::vector<char> skipped;
+  int num_skipped() const { return static_cast<int>(std::count(skipped.begin(), skipped.end(), 1)); }
 };
-Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads) {
+Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads, const RunClock& clock) {
   Batch b;
   const int n = to - from;
   b.profiles.resize(n);
   b.why.resize(n);
   b.detail.resize(n);
+  b.skipped.assign(n, 0);
   ParallelFor(
       threads, n, [&]() { return std::make_unique<Evaluator>(p); },
-      [&](std::unique_ptr<Evaluator>& ev, int k) { b.why[k] = ev->Profile(*ranked[from + k], &b.profiles[k], &b.detail[k]); });
+      [&](std::unique_ptr<Evaluator>& ev, int k) {
+        if (clock.OutOfTime()) {
+          b.skipped[k] = 1;
+          return;
+        }
+        b.why[k] = ev->Profile(*ranked[from + k], &b.profiles[k], &b.detail[k]);
+      });
   return b;
 }
 
@@ -37,6 +47,7 @@ Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked,
 std::vector<int> Order(const Batch& b, PlanResult* r) {
   std::vector<int> order;
   for (int k = 0; k < static_cast<int>(b.why.size()); ++k) {
+    if (b.skipped[k]) continue;
     if (!b.why[k]) {
       order.push_back(k);
     } else {
@@ -89,14 +100,23 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
   bool checks_spent = false;
   for (int from = 0; from < n && !enough() && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
     const int to = std::min(n, from + batch);
-    const Batch b = Follow(p, ranked, from, to, threads);
-    if (from == 0 && b.why[0]) sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
-    sel.failure.profiled = to;
+    const Batch b = Follow(p, ranked, from, to, threads, *clock);
+    if (from == 0 && !b.skipped[0] && b.why[0]) sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
+    sel.failure.profiled = to - b.num_skipped();
+    if (b.num_skipped() > 0) {
+      sel.failure.out_of_time = true;
+      r->stopped_by = StopReason::kTimeLimit;
+    }
     const std::vector<int> order = Order(b, r);
     sel.failure.followed += static_cast<int>(order.size());
     clock->Lap("profile");
     for (int k : order) {
-      if (enough() || (sel.found && clock->OutOfTime())) break;
+      if (enough()) break;
+      if (clock->OutOfTime()) {
+        sel.failure.out_of_time = true;
+        r->stopped_by = StopReason::kTimeLimit;
+        break;
+      }
       const Candidate& c = *ranked[from + k];
       if (!FarFromAll(c, taken, p.options.grasp_distance)) continue;
       bool skip = false;

@@ -118,7 +118,10 @@ struct RefineOptions {
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
-  double time_limit = 60.0;  ///< [s] for the whole run; sampling stops when it is reached
+  /// [s] for the whole run: placements, sampling, local search, the profiles, approaches and
+  /// refinement each stop when it is reached (the grasp in progress finishes); the best grasp
+  /// found by then is returned, or no grasp with a reason naming the limit.
+  double time_limit = 60.0;
   int threads = 0;           ///< 0: all cores
   /// Grasps returned: the best and up to num_grasps - 1 alternatives (PlanResult::alternatives),
   /// each with its approach, their contacts more than `grasp_distance` [m] apart (the largest
