@@ -140,8 +140,8 @@ void GraspSystem::Finalize() {
   const int D = twist_dim();
   const int M = num_joints();
   CheckSize("object_origin", object_origin, d);
-  if (d == 3 && friction_cone_sides < 3) {
-    throw Error("friction_cone_sides: expected an integer >= 3, got " +
+  if (d == 3 && (friction_cone_sides < 3 || friction_cone_sides > kMaxFrictionConeSides)) {
+    throw Error("friction_cone_sides: expected an integer in 3.." + std::to_string(kMaxFrictionConeSides) + ", got " +
                 std::to_string(friction_cone_sides));
   }
   if (ranges.size() != range_names.size()) throw Error("operating_ranges: names and ranges differ");

@@ -101,8 +101,9 @@ GraspSystem Parse(const YAML::Node& root) {
   s.object_origin = Vector(root["object_origin"], "object_origin", d);
   if (root["friction_cone_sides"]) {
     const double n = Number(root["friction_cone_sides"], "friction_cone_sides");
-    if (n != std::floor(n) || n < 3) {
-      Fail("friction_cone_sides", "expected an integer >= 3, got " + root["friction_cone_sides"].Scalar());
+    if (n != std::floor(n) || n < 3 || n > kMaxFrictionConeSides) {
+      Fail("friction_cone_sides", "expected an integer in 3.." + std::to_string(kMaxFrictionConeSides) + ", got " +
+                                      root["friction_cone_sides"].Scalar());
     }
     s.friction_cone_sides = static_cast<int>(n);
   }

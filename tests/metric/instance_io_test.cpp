@@ -119,6 +119,12 @@ TEST_F(InstanceIo, MissingFile) {
 
 TEST_F(InstanceIo, MalformedYaml) { ExpectError("dimension: 2\n", "dimension: [2\n", {"malformed YAML", "line"}); }
 TEST_F(InstanceIo, WrongFormat) { ExpectError("tvmmp-instance/1", "tvmmp-instance/9", {"format", "tvmmp-instance/9"}); }
+TEST_F(InstanceIo, RepeatedKey) { ExpectError("dimension: 2\n", "dimension: 2\ndimension: 3\n", {"key 'dimension' repeated", "line"}); }
+TEST_F(InstanceIo, TabIndentation) { ExpectError("    mu: 0.3\n", "\tmu: 0.3\n", {"a tab in the indentation"}); }
+TEST_F(InstanceIo, FrictionConeSidesBounded) {
+  ExpectError("dimension: 2\n", "dimension: 2\nfriction_cone_sides: 10000000\n", {"friction_cone_sides", "3..1024", "10000000"});
+  ExpectError("dimension: 2\n", "dimension: 2\nfriction_cone_sides: 3000000000\n", {"friction_cone_sides", "3000000000"});
+}
 TEST_F(InstanceIo, BadDimension) { ExpectError("dimension: 2", "dimension: 4", {"dimension", "4"}); }
 TEST_F(InstanceIo, NaN) { ExpectError("position: [-0.05, 0.05]", "position: [.nan, 0.05]", {"contacts[0] (left).position[0]", ".nan", "finite"}); }
 TEST_F(InstanceIo, Infinity) { ExpectError("[0, -1.0, 0]", "[0, -.inf, 0]", {"refs[0][1]", "finite"}); }

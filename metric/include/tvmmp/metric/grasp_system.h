@@ -41,6 +41,10 @@ struct Joint {
   double gravity_torque = 0.0; ///< g_f entry [N m]: torque holding the finger's own links
 };
 
+/// The most sides a friction pyramid may have: 1024 gives a relative cone error of 5e-6, more
+/// only costs LP rows (10^7 sides would need gigabytes).
+inline constexpr int kMaxFrictionConeSides = 1024;
+
 struct GraspSystem {
   int dimension = 3;  ///< d: 3 spatial, 2 planar
   VectorXd object_origin;
