@@ -159,4 +159,10 @@ import json; d = json.load(open('$tmp/many.json'))
 assert d['candidates']['stopped_by'] == 'time_limit', d['candidates']
 assert d['timings']['total'] < 9.0, d['timings']
 assert d['status'] == 'ok' or 'time limit' in d['reason'] or 'within the time limit' in d['reason'], d['reason']"
+python3 -c "
+print('format: tvmmp-task/1\nname: too_many\nrefs: {weight: true}\nrvds:')
+for _ in range(10001):
+    print('  - [0, 0, 1, 0, 0, 0]')" >"$tmp/too_many.yaml"
+"$pg" --task "$tmp/too_many.yaml" --out "$tmp/tm.json" >"$tmp/out" 2>"$tmp/err"
+check "10001 RVDS rows: exit 2, the bound named, nothing written" bash -c "test $? -eq 2 && grep -q 'too_many.yaml: rvds: 10001 vectors, more than the 10000' '$tmp/err' && test ! -e '$tmp/tm.json'"
 exit $fail

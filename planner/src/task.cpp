@@ -52,6 +52,9 @@ namespace {
 std::vector<VectorXd> List6(const YAML::Node& n, const std::string& field) {
   std::vector<VectorXd> out;
   if (!n.IsSequence()) Fail(field, "expected a list of 6-number vectors");
+  // Each vertex is one LP per REFS vertex at every waypoint: 10^4 keep a run within minutes.
+  constexpr size_t kMaxRows = 10000;
+  if (n.size() > kMaxRows) Fail(field, std::to_string(n.size()) + " vectors, more than the " + std::to_string(kMaxRows) + " a task may have");
   for (size_t i = 0; i < n.size(); ++i) out.push_back(Vector(n[i], field + "[" + std::to_string(i) + "]", 6));
   return out;
 }
