@@ -116,6 +116,12 @@ int Run(const std::vector<std::string>& args) {
   if (help) return 0;
   if (!pos.empty()) throw Error("reproduce-paper: unexpected argument '" + pos[0] + "'");
   if (out_dir.empty()) throw Error("reproduce-paper: --out DIR is required");
+  {
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) {
+      throw Error("reproduce-paper: --out " + out_dir + ": not a folder (a file of that name exists)");
+    }
+  }
   if (plots) apps::RequireGnuplot("reproduce-paper (or use --no-plots)");
   const geometry::Hand hand = geometry::LoadHand(hand_path);
   if (hand.num_dofs() != 16 || hand.FindLink("f1_link2") < 0) {
@@ -202,7 +208,14 @@ int Run(const std::vector<std::string>& args) {
   }
 
   // ---- write into a temporary folder, then move everything into place
-  fs::create_directories(out_dir);
+  {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir)) {
+      throw Error("reproduce-paper: --out " + out_dir + ": cannot make it a folder (" +
+                  (ec ? ec.message() : std::string("a file of that name exists")) + ")");
+    }
+  }
   const fs::path tmp = fs::path(out_dir) / (".reproduce-paper." + std::to_string(::getpid()));
   fs::create_directories(tmp);
   try {

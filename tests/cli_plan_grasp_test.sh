@@ -165,4 +165,12 @@ for _ in range(10001):
     print('  - [0, 0, 1, 0, 0, 0]')" >"$tmp/too_many.yaml"
 "$pg" --task "$tmp/too_many.yaml" --out "$tmp/tm.json" >"$tmp/out" 2>"$tmp/err"
 check "10001 RVDS rows: exit 2, the bound named, nothing written" bash -c "test $? -eq 2 && grep -q 'too_many.yaml: rvds: 10001 vectors, more than the 10000' '$tmp/err' && test ! -e '$tmp/tm.json'"
+# Folders and symlink loops as inputs: exit 2 with the file named, no internal error.
+mkdir -p "$tmp/folder.urdf"
+ln -s loop_b.yaml "$tmp/loop_a.yaml"
+ln -s loop_a.yaml "$tmp/loop_b.yaml"
+for input in "--hand $tmp/folder.urdf" "--task $tmp/folder.urdf" "--object $tmp/loop_a.yaml" "--task $tmp/loop_a.yaml" "--hand $tmp/loop_a.yaml"; do
+  "$pg" $input >"$tmp/out" 2>"$tmp/err"
+  check "$input: exit 2, one line naming it" bash -c "test $? -eq 2 && test \$(wc -l <'$tmp/err') -eq 1 && grep -q '^error: $tmp/\(folder.urdf\|loop_a.yaml\)' '$tmp/err'"
+done
 exit $fail

@@ -27,4 +27,7 @@ check "no --out: exit 2, one line" bash -c "test $? -eq 2 && grep -q -- '--out D
 check "missing hand: exit 2, named" bash -c "test $? -eq 2 && grep -q 'nothere.yaml: cannot open the hand file' '$tmp/err'"
 check "nothing written on failure" test ! -e "$tmp/x/fig8.csv"
 
+echo x >"$tmp/a_file"
+"$rp" --out "$tmp/a_file" >"$tmp/out" 2>"$tmp/err"
+check "--out naming a file: exit 2, says it is not a folder" bash -c "test $? -eq 2 && grep -q 'not a folder' '$tmp/err'"
 exit $fail

@@ -500,6 +500,7 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
 }  // namespace
 
 Hand LoadHand(const std::string& path) {
+  yaml::RequireRegularFile(path, "hand file");
   const std::string ext = fs::path(path).extension().string();
   Hand hand;
   std::vector<std::string> notes;

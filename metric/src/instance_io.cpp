@@ -258,6 +258,7 @@ GraspSystem ParseInstance(const std::string& text, const std::string& source) {
 }
 
 GraspSystem LoadInstance(const std::string& path) {
+  yaml::RequireRegularFile(path, "instance file");
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open the instance file (missing or unreadable)");
   std::stringstream buf;

@@ -38,7 +38,12 @@ void Finish(ObjectModel* o, double scale) {
 }  // namespace
 
 ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, double extra_scale) {
-  if (!fs::exists(path)) throw Error(path + ": no such object file");
+  {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory) throw Error(path + ": cannot open the object file (" + ec.message() + ")");
+    if (!fs::exists(st)) throw Error(path + ": no such object file");
+  }
   if (!(extra_scale > 0) || !std::isfinite(extra_scale)) throw Error(path + ": scale " + std::to_string(extra_scale) + " must be positive");
   ObjectModel o;
   o.source = path;

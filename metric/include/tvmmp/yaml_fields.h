@@ -64,13 +64,20 @@ inline YAML::Node Parse(const std::string& text) {
   return n;
 }
 
+/// Error "<path>: cannot open the <what> (...)" unless `path` names a regular file (through any
+/// symlinks): missing, a symlink loop, a folder, a FIFO or a device are refused before reading.
+inline void RequireRegularFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) throw Error(path + ": cannot open the " + what + " (" + ec.message() + ")");
+  if (!std::filesystem::exists(st)) throw Error(path + ": cannot open the " + what + " (no such file)");
+  if (!std::filesystem::is_regular_file(st)) throw Error(path + ": not a regular file (the " + what + " must be a file)");
+}
+
 /// Parses the YAML file at `path`; Error "<path>: cannot open the <what>", "<path>: not a
 /// regular file", "<path>: malformed YAML at line N: ...", or Parse()'s otherwise.
 inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(st)) throw Error(path + ": cannot open the " + what);
-  if (!std::filesystem::is_regular_file(st)) throw Error(path + ": not a regular file (the " + what + " must be a file)");
+  RequireRegularFile(path, what);
   std::ifstream f(path, std::ios::binary);
   std::stringstream text;
   text << f.rdbuf();
