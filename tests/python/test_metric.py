@@ -157,7 +157,7 @@ def test_long_calls_release_the_gil():
     s = tvmmp.load_instance(str(SOURCE / "configs" / "instances" / "paper_case2_s.yaml"))
     serial, parallel, _ = serial_and_parallel(lambda: tvmmp.polytope(s, tolerance=1e-4))
     print(f"two polytopes: {serial:.3f} s in a row, {parallel:.3f} s in two threads")
-    assert parallel < 0.8 * serial
+    assert parallel < 0.85 * serial  # a held GIL gives about 1.0
 
 
 def test_forces_hold_the_load_and_results_have_attributes():

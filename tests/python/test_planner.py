@@ -75,4 +75,5 @@ def test_two_threads_plan_in_about_half_the_time():
     a = tvmmp.plan_grasp(**options)
     print(f"two plans: {serial:.2f} s in a row, {parallel:.2f} s in two threads")
     assert [r["min_tvmmp"] for r in results] == [a["min_tvmmp"]] * 2  # seeded: the same plan
-    assert parallel < 0.75 * serial
+    # Held GIL: about 1.0; released: 0.55-0.75 measured (2 cores, some other load)
+    assert parallel < 0.85 * serial
