@@ -331,6 +331,8 @@ Raises ValueError with the loader's one-line message for bad input.)doc")
       .def_property_readonly("refs", [](const GraspSystem& s) { return Stack(s.refs, s.twist_dim()); }, "(K, D) [N, N m]")
       .def_property_readonly("rvds", [](const GraspSystem& s) { return Stack(s.rvds, s.twist_dim()); }, "(R, D) [m/s, rad/s]")
       .def("to_yaml", &FormatInstance, "The system as tvmmp-instance/1 YAML text.")
+      .def(py::pickle([](const GraspSystem& s) { return FormatInstance(s); },
+                      [](const std::string& text) { return ParseInstance(text, "GraspSystem (unpickled)"); }))
       .def("save", [](const GraspSystem& s, const std::string& path) { SaveInstance(s, path); }, py::arg("path"),
            "Writes the system as a tvmmp-instance/1 file (atomically).")
       .def("__repr__", [](const GraspSystem& s) {

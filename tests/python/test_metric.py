@@ -181,3 +181,19 @@ def test_forces_hold_the_load_and_results_have_attributes():
     assert checked >= 5
     with pytest.raises(AttributeError):
         tvmmp.measure(s).no_such_key
+
+
+def test_systems_and_results_cross_process_pools():
+    """Systems pickle (as their instance text) and results are plain data: a process pool works."""
+    import concurrent.futures
+    import pickle
+
+    rng = np.random.default_rng(5)
+    systems = [random_system(rng, fingers=4) for _ in range(4)]
+    again = pickle.loads(pickle.dumps(systems[0]))
+    assert tvmmp.measure(again)["tvmmp"] == pytest.approx(tvmmp.measure(systems[0])["tvmmp"], rel=1e-12, nan_ok=True)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
+        remote = list(pool.map(tvmmp.measure, systems))
+    for s, r in zip(systems, remote):
+        assert r["status"] == tvmmp.measure(s)["status"]
+        assert r["tvmmp"] == pytest.approx(tvmmp.measure(s)["tvmmp"], rel=1e-12, nan_ok=True)
