@@ -386,7 +386,8 @@ TVMMP = min over pairs [m/s or rad/s, as the RVDS]. Keys:
   status        "optimal", "infeasible" (a REFS vertex cannot be held: failed_refs), "unbounded",
                 or "failed" (GLPK); never raised
   tvmmp         alpha* (NaN unless optimal or unbounded; inf when unbounded)
-  binding_refs, binding_rvds   the pair reaching the minimum (-1 when none)
+  binding_refs, binding_rvds   the pair reaching the minimum (-1 when none); binding: the
+                (refs, rvds) tuple or None
   pairs (P, 2) int, alphas (P,), pair_statuses   every (REFS, RVDS) pair solved
   distribution  (R, D) Remark 4: (min_k alpha_kl) rhat_l
   forces        (n, d) contact forces on the object [N] at the binding pair's optimum (F: f_i;
@@ -413,7 +414,8 @@ The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
   status            "ok", "infeasible", "unbounded", "failed"
   affine_dimension  k; origin (D,), basis (k, D) orthonormal rows of the affine hull
   vertices (n, D)   twists [m/s, rad/s]
-  facet_normals (m, k), facet_offsets (m,)   normal . (basis (rdot - origin)) <= offset
+  facet_normals (m, k), facet_offsets (m,)   normal . (basis (rdot - origin)) <= offset; also
+                    facets [{"normal", "offset"}] as the CLI writes them
   volume (D-dim, 0 when k < D), relative_volume (k-dim), tolerance (absolute)
   unbounded_direction, failed_refs, reason, lp_count
 tolerance is relative to the polytope's radius (see the README).)doc");

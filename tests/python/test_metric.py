@@ -50,6 +50,7 @@ def same_measure(py, cli):
         assert py["distribution"] == pytest.approx(np.array(cli["distribution"]), rel=1e-12, abs=1e-12)
     if cli["status"] == "optimal":
         assert (py["binding_refs"], py["binding_rvds"]) == (cli["binding"]["refs"], cli["binding"]["rvds"])
+        assert py.binding == (cli["binding"]["refs"], cli["binding"]["rvds"])
 
 
 def test_measure_equals_the_cli_on_every_shipped_instance():
@@ -98,6 +99,7 @@ def test_polytope_equals_the_cli():
     assert py["affine_dimension"] == cli["affine_dimension"]
     assert py["vertices"].shape == (len(cli["vertices"]), 6)
     assert py["facet_normals"].shape[0] == len(cli["facets"])
+    assert [f["offset"] for f in py.facets] == pytest.approx([f["offset"] for f in cli["facets"]], rel=1e-9)
     assert py["volume"] == pytest.approx(cli["volume"], rel=1e-9)
     assert py["basis"] == pytest.approx(np.array(cli["basis"]), abs=1e-12)
     # Every vertex satisfies every facet (within the absolute tolerance).

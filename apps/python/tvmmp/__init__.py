@@ -38,15 +38,24 @@ class Result(dict):
         return list(self.keys()) + list(super().__dir__())
 
 
+def _measure_result(d):
+    r = Result(d)
+    r["binding"] = (r["binding_refs"], r["binding_rvds"]) if r["binding_rvds"] >= 0 else None
+    return r
+
+
 def measure(system, robust=False, exact=False, forces=True):
-    return Result(_tvmmp.measure(system, robust=robust, exact=exact, forces=forces))
+    return _measure_result(_tvmmp.measure(system, robust=robust, exact=exact, forces=forces))
 
 
 measure.__doc__ = _tvmmp.measure.__doc__
 
 
 def polytope(system, tolerance=1e-4, volume=True):
-    return Result(_tvmmp.polytope(system, tolerance=tolerance, volume=volume))
+    r = Result(_tvmmp.polytope(system, tolerance=tolerance, volume=volume))
+    # As tvmmp polytope --json: facets [{"normal", "offset"}] beside the arrays.
+    r["facets"] = [{"normal": n, "offset": float(o)} for n, o in zip(r["facet_normals"], r["facet_offsets"])]
+    return r
 
 
 polytope.__doc__ = _tvmmp.polytope.__doc__
@@ -56,7 +65,7 @@ class MeasureWorkspace(_tvmmp.MeasureWorkspace):
     __doc__ = _tvmmp.MeasureWorkspace.__doc__
 
     def evaluate(self, system, robust=False, exact=False, forces=False):
-        return Result(super().evaluate(system, robust=robust, exact=exact, forces=forces))
+        return _measure_result(super().evaluate(system, robust=robust, exact=exact, forces=forces))
 
     evaluate.__doc__ = _tvmmp.MeasureWorkspace.evaluate.__doc__
 
