@@ -21,6 +21,7 @@ PACKAGES=(
   libbenchmark-dev
   gnuplot-nox
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  slurm-wlm munge
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -70,6 +70,11 @@ add_test(NAME cli.plan_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_g
          $<TARGET_FILE:plan-grasp> $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_batch_test.sh
          $<TARGET_FILE:plan-grasp> ${PROJECT_SOURCE_DIR})
+# The README's Slurm job-array example on a one-node cluster started by the test (skipped,
+# with the reason, where Slurm cannot start; .ci/run sets TVMMP_REQUIRE_SLURM=1).
+add_test(NAME cli.slurm_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_slurm_batch_test.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.slurm_batch PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # The installed CMake package and a project that uses it (not under the sanitizers: the
 # consumer is built with the system's default flags).
@@ -89,7 +94,7 @@ add_test(NAME cli.simulate_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_si
 
 # End-to-end runs (the command-line tools, MuJoCo) are labelled "integration": .ci/run runs them
 # in the release build only; the sanitizer build runs every other test (the library's own).
-set_tests_properties(hands_tests cli.plan_grasp cli.plan_grasp_batch sim_tests cli.simulate_grasp PROPERTIES LABELS integration)
+set_tests_properties(hands_tests cli.plan_grasp cli.plan_grasp_batch cli.slurm_batch sim_tests cli.simulate_grasp PROPERTIES LABELS integration)
 
 # The Python module (apps/python): pytest on Debian's python3, against the build tree's package
 # and tools. One ctest test per file.
