@@ -1,11 +1,15 @@
 #include "plan_grasp_batch.h"
 
+#include <fcntl.h>
 #include <sys/file.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -142,6 +146,19 @@ std::set<int> DoneEntries(const std::string& out, const std::vector<Entry>& entr
   return done;
 }
 
+// Appends one whole line and flushes it to the disk before the next entry is counted as done.
+// A kill at any moment leaves complete lines and at most one partial last line, which the next
+// run cuts (DoneEntries); a power cut loses at most the line being written.
+bool AppendLine(int fd, const std::string& line) {
+  for (size_t at = 0; at < line.size();) {
+    const ssize_t n = ::write(fd, line.data() + at, line.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    at += static_cast<size_t>(n);
+  }
+  return ::fdatasync(fd) == 0 || errno == EINVAL;  // EINVAL: a pipe or device, nothing to sync
+}
+
 }  // namespace
 
 int RunBatch(const std::vector<std::string>& args, const std::string& data) {
@@ -207,12 +224,12 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   for (const Entry& e : all) {
     if (e.index % shard_n == shard_i) mine.push_back(e);
   }
-  std::FILE* f = std::fopen(out.c_str(), "ab");
-  if (!f) throw Error(out + ": cannot open for appending");
+  const int fd = ::open(out.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(out + ": cannot open for appending: " + std::strerror(errno));
   // One writer per results file: a second batch on the same --out is refused, not interleaved
   // (the lock goes with the process, also when it is killed).
-  if (::flock(::fileno(f), LOCK_EX | LOCK_NB) != 0) {
-    std::fclose(f);
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
     throw Error("plan-grasp batch: " + out + " is being written by another plan-grasp batch (locked); wait for it or use another --out");
   }
   const std::set<int> done = DoneEntries(out, mine);
@@ -279,13 +296,13 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
       } else {
         ++failed[kind];
       }
-      if (std::fwrite(line.data(), 1, line.size(), f) != line.size() || std::fflush(f) != 0) write_error = true;
+      if (!write_error) write_error = !AppendLine(fd, line);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < workers; ++t) pool.emplace_back(work);
   for (std::thread& t : pool) t.join();
-  std::fclose(f);
+  ::close(fd);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (write_error) throw Error(out + ": write failed (disk full?); the lines before it stand");
 

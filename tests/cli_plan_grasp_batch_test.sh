@@ -53,6 +53,35 @@ check "resume: the same lines as one run" same "$tmp/r1.jsonl" "$tmp/r2.jsonl"
 "$pg" batch "$tmp/manifest.yaml" --out "$tmp/r2.jsonl" "${small[@]}" 2>"$tmp/err"
 check "rerun of a finished batch: all skipped" bash -c "grep -q '0 ok, 0 failed, 5 skipped' '$tmp/err' && test \$(wc -l <'$tmp/r2.jsonl') -eq 5"
 
+# kill -9 at random moments (the seed is printed; TVMMP_KILL_SEED repeats a run), each time
+# resumed with the same --out, until a run ends on its own: every entry exactly once, no line
+# cut or doubled, the lines of the uninterrupted run (timings aside). Six kills at most, each
+# 0.2-5 s into a run, then a run to the end.
+kill_seed=${TVMMP_KILL_SEED:-$(( $(date +%s) % 32768 ))}
+echo "kill -9 test: seed $kill_seed"
+RANDOM=$kill_seed
+kills=0
+for round in $(seq 1 6); do
+  "$pg" batch "$tmp/manifest.yaml" --out "$tmp/k.jsonl" --jobs 2 "${small[@]}" 2>/dev/null &
+  pid=$!
+  sleep "$(( RANDOM % 5 )).$(( 2 + RANDOM % 8 ))"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  rc=$?
+  [ $rc -eq 0 ] && break
+  [ $rc -eq 137 ] && kills=$(( kills + 1 ))
+  python3 -c "
+import json, sys
+lines = open('$tmp/k.jsonl').read().split('\n')
+seen = set()
+for l in lines[:-1]:  # complete lines; the last piece may be a cut line
+    i = json.loads(l)['entry']['index']
+    assert i not in seen, 'entry %d twice' % i
+    seen.add(i)" || { echo "FAIL after kill $kills: a complete line is broken or doubled"; fail=1; }
+done
+"$pg" batch "$tmp/manifest.yaml" --out "$tmp/k.jsonl" "${small[@]}" 2>/dev/null
+check "kill -9 $kills times, resumed: every entry once, the lines of one run" bash -c "test $kills -ge 2 && test \$(wc -l <'$tmp/k.jsonl') -eq 5 && $(declare -f norm same); same '$tmp/r1.jsonl' '$tmp/k.jsonl'"
+
 # Shards 0/2 and 1/2 cover the manifest once; --jobs 2 gives the lines of --jobs 1.
 "$pg" batch "$tmp/manifest.yaml" --out "$tmp/s.jsonl" --shard 0/2 --jobs 2 "${small[@]}" 2>/dev/null
 "$pg" batch "$tmp/manifest.yaml" --out "$tmp/s.jsonl" --shard 1/2 --jobs 2 "${small[@]}" 2>/dev/null
