@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "tvmmp/utf8.h"
+
 namespace tvmmp::apps {
 
 inline std::string JsonNumber(double v) {
@@ -17,36 +19,6 @@ inline std::string JsonNumber(double v) {
   return buf;
 }
 
-// The length of the valid UTF-8 sequence starting at s[i] (1-4), or 0 when it is not one
-// (a stray continuation byte, a truncated, overlong or surrogate sequence, or beyond U+10FFFF).
-inline size_t Utf8Length(const std::string& s, size_t i) {
-  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
-  const unsigned char c = b(i);
-  if (c < 0x80) return 1;
-  size_t n;
-  unsigned cp;
-  if ((c & 0xE0) == 0xC0) {
-    n = 2;
-    cp = c & 0x1F;
-  } else if ((c & 0xF0) == 0xE0) {
-    n = 3;
-    cp = c & 0x0F;
-  } else if ((c & 0xF8) == 0xF0) {
-    n = 4;
-    cp = c & 0x07;
-  } else {
-    return 0;
-  }
-  if (i + n > s.size()) return 0;
-  for (size_t k = 1; k < n; ++k) {
-    if ((b(i + k) & 0xC0) != 0x80) return 0;
-    cp = (cp << 6) | (b(i + k) & 0x3F);
-  }
-  static constexpr unsigned kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
-  if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
-  return n;
-}
-
 /// A JSON string: escaped, and valid UTF-8 whatever the input (an invalid byte, e.g. from a file
 /// name in another encoding, becomes U+FFFD).
 inline std::string JsonString(const std::string& s) {
@@ -54,7 +26,7 @@ inline std::string JsonString(const std::string& s) {
   for (size_t i = 0; i < s.size(); ++i) {
     const char c = s[i];
     if (static_cast<unsigned char>(c) >= 0x80) {
-      const size_t n = Utf8Length(s, i);
+      const size_t n = utf8::SequenceLength(s, i);
       if (n == 0) {
         o += "\\ufffd";
       } else {

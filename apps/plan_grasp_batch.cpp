@@ -80,36 +80,28 @@ std::vector<Entry> ReadManifest(const std::string& path) {
     const YAML::Node n = root[i];
     const std::string where = path + ": entry " + std::to_string(i);
     if (!n.IsMap()) throw Error(where + ": expected a map {object: PATH, ...}");
-    for (const auto& kv : n) {
-      const std::string k = kv.first.Scalar();
-      if (k != "object" && k != "task" && k != "hand" && k != "seed" && k != "scale") {
-        throw Error(where + ": unknown key '" + k + "' (known: object, task, hand, seed, scale)");
-      }
-    }
-    if (!n["object"] || n["object"].Scalar().empty()) throw Error(where + ": object: missing");
     Entry e;
     e.index = static_cast<int>(i);
-    e.object_text = n["object"].Scalar();
-    e.job.object = Resolve(e.object_text, dir, false);
-    if (n["task"]) e.job.task = Resolve(n["task"].Scalar(), dir, true);
-    if (n["hand"]) e.job.hand = Resolve(n["hand"].Scalar(), dir, true);
-    auto number = [&](const char* key, double lo, double hi) {
-      const std::string t = n[key].Scalar();
-      char* end = nullptr;
-      const double v = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !(v >= lo) || !(v <= hi)) {
-        throw Error(where + ": " + key + ": '" + t + "' is not a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    try {
+      for (const auto& kv : n) {
+        const std::string k = yaml::Key(kv.first, "key");
+        if (k != "object" && k != "task" && k != "hand" && k != "seed" && k != "scale") {
+          yaml::Fail("unknown key '" + k + "'", "expected one of: object, task, hand, seed, scale");
+        }
       }
-      return v;
-    };
-    if (n["seed"]) {
-      const double s = number("seed", 0, 9.0e15);
-      if (s != std::floor(s)) throw Error(where + ": seed: '" + n["seed"].Scalar() + "' is not an integer");
-      e.seed = static_cast<std::uint64_t>(s);
-    }
-    if (n["scale"]) {
-      e.job.scale = number("scale", 1e-6, 1e6);
-      if (!(e.job.scale > 0)) throw Error(where + ": scale: must be positive");
+      if (!n["object"]) yaml::Fail("object", "missing");
+      e.object_text = yaml::String(n["object"], "object");
+      if (e.object_text.empty()) yaml::Fail("object", "missing");
+      e.job.object = Resolve(e.object_text, dir, false);
+      if (n["task"]) e.job.task = Resolve(yaml::String(n["task"], "task"), dir, true);
+      if (n["hand"]) e.job.hand = Resolve(yaml::String(n["hand"], "hand"), dir, true);
+      if (n["seed"]) e.seed = static_cast<std::uint64_t>(yaml::Integer(n["seed"], "seed", 0, 9000000000000000LL));
+      if (n["scale"]) {
+        e.job.scale = yaml::Number(n["scale"], "scale");
+        if (!(e.job.scale >= 1e-6 && e.job.scale <= 1e6)) yaml::Fail("scale", "'" + n["scale"].Scalar() + "' is not a number in [1e-06, 1e+06]");
+      }
+    } catch (const Error& err) {
+      throw Error(where + ": " + err.what());
     }
     e.prefix = "{\"entry\": {\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ",";
     out.push_back(e);

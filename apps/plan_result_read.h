@@ -66,15 +66,15 @@ inline PlannedGrasp ReadPlanFiles(const std::string& path) {
   g.json = yaml::LoadFile(path, "plan-grasp result");
   try {
     if (!g.json.IsMap()) yaml::Fail("(top level)", "expected a plan-grasp JSON result");
-    const std::string status = detail::Need(g.json, "status", path).Scalar();
+    const std::string status = yaml::String(detail::Need(g.json, "status", path), "status");
     if (status != "ok") {
       yaml::Fail("status",
                  "'" + status + "': the result has no grasp to simulate" +
-                     (g.json["reason"] ? " (" + g.json["reason"].Scalar() + ")" : std::string()));
+                     (g.json["reason"] ? " (" + yaml::Show(g.json["reason"]) + ")" : std::string()));
     }
-    g.hand_file = detail::Need(g.json, "hand_file", path).Scalar();
-    g.object_file = detail::Need(g.json, "object_file", path).Scalar();
-    g.task_file = detail::Need(g.json, "task_file", path).Scalar();
+    g.hand_file = yaml::String(detail::Need(g.json, "hand_file", path), "hand_file");
+    g.object_file = yaml::String(detail::Need(g.json, "object_file", path), "object_file");
+    g.task_file = yaml::String(detail::Need(g.json, "task_file", path), "task_file");
     if (g.json["object_scale"])
       g.object_scale = yaml::Number(g.json["object_scale"], "object_scale");
   } catch (const Error& e) {
@@ -109,14 +109,14 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
       planner::PlannedContact pc;
       pc.environment = !c["finger"] || c["finger"].IsNull();
       if (!pc.environment) {
-        pc.finger = c["finger"].Scalar();
+        pc.finger = yaml::String(c["finger"], f + ".finger");
         if (hand.FindFinger(pc.finger) < 0)
           yaml::Fail(f + ".finger", "hand '" + hand.name + "' has no finger '" + pc.finger + "'");
       }
       pc.position = yaml::Vector(c["position"], f + ".position", 3);
       pc.normal = yaml::Vector(c["normal"], f + ".normal", 3);
       if (std::abs(pc.normal.norm() - 1.0) > 1e-6) yaml::Fail(f + ".normal", "not a unit vector");
-      if (c["state"]) pc.state = ParseContactState(c["state"].Scalar());
+      if (c["state"]) pc.state = ParseContactState(yaml::String(c["state"], f + ".state"));
       r.contacts.push_back(pc);
     }
     const YAML::Node traj = detail::Need(j, "trajectory", path);

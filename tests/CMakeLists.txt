@@ -19,6 +19,8 @@ target_link_libraries(dependency_tests PRIVATE tvmmp::ompl fcl ccd NLopt::nlopt 
 gtest_discover_tests(dependency_tests DISCOVERY_TIMEOUT 60)
 
 # The command line: exit codes and output of the tvmmp tool.
+# No raw yaml-cpp access outside the typed readers (metric/include/tvmmp/yaml_fields.h).
+add_test(NAME source.typed_yaml COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/typed_yaml_test.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.tvmmp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
          $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
 
@@ -75,6 +77,17 @@ add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_
 add_test(NAME cli.slurm_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_slurm_batch_test.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.slurm_batch PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Fuzz suite (tests/fuzz): generated mutations of every input format through the library's
+# loaders (this program, run under the sanitizers too), and checked-in hostile files through the
+# command-line tools (cli.fuzz_corpus: exit 2, one line naming the file, nothing written).
+add_executable(fuzz_tests fuzz/loaders_fuzz_test.cpp)
+target_link_libraries(fuzz_tests PRIVATE tvmmp::planner tvmmp::metric_io GTest::gtest_main tvmmp_warnings)
+target_compile_definitions(fuzz_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME fuzz_tests COMMAND fuzz_tests)
+# A loader that hangs on a mutated file fails here instead of stalling CI.
+set_tests_properties(fuzz_tests PROPERTIES TIMEOUT 600)
+add_test(NAME cli.fuzz_corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/cli_corpus_test.sh ${PROJECT_BINARY_DIR}/apps ${PROJECT_SOURCE_DIR})
 
 # The installed CMake package and a project that uses it (not under the sanitizers: the
 # consumer is built with the system's default flags).

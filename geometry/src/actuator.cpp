@@ -45,29 +45,32 @@ OperatingRange Actuator::ShortTerm() const {
   return OperatingRange::Uniform(UnderLine(*this, motor.stall_torque_mNm * 1e-3 * gear_ratio * efficiency));
 }
 
-Actuator LoadActuator(const std::string& path) {
+namespace {
+
+Actuator ReadActuator(const std::string& path) {
   const YAML::Node root = yaml::LoadFile(path, "actuator file");
-  if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "tvmmp-actuator/1") {
+  if (!root.IsMap() || !root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-actuator/1") {
     throw Error(path + ": format: expected 'tvmmp-actuator/1'");
   }
   auto number = [&](const YAML::Node& parent, const std::string& field, const std::string& where) {
     const YAML::Node n = parent[field];
     if (!n) throw Error(path + ": " + where + field + ": missing");
-    double v = 0.0;
     try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      throw Error(path + ": " + where + field + ": '" + n.as<std::string>("?") + "' is not a number");
+      const double v = yaml::Number(n, where + field);
+      if (!(v > 0.0)) yaml::Fail(where + field, n.Scalar() + " must be a positive number");
+      return v;
+    } catch (const Error& e) {
+      throw Error(path + ": " + e.what());
     }
-    if (!std::isfinite(v) || !(v > 0.0)) {
-      throw Error(path + ": " + where + field + ": " + n.as<std::string>("?") + " must be a positive number");
-    }
-    return v;
   };
   Actuator a;
   const YAML::Node m = root["motor"];
   if (!m || !m.IsMap()) throw Error(path + ": motor: missing (a map of datasheet values)");
-  a.motor.name = m["name"] ? m["name"].as<std::string>("") : "";
+  try {
+    a.motor.name = m["name"] ? yaml::String(m["name"], "motor.name") : "";
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
   a.motor.no_load_speed_rpm = number(m, "no_load_speed_rpm", "motor.");
   a.motor.nominal_torque_mNm = number(m, "nominal_torque_mNm", "motor.");
   a.motor.stall_torque_mNm = number(m, "stall_torque_mNm", "motor.");
@@ -80,6 +83,16 @@ Actuator LoadActuator(const std::string& path) {
     throw Error(path + ": motor.stall_torque_mNm is below the nominal torque");
   }
   return a;
+}
+
+}  // namespace
+
+Actuator LoadActuator(const std::string& path) {
+  try {
+    return ReadActuator(path);
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": " + yaml::Describe(e));
+  }
 }
 
 }  // namespace tvmmp::geometry

@@ -5,6 +5,7 @@
 #include <fnmatch.h>
 #include <limits>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <map>
 #include <memory>
@@ -18,7 +19,9 @@
 #include "tvmmp/geometry/actuator.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/geometry/mesh.h"
+#include "tvmmp/utf8.h"
 #include "tvmmp/yaml_fields.h"
+#include "xml_depth.h"
 
 namespace tvmmp::geometry {
 
@@ -96,7 +99,12 @@ void AssignRange(HandJoint* j, const std::map<std::string, std::pair<Actuator, b
 class UrdfLog : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) {
+      first_error = text;
+      for (char& c : first_error) {
+        if (c == '\n' || c == '\r') c = ' ';
+      }
+    }
   }
   std::string first_error;
 };
@@ -119,7 +127,30 @@ std::string MeshPath(const std::string& urdf_path, std::string filename, const s
 }
 
 Hand LoadUrdf(const std::string& path) {
-  if (!fs::exists(path)) throw Error(path + ": cannot open the URDF file");
+  yaml::RequireRegularFile(path, "URDF file");
+  // Real hands are a few hundred kilobytes (the Shadow hand's URDF: 80 kB) and nest a few levels.
+  constexpr std::uintmax_t kMaxBytes = 64u << 20;
+  constexpr int kMaxDepth = 100;
+  std::error_code size_error;
+  const std::uintmax_t bytes = fs::file_size(path, size_error);
+  if (!size_error && bytes > kMaxBytes) {
+    throw Error(path + ": " + std::to_string(bytes) + " bytes, more than a URDF may have (" + std::to_string(kMaxBytes >> 20) + " MiB)");
+  }
+  std::string text;
+  {
+    std::ifstream f(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    if (!f) throw Error(path + ": cannot open the URDF file");
+    text = ss.str();
+  }
+  if (const std::string bad = utf8::Describe(text); !bad.empty()) throw Error(path + ": " + bad + " (a URDF is UTF-8 XML)");
+  const int depth = XmlDepth(text);
+  if (depth < 0) throw Error(path + ": not a valid URDF: a tag is not closed");
+  if (depth > kMaxDepth) {
+    throw Error(path + ": not a valid URDF: elements nested " + std::to_string(depth) + " deep (a URDF nests a few levels; at most " +
+                std::to_string(kMaxDepth) + ")");
+  }
   static std::mutex mutex;  // console_bridge's handler is global
   urdf::ModelInterfaceSharedPtr model;
   std::string error;
@@ -127,7 +158,7 @@ Hand LoadUrdf(const std::string& path) {
     std::lock_guard<std::mutex> lock(mutex);
     UrdfLog log;
     console_bridge::useOutputHandler(&log);
-    model = urdf::parseURDFFile(path);
+    model = urdf::parseURDF(text);
     console_bridge::restorePreviousOutputHandler();
     error = log.first_error;
   }
@@ -149,6 +180,18 @@ Hand LoadUrdf(const std::string& path) {
     hl.name = l->name;
     if (l->inertial) {
       hl.mass = l->inertial->mass;
+      // liburdfdom reads "nan" as a number; a mass that is not a positive finite number (or one
+      // beyond 1000 kg for a hand's link) is refused instead of weighing nothing.
+      if (!std::isfinite(hl.mass) || !(hl.mass > 0.0) || hl.mass > 1000.0) {
+        std::ostringstream m;
+        m << hl.mass;
+        throw Error(what + ": inertial mass read as " + m.str() + " kg: expected a positive finite mass, at most 1000 kg (liburdfdom reads 'nan' as 0)");
+      }
+      const auto& inertia = *l->inertial;
+      for (const double v : {inertia.ixx, inertia.ixy, inertia.ixz, inertia.iyy, inertia.iyz, inertia.izz,
+                             inertia.origin.position.x, inertia.origin.position.y, inertia.origin.position.z}) {
+        if (!std::isfinite(v)) throw Error(what + ": inertial: an inertia or origin value is not finite");
+      }
       const Eigen::Isometry3d T = Pose(l->inertial->origin);
       hl.com = T.translation();
       Eigen::Matrix3d I;
@@ -331,7 +374,7 @@ std::map<std::string, std::pair<Actuator, bool>> YamlActuators(const YAML::Node&
   if (!n) return out;
   if (!n.IsMap()) Fail("actuators", "expected a map name: {file: PATH, range: continuous|short_term}");
   for (const auto& kv : n) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = yaml::Key(kv.first, "actuators");
     const std::string field = "actuators." + name;
     CheckKeys(kv.second, field, {"file", "range"});
     const std::string range = kv.second["range"] ? Text(kv.second["range"], field + ".range") : "continuous";
@@ -363,7 +406,7 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, links, joints (or urdf)");
   CheckKeys(root, "", {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf",
                        "joint_actuators", "couplings", "open_pose", "table_height"});
-  if (!root["format"] || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
+  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
   const auto actuators = YamlActuators(root["actuators"], file);
   Hand hand;
   if (root["urdf"]) {
@@ -373,7 +416,7 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
     if (const YAML::Node cp = root["couplings"]) {
       if (!cp.IsMap()) Fail("couplings", "expected a map joint: {joint: MASTER, multiplier: m, offset: c}");
       for (const auto& kv : cp) {
-        const std::string name = kv.first.Scalar(), field = "couplings." + name;
+        const std::string name = yaml::Key(kv.first, "couplings"), field = "couplings." + name;
         HandJoint* j = nullptr;
         for (HandJoint& x : hand.joints) {
           if (x.name == name && x.type != JointType::kFixed) j = &x;
@@ -387,7 +430,7 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
     if (ja) {
       if (!ja.IsMap()) Fail("joint_actuators", "expected a map joint-or-glob: actuator name or {effort, velocity}");
       for (const auto& kv : ja) {
-        const std::string pattern = kv.first.Scalar(), field = "joint_actuators." + pattern;
+        const std::string pattern = yaml::Key(kv.first, "joint_actuators"), field = "joint_actuators." + pattern;
         std::string actuator;
         double effort = 0.0, velocity = 0.0;
         if (kv.second.IsScalar()) {
@@ -531,6 +574,8 @@ Hand LoadHand(const std::string& path) {
     const std::string what = e.what();
     if (what.rfind(path, 0) == 0) throw;
     throw Error(path + ": " + what);
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": " + yaml::Describe(e));
   }
   return hand;
 }

@@ -1,10 +1,14 @@
 #include "tvmmp/geometry/mesh.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
@@ -14,6 +18,7 @@
 #include "ray_triangle.h"
 #include "tvmmp/error.h"
 #include "tvmmp/metric/point_grid.h"
+#include "xml_depth.h"
 
 namespace tvmmp::geometry {
 
@@ -62,6 +67,127 @@ void Collect(const std::string& path, const aiScene* scene, std::vector<Eigen::V
   }
 }
 
+// Error "<path>: PLY ..." unless the file follows the PLY grammar: the header (format, comment,
+// obj_info, element NAME COUNT, property TYPE NAME, property list TYPE TYPE NAME, a vertex
+// element, end_header) and a body with every row of every element (lists of 1 or more). assimp
+// 5.2's PLY reader loops forever on some malformed headers and aborts on short bodies.
+void CheckPly(const std::string& path, std::istream& in) {
+  static const std::map<std::string, int> kTypes = {{"char", 1},  {"uchar", 1},  {"short", 2}, {"ushort", 2}, {"int", 4},    {"uint", 4},
+                                                    {"float", 4}, {"double", 8}, {"int8", 1},  {"uint8", 1},  {"int16", 2},  {"uint16", 2},
+                                                    {"int32", 4}, {"uint32", 4}, {"float32", 4}, {"float64", 8}};
+  struct Property {
+    int size = 0, count_size = 0;  // count_size > 0: a list
+    std::string count_type;
+  };
+  struct Element {
+    std::string name;
+    unsigned long long rows = 0;
+    std::vector<Property> properties;
+  };
+  const auto fail = [&](const std::string& what) { throw Error(path + ": PLY " + what); };
+  std::vector<Element> elements;
+  std::string line, format;
+  bool vertex = false, ended = false;
+  for (int n = 1; n <= 10000 && !ended; ++n) {
+    const std::string at = "header line " + std::to_string(n) + ": ";
+    if (!std::getline(in, line)) fail(at + "the header ends before end_header");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    std::string shown = line.size() > 60 ? line.substr(0, 57) + "..." : line;
+    for (char& c : shown) {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+    }
+    shown = "'" + shown + "'";
+    if (n == 1) {
+      if (line != "ply") fail(at + "expected 'ply'");
+    } else if (w.empty() || line.find_first_of(" \t") == 0) {
+      fail(at + (w.empty() ? "an empty line" : shown + ": starts with a space or tab"));
+    } else if (w[0] == "comment" || w[0] == "obj_info") {
+      continue;
+    } else if (line == "end_header") {
+      ended = true;
+    } else if (w[0] == "format") {
+      if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") || !format.empty()) {
+        fail(at + shown + ": expected one 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      }
+      format = w[1];
+    } else if (w[0] == "element") {
+      if (w.size() != 3 || w[2].empty() || w[2].size() > 10 || w[2].find_first_not_of("0123456789") != std::string::npos) {
+        fail(at + shown + ": expected 'element NAME COUNT' with a whole COUNT");
+      }
+      elements.push_back({w[1], std::stoull(w[2]), {}});
+      vertex = vertex || w[1] == "vertex";
+    } else if (w[0] == "property") {
+      Property p;
+      if (w.size() == 3 && kTypes.count(w[1])) {
+        p.size = kTypes.at(w[1]);
+      } else if (w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3])) {
+        p.count_size = kTypes.at(w[2]);
+        p.count_type = w[2];
+        p.size = kTypes.at(w[3]);
+      } else {
+        fail(at + shown + ": expected 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+      }
+      if (elements.empty()) fail(at + "a property before any element");
+      elements.back().properties.push_back(p);
+    } else {
+      fail(at + shown + ": not a PLY header line");
+    }
+  }
+  if (!ended) fail("header: no end_header in the first 10000 lines");
+  if (format.empty()) fail("header: no format line");
+  if (!vertex) fail("header: no vertex element");
+  // The body: every row of every element, in order.
+  const bool ascii = format == "ascii", little = format == "binary_little_endian";
+  unsigned long long pos = static_cast<unsigned long long>(in.tellg()), end = pos;
+  if (!ascii) {
+    in.seekg(0, std::ios::end);
+    end = static_cast<unsigned long long>(in.tellg());
+  }
+  for (const Element& e : elements) {
+    for (unsigned long long r = 0; r < e.rows; ++r) {
+      const std::string row = e.name + " row " + std::to_string(r + 1) + " of " + std::to_string(e.rows);
+      std::istringstream words;
+      if (ascii) {
+        if (!std::getline(in, line)) fail("body: the file ends before " + row);
+        words.str(line);
+      }
+      for (const Property& p : e.properties) {
+        unsigned long long items = 1;
+        if (ascii) {
+          std::string token;
+          if (p.count_size > 0) {
+            if (!(words >> token) || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 6) {
+              fail("body: " + row + ": expected a list length");
+            }
+            items = std::stoull(token);
+          }
+          for (unsigned long long k = 0; k < items; ++k) {
+            if (!(words >> token)) fail("body: " + row + ": fewer values than its properties need (one row per line)");
+          }
+        } else {
+          if (p.count_size > 0) {
+            unsigned char b[8] = {};
+            in.seekg(static_cast<std::streamoff>(pos));
+            if (!in.read(reinterpret_cast<char*>(b), p.count_size)) fail("body: the file ends in " + row);
+            pos += static_cast<unsigned long long>(p.count_size);
+            items = 0;
+            for (int k = 0; k < p.count_size; ++k) items = (items << 8) | b[little ? p.count_size - 1 - k : k];
+            if (p.count_type[0] != 'u' && (b[little ? p.count_size - 1 : 0] & 0x80)) fail("body: " + row + ": a negative list length");
+          }
+          pos += items * static_cast<unsigned long long>(p.size);
+          if (pos > end) fail("body: the file ends in " + row);
+        }
+        if (p.count_size > 0 && items == 0) fail("body: " + row + ": an empty list");
+      }
+      std::string extra;
+      if (ascii && words >> extra) fail("body: " + row + ": more values than its properties (one row per line)");
+    }
+  }
+}
+
 }  // namespace
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoadReport* report) {
@@ -83,6 +209,32 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
     const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
     if (!ec && bytes > kMaxBytes) {
       throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the 1024 MiB a mesh may have (simplify it first)");
+    }
+    // An XML mesh (COLLADA, X3D, ...): assimp parses its scene graph recursively, so the nesting
+    // is bounded before it does (real files nest tens of levels).
+    char head[64] = {};
+    probe.read(head, sizeof head);
+    const std::string start(head, static_cast<size_t>(probe.gcount()));
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (start.compare(0, 3, "ply") == 0 || ext == ".ply") {
+      // Checked against the PLY grammar before assimp reads it (CheckPly).
+      probe.clear();
+      probe.seekg(0);
+      CheckPly(path, probe);
+    }
+    const size_t first = start.find_first_not_of(" \t\r\n\xef\xbb\xbf");
+    if (first != std::string::npos && start[first] == '<') {
+      probe.clear();
+      probe.seekg(0);
+      std::ostringstream text;
+      text << probe.rdbuf();
+      constexpr int kMaxDepth = 256;
+      const int depth = XmlDepth(text.str());
+      if (depth > kMaxDepth) {
+        throw Error(path + ": XML elements nested " + std::to_string(depth) + " deep, more than a mesh may have (" + std::to_string(kMaxDepth) +
+                    ")");
+      }
     }
   }
   Assimp::Importer importer;

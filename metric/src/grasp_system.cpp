@@ -43,6 +43,10 @@ namespace {
 
 // Tolerance for unit normals and orthonormal tangents, as the spec fixes it.
 constexpr double kUnitTol = 1e-6;
+// The largest magnitude of any number of an instance. In SI units no grasp quantity comes near
+// it (positions in m, Jacobians in m/rad, torques in N m, speeds in rad/s); beyond it GLPK's
+// scaling overflows (a Jacobian entry of 1e308 aborts glp_simplex).
+constexpr double kMaxMagnitude = 1e9;
 
 std::string Vec(const VectorXd& v) {
   std::ostringstream s;
@@ -60,6 +64,17 @@ void CheckFinite(const std::string& field, const MatrixXd& m) {
         std::ostringstream s;
         s << field << ": entry (" << i << ", " << j << ") is " << m(i, j)
           << "; every number must be finite";
+        throw Error(s.str());
+      }
+      if (std::fpclassify(m(i, j)) == FP_SUBNORMAL) {
+        std::ostringstream s;
+        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j) << ", a subnormal number (GLPK aborts on them); write 0";
+        throw Error(s.str());
+      }
+      if (std::abs(m(i, j)) > kMaxMagnitude) {
+        std::ostringstream s;
+        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j) << ", beyond +-" << kMaxMagnitude
+          << " (SI units; the LPs would overflow)";
         throw Error(s.str());
       }
     }
@@ -154,9 +169,9 @@ void GraspSystem::Finalize() {
     if (jt.range < 0 || jt.range >= static_cast<int>(ranges.size())) {
       throw Error(field + ".range: index " + std::to_string(jt.range) + " out of range");
     }
-    if (!std::isfinite(jt.gravity_torque)) {
+    if (!std::isfinite(jt.gravity_torque) || std::abs(jt.gravity_torque) > kMaxMagnitude || std::fpclassify(jt.gravity_torque) == FP_SUBNORMAL) {
       throw Error(field + ".gravity_torque: " + std::to_string(jt.gravity_torque) +
-                  " is not finite");
+                  " is not a finite torque within +-1e9 N m");
     }
   }
   if (contacts.empty()) throw Error("contacts: the grasp has no contact");
@@ -175,7 +190,7 @@ void GraspSystem::Finalize() {
     }
     c.normal /= norm;
     if (c.state == ContactState::kF || c.state == ContactState::kS) {
-      if (!std::isfinite(c.mu) || c.mu < 0.0) {
+      if (!std::isfinite(c.mu) || c.mu < 0.0 || c.mu > kMaxMagnitude || std::fpclassify(c.mu) == FP_SUBNORMAL) {
         throw Error(field + ".mu: " + std::to_string(c.mu) +
                     " is not a friction coefficient >= 0 (state " + ToString(c.state) +
                     " needs one)");

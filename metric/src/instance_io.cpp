@@ -16,10 +16,14 @@ namespace tvmmp {
 
 namespace {
 
+using yaml::Bool;
 using yaml::CheckKeys;
 using yaml::Fail;
+using yaml::Integer;
+using yaml::Key;
 using yaml::Number;
 using yaml::Show;
+using yaml::String;
 using yaml::Vector;
 
 MatrixXd Matrix(const YAML::Node& n, const std::string& field, int rows, int cols,
@@ -94,21 +98,14 @@ GraspSystem Parse(const YAML::Node& root) {
   if (format != "tvmmp-instance/1") Fail("format", "expected 'tvmmp-instance/1', got '" + format + "'");
 
   GraspSystem s;
-  const double dim = Number(root["dimension"], "dimension");
-  if (dim != 2 && dim != 3) Fail("dimension", "expected 2 or 3, got " + root["dimension"].Scalar());
-  s.dimension = static_cast<int>(dim);
+  s.dimension = static_cast<int>(Integer(root["dimension"], "dimension", 2, 3));
   const int d = s.dimension, D = s.twist_dim();
   s.object_origin = Vector(root["object_origin"], "object_origin", d);
   if (root["friction_cone_sides"]) {
-    const double n = Number(root["friction_cone_sides"], "friction_cone_sides");
-    if (n != std::floor(n) || n < 3 || n > kMaxFrictionConeSides) {
-      Fail("friction_cone_sides", "expected an integer in 3.." + std::to_string(kMaxFrictionConeSides) + ", got " +
-                                      root["friction_cone_sides"].Scalar());
-    }
-    s.friction_cone_sides = static_cast<int>(n);
+    s.friction_cone_sides = static_cast<int>(Integer(root["friction_cone_sides"], "friction_cone_sides", 3, kMaxFrictionConeSides));
   }
   if (root["friction_cone"]) {
-    const std::string c = root["friction_cone"].Scalar();
+    const std::string c = String(root["friction_cone"], "friction_cone");
     if (c == "circumscribed") {
       s.friction_cone = FrictionCone::kCircumscribed;
     } else if (c == "inscribed") {
@@ -122,7 +119,7 @@ GraspSystem Parse(const YAML::Node& root) {
   if (!ranges.IsMap() || ranges.size() == 0) Fail("operating_ranges", "expected a map of named ranges");
   std::map<std::string, int> range_index;
   for (const auto& kv : ranges) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = Key(kv.first, "operating_ranges");
     range_index[name] = static_cast<int>(s.ranges.size());
     s.range_names.push_back(name);
     s.ranges.push_back(Range(kv.second, "operating_ranges." + name));
@@ -137,9 +134,9 @@ GraspSystem Parse(const YAML::Node& root) {
     CheckKeys(n, field, {"name", "range", "gravity_torque"});
     Joint jt;
     if (!n["name"]) Fail(field + ".name", "missing");
-    jt.name = n["name"].Scalar();
+    jt.name = String(n["name"], field + ".name");
     if (!n["range"]) Fail(field + ".range", "missing");
-    const std::string range = n["range"].Scalar();
+    const std::string range = String(n["range"], field + ".range");
     auto it = range_index.find(range);
     if (it == range_index.end()) {
       std::string list;
@@ -158,28 +155,25 @@ GraspSystem Parse(const YAML::Node& root) {
     const YAML::Node n = contacts[i];
     std::string field = "contacts[" + std::to_string(i) + "]";
     if (!n.IsMap()) Fail(field, "expected a map, got " + Show(n));
-    if (n["name"]) field += " (" + n["name"].Scalar() + ")";
+    if (n["name"]) field += " (" + Show(n["name"]) + ")";
     CheckKeys(n, field, {"name", "position", "normal", "state", "mu", "jacobian", "tangents", "slip",
                          "environment"});
     Contact c;
     if (!n["name"]) Fail(field + ".name", "missing");
-    c.name = n["name"].Scalar();
+    c.name = String(n["name"], field + ".name");
     for (const char* key : {"position", "normal", "state"}) {
       if (!n[key]) Fail(field + "." + key, "missing");
     }
     c.position = Vector(n["position"], field + ".position", d);
     c.normal = Vector(n["normal"], field + ".normal", d);
+    const std::string state = String(n["state"], field + ".state");
     try {
-      c.state = ParseContactState(n["state"].Scalar());
+      c.state = ParseContactState(state);
     } catch (const Error& e) {
       Fail(field + ".state", e.what());
     }
     if (n["environment"]) {
-      try {
-        c.environment = n["environment"].as<bool>();
-      } catch (const YAML::Exception&) {
-        Fail(field + ".environment", "expected true or false, got '" + n["environment"].Scalar() + "'");
-      }
+      c.environment = Bool(n["environment"], field + ".environment");
     }
     const bool needs_mu = c.state == ContactState::kF || c.state == ContactState::kS;
     if (n["mu"]) {

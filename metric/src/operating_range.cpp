@@ -38,8 +38,9 @@ void CheckConvexPolygon(const OperatingRange::Polygon& in, OperatingRange::Polyg
   double scale = 0.0;
   for (int i = 0; i < n; ++i) {
     const Vector2d& v = in[i];
-    if (!std::isfinite(v.x()) || !std::isfinite(v.y())) {
-      throw Error("vertex " + std::to_string(i) + " " + Str(v) + " is not finite");
+    if (!std::isfinite(v.x()) || !std::isfinite(v.y()) || v.cwiseAbs().maxCoeff() > 1e9 || std::fpclassify(v.x()) == FP_SUBNORMAL ||
+        std::fpclassify(v.y()) == FP_SUBNORMAL) {
+      throw Error("vertex " + std::to_string(i) + " " + Str(v) + " is not a finite number within 1e9 (N m, rad/s), nor subnormal");
     }
     if (v.x() < 0.0 || v.y() < 0.0) {
       throw Error("vertex " + std::to_string(i) + " " + Str(v) +

@@ -1,6 +1,7 @@
 #include "tvmmp/planner/object.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <yaml-cpp/yaml.h>
@@ -55,10 +56,13 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
     for (const auto& e : fs::directory_iterator(objects_dir)) {
       if (!IsYaml(e.path().string())) continue;
       try {
-        const YAML::Node n = YAML::LoadFile(e.path().string());
-        if (!n["mesh"]) continue;
-        const fs::path m = fs::path(e.path()).parent_path() / n["mesh"].as<std::string>();
-        if (fs::exists(m) && fs::equivalent(m, path)) config = e.path().string();
+        const YAML::Node n = yaml::LoadFile(e.path().string(), "object config");
+        if (!n.IsMap() || !n["mesh"]) continue;
+        const fs::path m = fs::path(e.path()).parent_path() / yaml::String(n["mesh"], "mesh");
+        std::error_code ec;
+        if (fs::exists(m) && fs::equivalent(m, path, ec)) config = e.path().string();
+      } catch (const Error&) {
+        // Not a shipped object config this mesh belongs to.
       } catch (const YAML::Exception&) {
       }
       if (!config.empty()) break;
@@ -74,9 +78,10 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
     const YAML::Node root = yaml::LoadFile(config, "object config");
     try {
       yaml::CheckKeys(root, "", {"format", "mesh", "mass", "density", "friction", "scale"});
-      if (!root["format"] || root["format"].Scalar() != "tvmmp-object/1") yaml::Fail("format", "expected 'tvmmp-object/1'");
+      if (!root.IsMap()) yaml::Fail("(top level)", "expected a map with format, mesh, mass or density, friction");
+      if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-object/1") yaml::Fail("format", "expected 'tvmmp-object/1'");
       if (!root["mesh"]) yaml::Fail("mesh", "missing");
-      o.mesh_path = (fs::path(config).parent_path() / root["mesh"].as<std::string>()).lexically_normal().string();
+      o.mesh_path = (fs::path(config).parent_path() / yaml::String(root["mesh"], "mesh")).lexically_normal().string();
       if (root["mass"] && root["density"]) yaml::Fail("mass", "give mass or density, not both");
       if (root["mass"]) o.mass = yaml::Number(root["mass"], "mass");
       if (root["density"]) density = yaml::Number(root["density"], "density");
@@ -89,22 +94,40 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
       if (!fs::exists(o.mesh_path)) yaml::Fail("mesh", "'" + o.mesh_path + "' does not exist");
     } catch (const Error& e) {
       throw Error(config + ": " + e.what());
+    } catch (const YAML::Exception& e) {
+      throw Error(config + ": " + yaml::Describe(e));
     }
     o.name = fs::path(config).stem().string();
     if (!root["mass"] && !root["density"]) density = kDefaultDensity;
     if (!root["friction"]) o.notes.push_back("object '" + o.name + "': no friction given, mu = 0.5");
   }
-  Finish(&o, scale * extra_scale);
+  try {
+    Finish(&o, scale * extra_scale);
+  } catch (const Error& e) {
+    // The mesh is named in the message; the config that chose it (and its scale) is named too.
+    if (config.empty()) throw;
+    throw Error(config + ": mesh: " + e.what());
+  }
   if (o.mass > 0 && extra_scale != 1.0) {
     o.mass *= extra_scale * extra_scale * extra_scale;
     o.notes.push_back("object '" + o.name + "': scaled by " + std::to_string(extra_scale) + ", its mass by the cube (same density)");
   }
-  if (o.mass < 0) {
+  const bool from_density = o.mass < 0;
+  if (from_density) {
     if (density < 0) {
       density = kDefaultDensity;
       o.notes.push_back("object '" + o.name + "': no object config, density 500 kg/m^3 and mu 0.5 assumed");
     }
     o.mass = density * o.properties.volume;
+  }
+  // A hand holds grams to kilograms; beyond a tonne the wrenches overflow the LPs' scaling.
+  constexpr double kMaxMass = 1000.0;
+  if (!(o.mass > 0.0) || !(o.mass <= kMaxMass)) {
+    char mass[32];
+    std::snprintf(mass, sizeof mass, "%.6g", o.mass);
+    throw Error((config.empty() ? path : config) + ": mass: " + mass + " kg" +
+                (o.mass > kMaxMass ? ", more than the " + std::to_string(static_cast<int>(kMaxMass)) + " kg a grasp may hold" : ", must be positive") +
+                (from_density ? " (density times the mesh's volume)" : ""));
   }
   return o;
 }

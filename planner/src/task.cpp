@@ -63,9 +63,9 @@ Task Parse(const YAML::Node& root) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, refs, rvds, trajectory");
   CheckKeys(root, "", {"format", "name", "object", "mass", "friction", "friction_safety", "table_height", "refs", "rvds",
                        "trajectory", "contacts", "table_contact", "friction_cone_sides"});
-  if (!root["format"] || root["format"].Scalar() != "tvmmp-task/1") Fail("format", "expected 'tvmmp-task/1'");
+  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-task/1") Fail("format", "expected 'tvmmp-task/1'");
   Task t;
-  if (root["name"]) t.name = root["name"].Scalar();
+  if (root["name"]) t.name = yaml::String(root["name"], "name");
   if (const YAML::Node o = root["object"]) {
     CheckKeys(o, "object", {"xy", "yaw"});
     if (o["xy"]) t.object_xy = Vector(o["xy"], "object.xy", 2);
@@ -73,7 +73,7 @@ Task Parse(const YAML::Node& root) {
   }
   if (root["mass"]) {
     t.mass = Number(root["mass"], "mass");
-    if (!(t.mass > 0)) Fail("mass", root["mass"].Scalar() + " must be positive");
+    if (!(t.mass > 0) || t.mass > 1000.0) Fail("mass", root["mass"].Scalar() + ": expected a mass in (0, 1000] kg");
   }
   if (root["friction"]) {
     t.friction = Number(root["friction"], "friction");
@@ -91,7 +91,7 @@ Task Parse(const YAML::Node& root) {
   }
   if (const YAML::Node r = root["refs"]) {
     CheckKeys(r, "refs", {"weight", "disturbances"});
-    if (r["weight"]) t.weight = r["weight"].as<bool>();
+    if (r["weight"]) t.weight = yaml::Bool(r["weight"], "refs.weight");
     if (r["disturbances"]) t.disturbances = List6(r["disturbances"], "refs.disturbances");
   }
   if (!root["rvds"]) Fail("rvds", "missing (the velocity directions to keep, 6 numbers each)");
@@ -104,9 +104,7 @@ Task Parse(const YAML::Node& root) {
     if (tr["translation"]) t.translation = Vector(tr["translation"], "trajectory.translation", 3);
     if (tr["rotation_z"]) t.rotation_z = Number(tr["rotation_z"], "trajectory.rotation_z");
     if (tr["steps"]) {
-      const double s = Number(tr["steps"], "trajectory.steps");
-      if (s < 0 || s > 1000 || s != static_cast<int>(s)) Fail("trajectory.steps", tr["steps"].Scalar() + ": expected an integer in 0..1000");
-      t.steps = static_cast<int>(s);
+      t.steps = static_cast<int>(yaml::Integer(tr["steps"], "trajectory.steps", 0, 1000));
     }
     if ((t.translation.norm() > 0 || t.rotation_z != 0) && t.steps == 0) Fail("trajectory.steps", "a moving trajectory needs steps >= 1");
   }
@@ -114,7 +112,7 @@ Task Parse(const YAML::Node& root) {
     CheckKeys(c, "contacts", {"default", "fingers"});
     auto state = [&](const YAML::Node& n, const std::string& field) {
       try {
-        const ContactState s = ParseContactState(n.Scalar());
+        const ContactState s = ParseContactState(yaml::String(n, field));
         if (s == ContactState::kD) Fail(field, "D: a finger that must not push is left out of the hand instead");
         if (s == ContactState::kS && t.translation.norm() == 0 && t.rotation_z == 0) {
           Fail(field, "S: a sliding finger slips along the trajectory's motion, and this task's trajectory does not move");
@@ -127,15 +125,15 @@ Task Parse(const YAML::Node& root) {
     };
     if (c["default"]) t.default_state = state(c["default"], "contacts.default");
     if (const YAML::Node f = c["fingers"]) {
-      for (const auto& kv : f) t.finger_states[kv.first.Scalar()] = state(kv.second, "contacts.fingers." + kv.first.Scalar());
+      if (!f.IsMap()) Fail("contacts.fingers", "expected a map of finger: state, got " + yaml::Show(f));
+      for (const auto& kv : f) {
+        const std::string finger = yaml::Key(kv.first, "contacts.fingers");
+        t.finger_states[finger] = state(kv.second, "contacts.fingers." + finger);
+      }
     }
   }
-  if (root["table_contact"]) t.table_contact = root["table_contact"].as<bool>();
-  if (root["friction_cone_sides"]) {
-    const double s = Number(root["friction_cone_sides"], "friction_cone_sides");
-    if (s < 3 || s > 64 || s != static_cast<int>(s)) Fail("friction_cone_sides", "expected an integer in 3..64");
-    t.friction_cone_sides = static_cast<int>(s);
-  }
+  if (root["table_contact"]) t.table_contact = yaml::Bool(root["table_contact"], "table_contact");
+  if (root["friction_cone_sides"]) t.friction_cone_sides = static_cast<int>(yaml::Integer(root["friction_cone_sides"], "friction_cone_sides", 3, 64));
   return t;
 }
 
@@ -149,7 +147,7 @@ Task LoadTask(const std::string& path) {
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": " + e.msg);
+    throw Error(path + ": " + yaml::Describe(e));
   }
   if (t.name.empty()) t.name = fs::path(path).stem().string();
   t.source = path;

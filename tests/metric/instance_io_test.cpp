@@ -125,6 +125,21 @@ TEST_F(InstanceIo, FrictionConeSidesBounded) {
   ExpectError("dimension: 2\n", "dimension: 2\nfriction_cone_sides: 10000000\n", {"friction_cone_sides", "3..1024", "10000000"});
   ExpectError("dimension: 2\n", "dimension: 2\nfriction_cone_sides: 3000000000\n", {"friction_cone_sides", "3000000000"});
 }
+TEST_F(InstanceIo, NotUtf8) {
+  ExpectError("name: left", "name: l\xe9" "ft", {"line", "byte 0xe9", "not UTF-8"});
+  ExpectError("name: left", "name: \xc0\xafleft", {"byte 0xc0", "not UTF-8"});  // overlong '/'
+}
+TEST_F(InstanceIo, FractionalOrHugeInteger) {
+  ExpectError("dimension: 2\n", "dimension: 2.5\n", {"dimension", "whole number", "2.5"});
+  ExpectError("dimension: 2\n", "dimension: 1e400\n", {"dimension", "1e400"});
+  ExpectError("dimension: 2\n", "dimension: 2\nfriction_cone_sides: 8.5\n", {"friction_cone_sides", "8.5"});
+}
+TEST_F(InstanceIo, WrongYamlTypesNameTheField) {
+  ExpectError("name: left", "name: [l, eft]", {"contacts[0]", ".name", "expected a text value", "[l, eft]"});
+  ExpectError("state: F", "state: {F: 1}", {".state", "expected a text value"});
+  ExpectError("{name: a2, range: re25_g40}", "{name: a2, range: [re25_g40]}", {"joints[1].range", "expected a text value"});
+  ExpectError("environment: true", "environment: maybe", {".environment", "true or false", "maybe"});
+}
 TEST_F(InstanceIo, BadDimension) { ExpectError("dimension: 2", "dimension: 4", {"dimension", "4"}); }
 TEST_F(InstanceIo, NaN) { ExpectError("position: [-0.05, 0.05]", "position: [.nan, 0.05]", {"contacts[0] (left).position[0]", ".nan", "finite"}); }
 TEST_F(InstanceIo, Infinity) { ExpectError("[0, -1.0, 0]", "[0, -.inf, 0]", {"refs[0][1]", "finite"}); }

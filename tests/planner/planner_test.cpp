@@ -291,7 +291,17 @@ TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
 TEST(Planner, AnErrorInAWorkerThreadReachesTheCaller) {
   test::TempDir tmp;
   const std::string cfg = tmp.File("heavy.yaml", "format: tvmmp-object/1\nmesh: " + kData + "/meshes/box.obj\nmass: 1.0e308\nfriction: 0.5\n");
-  const ObjectModel heavy = LoadObject(cfg, kData + "/configs/objects");
+  // The loader refuses such a mass, naming the file and the field...
+  try {
+    (void)LoadObject(cfg, kData + "/configs/objects");
+    ADD_FAILURE() << "a 1e308 kg object was loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("heavy.yaml: mass: 1e+308 kg"), std::string::npos) << e.what();
+  }
+  // ... and one built in code fails inside the workers (its weight overflows the instance's
+  // checks there): the error reaches the caller instead of ending the process.
+  ObjectModel heavy = Object("box");
+  heavy.mass = 1.0e308;
   const geometry::Hand hand = Hand("paper_hand");
   const Task lift = TaskNamed("lift");
   EXPECT_THROW(PlanGrasp(hand, heavy, lift, Small(1, 50)), Error);

@@ -15,6 +15,7 @@
 
 #include "tvmmp/error.h"
 #include "tvmmp/metric/types.h"
+#include "tvmmp/utf8.h"
 
 namespace tvmmp::yaml {
 
@@ -39,9 +40,10 @@ inline void CheckUniqueKeys(const YAML::Node& n) {
   }
 }
 
-/// Parses YAML text: Error "line N: ..." for a tab in an indentation, a repeated key or
-/// malformed YAML.
+/// Parses YAML text: Error "line N: ..." for bytes that are not UTF-8, a tab in an
+/// indentation, a repeated key or malformed YAML.
 inline YAML::Node Parse(const std::string& text) {
+  if (const std::string bad = utf8::Describe(text); !bad.empty()) throw Error(bad + " (YAML files are UTF-8 text)");
   int line = 1;
   bool indent = true;
   for (const char c : text) {
@@ -97,13 +99,56 @@ inline std::string Show(const YAML::Node& n) {
   YAML::Emitter e;
   e << YAML::Flow << n;
   std::string s = e.c_str();
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
   if (s.size() > 80) s = s.substr(0, 77) + "...";
   return s;
 }
 
+/// A map key: Error "<field>: a key must be a plain name, got ..." for a list or map as a key.
+inline std::string Key(const YAML::Node& key, const std::string& field) {
+  if (!key.IsScalar()) Fail(field, "a key must be a plain name, got " + Show(key));
+  return key.Scalar();
+}
+
+/// A text value (a name, a path): Error "<field>: expected a text value, got ..." for a list, a
+/// map or a missing value.
+inline std::string String(const YAML::Node& n, const std::string& field) {
+  if (!n.IsDefined() || !n.IsScalar()) Fail(field, "expected a text value, got " + (n.IsDefined() ? Show(n) : std::string("nothing")));
+  return n.Scalar();
+}
+
+/// true or false (also yes/no, on/off as YAML 1.1 has them): Error "<field>: expected true or
+/// false, got ...".
+inline bool Bool(const YAML::Node& n, const std::string& field) {
+  if (!n.IsScalar()) Fail(field, "expected true or false, got " + Show(n));
+  bool v = false;
+  if (!YAML::convert<bool>::decode(n, v)) Fail(field, "expected true or false, got '" + n.Scalar() + "'");
+  return v;
+}
+
+/// One line for a yaml-cpp exception that escaped the typed readers: "line N, column C:
+/// unexpected YAML structure (...)".
+inline std::string Describe(const YAML::Exception& e) {
+  const std::string at = e.mark.is_null() ? std::string() : "line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ": ";
+  std::string msg = e.msg;
+  for (char& c : msg) {
+    if (c == '\n') c = ' ';
+  }
+  return at + "unexpected YAML structure (" + msg + ")";
+}
+
+/// Error "<field>: expected a map ..." unless `map` is one, then "<field>.<key>: unknown key"
+/// for a key not in `known`.
 inline void CheckKeys(const YAML::Node& map, const std::string& field, const std::set<std::string>& known) {
+  if (!map.IsMap()) {
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    Fail(field.empty() ? "(top level)" : field, "expected a map with keys among " + list + ", got " + (map.IsDefined() ? Show(map) : std::string("nothing")));
+  }
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = Key(kv.first, field.empty() ? "key" : field);
     if (!known.count(key)) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -114,14 +159,23 @@ inline void CheckKeys(const YAML::Node& map, const std::string& field, const std
 
 inline double Number(const YAML::Node& n, const std::string& field) {
   if (!n.IsScalar()) Fail(field, "expected a number, got " + Show(n));
-  double v;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(field, "expected a number, got '" + n.Scalar() + "'");
-  }
+  double v = 0.0;
+  if (!YAML::convert<double>::decode(n, v)) Fail(field, "expected a number, got '" + n.Scalar() + "'");
   if (!std::isfinite(v)) Fail(field, "'" + n.Scalar() + "' is not a finite number");
+  if (std::fpclassify(v) == FP_SUBNORMAL) Fail(field, "'" + n.Scalar() + "' is subnormal (below 2.2e-308 in magnitude); write 0");
   return v;
+}
+
+/// A whole number in [lo, hi]: Error "<field>: expected a whole number in lo..hi, got ...".
+inline long long Integer(const YAML::Node& n, const std::string& field, long long lo, long long hi) {
+  const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+  if (!n.IsScalar()) Fail(field, "expected a whole number in " + range + ", got " + Show(n));
+  double v = 0.0;
+  if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v) || v != std::floor(v) || v < static_cast<double>(lo) ||
+      v > static_cast<double>(hi)) {
+    Fail(field, "expected a whole number in " + range + ", got '" + n.Scalar() + "'");
+  }
+  return static_cast<long long>(v);
 }
 
 inline VectorXd Vector(const YAML::Node& n, const std::string& field, int size) {

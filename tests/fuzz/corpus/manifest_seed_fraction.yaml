@@ -1,0 +1,1 @@
+- {object: ../../../configs/objects/box.yaml, seed: 1.5}
