@@ -148,9 +148,14 @@ int Run(const std::vector<std::string>& raw) {
   const planner::PlanResult& r = outcome.result;
   if (r.status == planner::PlanStatus::kUnreachable) throw Error(r.reason);
   const std::string json = apps::ResultJson(r, outcome.hand, outcome.object, outcome.task, simulate > 0 ? &outcome.simulations : nullptr);
-  const bool wants_grasp = !instance.empty() || !scene.empty() || !scene_png.empty() || !profile_png.empty();
-  if (wants_grasp && !r.ok()) {
-    throw Error("plan-grasp: no grasp to export or draw (" + r.reason + "); the JSON result is not written either");
+  // No grasp is a result: its JSON (status, reason, candidate counts) is written; the files that
+  // need a grasp (instance, scene, PNGs) are not, and stderr says so.
+  if (!r.ok() && (!instance.empty() || !scene.empty() || !scene_png.empty() || !profile_png.empty())) {
+    std::cerr << "plan-grasp: no grasp (" << r.reason << "): the JSON result is written; the instance, scene and PNGs asked for are not\n";
+    instance.clear();
+    scene.clear();
+    scene_png.clear();
+    profile_png.clear();
   }
   if (!scene_png.empty() || !profile_png.empty()) apps::RequireGnuplot("plan-grasp");
   // Everything is computed: write every file beside its target, then move them all into place

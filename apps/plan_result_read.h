@@ -63,7 +63,7 @@ inline Eigen::VectorXd ReadJoints(const YAML::Node& n, const geometry::Hand& han
 /// The files a result names (resolved as written: relative to the working directory).
 inline PlannedGrasp ReadPlanFiles(const std::string& path) {
   PlannedGrasp g;
-  g.json = yaml::LoadFile(path, "plan-grasp result");
+  g.json = yaml::LoadJsonFile(path, "plan-grasp result");
   try {
     if (!g.json.IsMap()) yaml::Fail("(top level)", "expected a plan-grasp JSON result");
     const std::string status = yaml::String(detail::Need(g.json, "status", path), "status");
@@ -138,7 +138,7 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
     if (std::string(e.what()).rfind(path, 0) == 0) throw;
     throw Error(path + ": " + e.what());
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": " + e.msg);
+    throw Error(path + ": " + yaml::Describe(e));
   }
 }
 

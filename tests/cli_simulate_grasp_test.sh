@@ -28,6 +28,10 @@ x = open('$tmp/m.xml').read(); assert x.startswith('<mujoco') and 'joint:f1_j1' 
 "
 "$sg" "$tmp/r.json" --controller position --timestep 0.0005 --json >"$tmp/out" 2>"$tmp/err"
 check "the position controller and another time step also run" bash -c "test $? -eq 0 && grep -q '\"phases\"' '$tmp/out'"
+# The same result pretty-printed with tabs (valid JSON; YAML would refuse tab indentation).
+python3 -c "import json; json.dump(json.load(open('$tmp/r.json')), open('$tmp/tabs.json', 'w'), indent='\t')"
+"$sg" "$tmp/tabs.json" --json >"$tmp/out" 2>"$tmp/err"
+check "a result indented with tabs replays" bash -c "test $? -eq 0 && grep -q '\"phases\"' '$tmp/out'"
 
 # plan-grasp --simulate: the returned grasp passed, the report and every grasp tried in the JSON.
 "$pg" "${small[@]}" --simulate 2 --out "$tmp/s.json" 2>"$tmp/err"

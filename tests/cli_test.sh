@@ -61,4 +61,29 @@ check "unknown mesh extension exits 2" bash -c "test $? -eq 2 && grep -q 'unknow
 "$tvmmp" polytope --tolerance nan "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
 check "bad --tolerance exits 2" test $? -eq 2
 
+# JSON at any size: 75,000 RVDS rows (one LP each) make a measure result of over 10 MB, with a
+# contact named in Greek and Japanese; it parses as strict UTF-8 JSON, one line, every pair.
+python3 - "$ex/planar_two_finger.yaml" "$tmp/big.yaml" <<'PY'
+import math, sys
+s = open(sys.argv[1], encoding="utf-8").read()
+i = s.index("rvds:")
+lines = s[s.index("\n", i) + 1:].split("\n")
+k = 0
+while k < len(lines) and lines[k].startswith("  - "):
+    k += 1
+n = 75000
+rows = "".join("  - [%.6f, %.6f, %.6f]\n" % (math.cos(2 * math.pi * t / n), math.sin(2 * math.pi * t / n), 0.01 * (t % 7 - 3)) for t in range(n))
+text = s[:i] + "rvds:\n" + rows + "\n".join(lines[k:])
+open(sys.argv[2], "w", encoding="utf-8").write(text.replace("name: left_tip", "name: \"δάχτυλο 指\"", 1))
+PY
+"$tvmmp" measure --json "$tmp/big.yaml" >"$tmp/big.json" 2>"$tmp/err"
+check "measure --json at over 10 MB: one line of valid UTF-8 JSON with every pair (input names in Greek and Japanese)" python3 -c "
+import json, os
+raw = open('$tmp/big.json', 'rb').read()
+assert len(raw) > 10_000_000, len(raw)
+d = json.loads(raw.decode('utf-8', errors='strict'))
+assert len(d['pairs']) == 75000 and d['status'] == 'optimal', (len(d['pairs']), d['status'])
+assert raw.count(b'\n') == 1 and raw.endswith(b'\n')
+"
+
 exit $fail

@@ -76,16 +76,38 @@ inline void RequireRegularFile(const std::string& path, const std::string& what)
   if (!std::filesystem::is_regular_file(st)) throw Error(path + ": not a regular file (the " + what + " must be a file)");
 }
 
-/// Parses the YAML file at `path`; Error "<path>: cannot open the <what>", "<path>: not a
-/// regular file", "<path>: malformed YAML at line N: ...", or Parse()'s otherwise.
-inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
+/// The text of the regular file at `path` (RequireRegularFile's errors, or "<path>: cannot open
+/// the <what>").
+inline std::string ReadText(const std::string& path, const std::string& what) {
   RequireRegularFile(path, what);
   std::ifstream f(path, std::ios::binary);
   std::stringstream text;
   text << f.rdbuf();
   if (!f) throw Error(path + ": cannot open the " + what);
+  return text.str();
+}
+
+/// Parses the YAML file at `path`; Error "<path>: cannot open the <what>", "<path>: not a
+/// regular file", "<path>: malformed YAML at line N: ...", or Parse()'s otherwise.
+inline YAML::Node LoadFile(const std::string& path, const std::string& what) {
+  const std::string text = ReadText(path, what);
   try {
-    return Parse(text.str());
+    return Parse(text);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+}
+
+/// Parses the JSON file at `path` as LoadFile does YAML (JSON is YAML's flow style). Tabs are
+/// JSON whitespace (a raw tab inside a JSON string is invalid JSON), so they become spaces first:
+/// a result pretty-printed with tabs reads like one printed with spaces.
+inline YAML::Node LoadJsonFile(const std::string& path, const std::string& what) {
+  std::string text = ReadText(path, what);
+  for (char& c : text) {
+    if (c == '\t') c = ' ';
+  }
+  try {
+    return Parse(text);
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
