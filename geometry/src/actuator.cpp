@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <yaml-cpp/yaml.h>
 
@@ -67,6 +68,13 @@ Actuator ReadActuator(const std::string& path) {
   const YAML::Node m = root["motor"];
   if (!m || !m.IsMap()) throw Error(path + ": motor: missing (a map of datasheet values)");
   try {
+    yaml::CheckKeys(root, "", {"format", "motor", "gear_ratio", "efficiency"});
+    yaml::CheckKeys(m, "motor", {"name", "no_load_speed_rpm", "nominal_torque_mNm", "stall_torque_mNm", "speed_torque_gradient_rpm_per_mNm",
+                                 "max_permissible_speed_rpm"});
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+  try {
     a.motor.name = m["name"] ? yaml::String(m["name"], "motor.name") : "";
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
@@ -81,6 +89,17 @@ Actuator ReadActuator(const std::string& path) {
   if (a.efficiency > 1.0) throw Error(path + ": efficiency: " + std::to_string(a.efficiency) + " must be in (0, 1]");
   if (a.motor.stall_torque_mNm < a.motor.nominal_torque_mNm) {
     throw Error(path + ": motor.stall_torque_mNm is below the nominal torque");
+  }
+  // A DC motor's speed-torque line falls from the no-load speed to zero at the stall torque:
+  // the datasheet's gradient is close to their ratio (within a few per cent for maxon's; friction
+  // and rounding make up the rest). One far from it is a typo in one of the three.
+  const double line_gradient = a.motor.no_load_speed_rpm / a.motor.stall_torque_mNm;
+  if (std::abs(a.motor.gradient_rpm_per_mNm / line_gradient - 1.0) > 0.2) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  ": motor.speed_torque_gradient_rpm_per_mNm: %g contradicts no_load_speed_rpm / stall_torque_mNm = %g (more than 20%% apart)",
+                  a.motor.gradient_rpm_per_mNm, line_gradient);
+    throw Error(path + msg);
   }
   return a;
 }

@@ -4,7 +4,8 @@
 # in (elements nested 100,000 deep, a FIFO, a folder, a symlink loop), through the command-line
 # tools. Every one must give exit 2, one line on stderr naming the file, nothing on stdout and no
 # output file. The file's name prefix picks the tool: ply_/obj_ mesh-info, instance_ tvmmp
-# measure and polytope, hand_ hand-info, task_ and object_ plan-grasp, manifest_ plan-grasp batch.
+# measure and polytope, hand_ hand-info, actuator_ hand-info on a hand using it, task_ and object_
+# plan-grasp, manifest_ plan-grasp batch.
 #   cli_corpus_test.sh APPS_DIR SOURCE_DIR
 set -u
 apps=$(cd "$1" && pwd)
@@ -39,6 +40,9 @@ run_case() {
       expect_refused "tvmmp measure $base" "$f" "$apps/tvmmp" measure "$f"
       expect_refused "tvmmp polytope $base" "$f" "$apps/tvmmp" polytope "$f" ;;
     hand_*) expect_refused "hand-info $base" "$f" "$apps/hand-info" "$f" ;;
+    actuator_*)  # through the paper hand, its actuator replaced by this one
+      sed "s|../actuators/re25_118752_g40.yaml|$f|" "$src/configs/hands/paper_hand.yaml" >"$tmp/hand_with_actuator.yaml"
+      expect_refused "hand-info with $base" "$f" "$apps/hand-info" "$tmp/hand_with_actuator.yaml" ;;
     task_*) expect_refused "plan-grasp --task $base" "$f" "$apps/plan-grasp" --object "$src/configs/objects/box.yaml" --task "$f" --out "$tmp/out.json" ;;
     object_*) expect_refused "plan-grasp --object $base" "$f" "$apps/plan-grasp" --object "$f" --out "$tmp/out.json" ;;
     manifest_*) expect_refused "plan-grasp batch $base" "$f" "$apps/plan-grasp" batch "$f" --out "$tmp/out.jsonl" ;;

@@ -1,0 +1,12 @@
+# maxon RE 25, graphite brushes, 20 W, winding 118752 (24 V), with an ideal 1:40 gear: the
+# paper's joint actuator (spec section 3). Datasheet units as printed by maxon.
+format: tvmmp-actuator/1
+motor:
+  name: maxon RE 25 118752
+  no_load_speed_rpm: 9560
+  nominal_torque_mNm: 26.3                   # max. continuous torque
+  stall_torque_mNm: 243
+  speed_torque_gradient_rpm_per_mNm: 403
+  max_permissible_speed_rpm: 14000
+gear_ratio: 40
+efficiency: 1.0
