@@ -95,6 +95,10 @@ inline OutputTarget ResolveOutput(const std::string& target) {
     t.path = next.is_absolute() ? next : t.path.parent_path() / next;
   }
   if (fs::is_directory(fs::status(t.path, ec))) throw Error(target + ": is a directory, not a file to write");
+  // The folder must exist and be writable: the temporary file beside the target goes there.
+  const fs::path dir = t.path.parent_path().empty() ? fs::path(".") : t.path.parent_path();
+  if (!fs::is_directory(fs::status(dir, ec))) throw Error(target + ": the folder " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw Error(target + ": the folder " + dir.string() + " is not writable");
   return t;
 }
 

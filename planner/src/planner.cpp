@@ -54,7 +54,8 @@ bool Library(const GraspProblem& p, int threads, RunClock* clock, LibraryBuild* 
     const std::string finger = p.hand.fingers[f].name;
     if (lib->touched[f] == 0) {
       r->status = PlanStatus::kUnreachable;
-      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "': finger '" +
+      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "'" +
+                  (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") + ": finger '" +
                   finger + "' found no collision-free touch in " + std::to_string(lib->attempts) + " attempts";
       return false;
     }

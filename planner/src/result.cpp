@@ -84,7 +84,8 @@ void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanRe
     auto count = [&](Rejection k) { return r->rejected.count(k) ? r->rejected.at(k) : 0; };
     if (count(Rejection::kNoReachableSurface) + count(Rejection::kIkUnreachable) == r->sampled) {
       r->status = PlanStatus::kUnreachable;
-      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "': none of " +
+      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "'" +
+                  (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") + ": none of " +
                   std::to_string(r->sampled) + " candidates could touch it with every fingertip";
     }
   } else if (s.followed == 0 && s.out_of_time) {
