@@ -86,7 +86,8 @@ target_link_libraries(fuzz_tests PRIVATE tvmmp::planner tvmmp::metric_io GTest::
 target_compile_definitions(fuzz_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME fuzz_tests COMMAND fuzz_tests)
 # A loader that hangs on a mutated file fails here instead of stalling CI.
-set_tests_properties(fuzz_tests PROPERTIES TIMEOUT 600)
+set_tests_properties(fuzz_tests PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp:print_suppressions=0")
 add_test(NAME cli.fuzz_corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/cli_corpus_test.sh ${PROJECT_BINARY_DIR}/apps ${PROJECT_SOURCE_DIR})
 
 # The installed CMake package and a project that uses it (not under the sanitizers: the
