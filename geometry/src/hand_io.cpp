@@ -5,7 +5,6 @@
 #include <fnmatch.h>
 #include <limits>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <map>
 #include <memory>
@@ -136,14 +135,7 @@ Hand LoadUrdf(const std::string& path) {
   if (!size_error && bytes > kMaxBytes) {
     throw Error(path + ": " + std::to_string(bytes) + " bytes, more than a URDF may have (" + std::to_string(kMaxBytes >> 20) + " MiB)");
   }
-  std::string text;
-  {
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    if (!f) throw Error(path + ": cannot open the URDF file");
-    text = ss.str();
-  }
+  const std::string text = yaml::ReadText(path, "URDF file");
   if (const std::string bad = utf8::Describe(text); !bad.empty()) throw Error(path + ": " + bad + " (a URDF is UTF-8 XML)");
   const int depth = XmlDepth(text);
   if (depth < 0) throw Error(path + ": not a valid URDF: a tag is not closed");

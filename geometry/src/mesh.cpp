@@ -148,10 +148,11 @@ void CheckPly(const std::string& path, std::istream& in) {
   }
   for (const Element& e : elements) {
     for (unsigned long long r = 0; r < e.rows; ++r) {
-      const std::string row = e.name + " row " + std::to_string(r + 1) + " of " + std::to_string(e.rows);
+      // The row's name, for a message only: built when one is thrown, not for every row.
+      const auto row = [&]() { return e.name + " row " + std::to_string(r + 1) + " of " + std::to_string(e.rows); };
       std::istringstream words;
       if (ascii) {
-        if (!std::getline(in, line)) fail("body: the file ends before " + row);
+        if (!std::getline(in, line)) fail("body: the file ends before " + row());
         words.str(line);
       }
       for (const Property& p : e.properties) {
@@ -160,30 +161,30 @@ void CheckPly(const std::string& path, std::istream& in) {
           std::string token;
           if (p.count_size > 0) {
             if (!(words >> token) || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 6) {
-              fail("body: " + row + ": expected a list length");
+              fail("body: " + row() + ": expected a list length");
             }
             items = std::stoull(token);
           }
           for (unsigned long long k = 0; k < items; ++k) {
-            if (!(words >> token)) fail("body: " + row + ": fewer values than its properties need (one row per line)");
+            if (!(words >> token)) fail("body: " + row() + ": fewer values than its properties need (one row per line)");
           }
         } else {
           if (p.count_size > 0) {
             unsigned char b[8] = {};
             in.seekg(static_cast<std::streamoff>(pos));
-            if (!in.read(reinterpret_cast<char*>(b), p.count_size)) fail("body: the file ends in " + row);
+            if (!in.read(reinterpret_cast<char*>(b), p.count_size)) fail("body: the file ends in " + row());
             pos += static_cast<unsigned long long>(p.count_size);
             items = 0;
             for (int k = 0; k < p.count_size; ++k) items = (items << 8) | b[little ? p.count_size - 1 - k : k];
-            if (p.count_type[0] != 'u' && (b[little ? p.count_size - 1 : 0] & 0x80)) fail("body: " + row + ": a negative list length");
+            if (p.count_type[0] != 'u' && (b[little ? p.count_size - 1 : 0] & 0x80)) fail("body: " + row() + ": a negative list length");
           }
           pos += items * static_cast<unsigned long long>(p.size);
-          if (pos > end) fail("body: the file ends in " + row);
+          if (pos > end) fail("body: the file ends in " + row());
         }
-        if (p.count_size > 0 && items == 0) fail("body: " + row + ": an empty list");
+        if (p.count_size > 0 && items == 0) fail("body: " + row() + ": an empty list");
       }
       std::string extra;
-      if (ascii && words >> extra) fail("body: " + row + ": more values than its properties (one row per line)");
+      if (ascii && words >> extra) fail("body: " + row() + ": more values than its properties (one row per line)");
     }
   }
 }
