@@ -174,8 +174,12 @@ for input in "--hand $tmp/folder.urdf" "--task $tmp/folder.urdf" "--object $tmp/
   check "$input: exit 2, one line naming it" bash -c "test $? -eq 2 && test \$(wc -l <'$tmp/err') -eq 1 && grep -q '^error: $tmp/\(folder.urdf\|loop_a.yaml\)' '$tmp/err'"
 done
 # No grasp is a result also when exports were asked for: the JSON is written (status, reason,
-# counts), the instance is not, exit 0, stderr says so.
-"$pg" --object "$src/configs/objects/ball.yaml" --max-candidates 1 --refine-evaluations 0 --out "$tmp/ng.json" --export-instance "$tmp/ng.yaml" >"$tmp/out" 2>"$tmp/err"
+# counts), the instance is not, exit 0, stderr says so. A 200 N shove that no grasp of the
+# paper hand (1.05 N m joints) can resist: every candidate cannot hold.
+sed 's/^refs: {weight: true}.*/refs: {weight: true, disturbances: [[200, 0, 0, 0, 0, 0]]}/; s/^name: lift/name: shove/' \
+  "$src/configs/tasks/lift.yaml" >"$tmp/shove.yaml"
+"$pg" --object "$src/configs/objects/ball.yaml" --task "$tmp/shove.yaml" --max-candidates 50 --out "$tmp/ng.json" --export-instance "$tmp/ng.yaml" >"$tmp/out" 2>"$tmp/err"
 check "no grasp with --export-instance: exit 0, the JSON with its reason, no instance, a line on stderr" bash -c "test $? -eq 0 && python3 -c \"
-import json; d = json.load(open('$tmp/ng.json')); assert d['status'] == 'no_grasp' and d['reason'] and 'candidates' in d, d.keys()\" && test ! -e '$tmp/ng.yaml' && grep -q 'no grasp' '$tmp/err'"
+import json; d = json.load(open('$tmp/ng.json')); assert d['status'] == 'no_grasp' and d['reason'] and 'candidates' in d, d.keys()
+assert d['candidates']['rejected'].get('cannot_hold', 0) > 0, d['candidates']\" && test ! -e '$tmp/ng.yaml' && grep -q 'no grasp' '$tmp/err'"
 exit $fail

@@ -27,7 +27,8 @@ struct CollisionWorld::Impl {
   // Reused between queries: the planner asks thousands of times per second.
   fcl::DistanceRequestd distance_request;
   fcl::DistanceResultd distance_result;
-  fcl::CollisionRequestd collision_request;
+  fcl::CollisionRequestd collision_request;  // Query's depth: contacts with their depths
+  fcl::CollisionRequestd overlap_request;    // Collide: yes or no, so FCL stops at the first
   fcl::CollisionResultd collision_result;
 
   int Add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const Eigen::Isometry3d& pose,
@@ -129,6 +130,12 @@ CollisionWorld::CollisionWorld() : impl_(std::make_unique<Impl>()) {
   // default) asserts, and so aborts the process, on some nearly degenerate simplices (fcl issue
   // #322; Debian builds FCL with assertions), seen with the Shadow hand's links.
   impl_->collision_request.gjk_solver_type = fcl::GST_INDEP;
+  // Collide() asks only whether the bodies overlap: no contact points (no EPA per triangle)
+  // and one overlapping triangle ends the traversal. It was 60 % of a fixed hand's placement
+  // library on the ball (the reach checks' motion validation), with 64 contacts and EPA.
+  impl_->overlap_request.num_max_contacts = 1;
+  impl_->overlap_request.enable_contact = false;
+  impl_->overlap_request.gjk_solver_type = fcl::GST_INDEP;
 }
 CollisionWorld::~CollisionWorld() = default;
 
@@ -198,7 +205,7 @@ bool CollisionWorld::Collide(int a, int b) {
   double ra, rb;
   if (w.Round(a, &a0, &a1, &ra) && w.Round(b, &b0, &b1, &rb)) return Query(a, b).distance < 0.0;
   w.collision_result.clear();
-  fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
+  fcl::collide(&w.Get(a), &w.Get(b), w.overlap_request, w.collision_result);
   return w.collision_result.isCollision();
 }
 

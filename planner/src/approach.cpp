@@ -25,6 +25,12 @@ namespace {
 bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, int budget, double seconds,
              std::uint64_t seed, og::PathGeometric* out) {
   if (!si->isValid(start) || !si->isValid(goal)) return false;
+  // The straight motion first: it is what shortcutting would leave of any path it admits, and
+  // one motion check instead of a tree (most reach checks of a finger closing on an object).
+  if (si->checkMotion(start, goal)) {
+    *out = og::PathGeometric(si, start, goal);
+    return true;
+  }
   si->getStateSpace()->setStateSamplerAllocator([seed](const ob::StateSpace* sp) { return MakeSeededSampler(sp, seed); });
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(start, goal);
@@ -81,7 +87,7 @@ bool ApproachPlanner::Plan(const Candidate& c, ApproachPath* out, int* failed_fi
 }
 
 bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::VectorXd& goal_q,
-                                 std::vector<Eigen::VectorXd>* path, int iterations) {
+                                 std::vector<Eigen::VectorXd>* path, int iterations, std::uint64_t salt) {
   const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
   const FingerSpace& fs = fingers_[f];
   fs.checker->SetFinger(f, q, base);
@@ -92,7 +98,7 @@ bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::I
   }
   og::PathGeometric g(fs.si);
   if (!Connect(fs.si, start.get(), goal.get(), iterations > 0 ? iterations : p_.options.approach.iterations, p_.options.approach.time_cap,
-               Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)), &g)) {
+               Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)) ^ (salt == 0 ? 0 : Mix(salt)), &g)) {
     return false;
   }
   Eigen::VectorXd x = q;

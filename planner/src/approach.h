@@ -29,9 +29,11 @@ class ApproachPlanner {
   bool Plan(const Candidate& c, ApproachPath* out, int* failed_finger = nullptr);
   // A fixed hand's finger f alone from the hand at q to its joints in goal_q (the rest of the
   // hand still, at q): the waypoints after q appended to *path. `iterations` > 0: that budget
-  // instead of ApproachOptions::iterations.
+  // instead of ApproachOptions::iterations. `salt` != 0 varies the query's random sequence (the
+  // run's seed and the finger fix it otherwise): queries that must be independent trials, such
+  // as the placement library's reach checks, each pass their own.
   bool PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::VectorXd& goal_q,
-                  std::vector<Eigen::VectorXd>* path, int iterations = 0);
+                  std::vector<Eigen::VectorXd>* path, int iterations = 0, std::uint64_t salt = 0);
 
  private:
   struct FingerSpace {

@@ -356,12 +356,18 @@ LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& cl
           if (!t->sampler.Follows(f, slot[k])) return;
           // Reachable from the open pose with the other fingers open (the approach moves the
           // fingers one at a time; a placement in a pocket of the joint space cut off by the
-          // object is no use however well it scores).
+          // object is no use however well it scores). Each check is its own trial: with the
+          // run's one RRT sequence per finger, whether a finger's placements passed depended on
+          // that sequence (ball, seed 4: 8 % of the followable touches of finger f1 passed, 68
+          // rounds; 26-28 % and 35-39 rounds for every seed once each check has its own).
           Eigen::VectorXd goal = p.hand.open_pose;
           for (size_t i = 0; i < p.hand.fingers[f].own_dofs.size(); ++i) goal[p.hand.fingers[f].own_dofs[i]] = slot[k].q[static_cast<int>(i)];
           std::vector<Eigen::VectorXd> path;
           const int budget = p.options.approach.library_iterations;
-          if (budget == 0 || t->approach.PlanFinger(f, p.hand.open_pose, p.hand.base_pose, goal, &path, budget)) ok[k] = 2;
+          if (budget == 0 || t->approach.PlanFinger(f, p.hand.open_pose, p.hand.base_pose, goal, &path, budget,
+                                                   1 + static_cast<std::uint64_t>(items[k].second))) {
+            ok[k] = 2;
+          }
         });
     for (size_t k = 0; k < items.size(); ++k) {
       if (ok[k]) ++out.touched[items[k].first];

@@ -50,7 +50,8 @@ class BallLiftSim : public ::testing::Test {
   }
 
   // The plan with every fingertip moved `d` out of the object along its contact normal (IK of
-  // all tips at once), at the start and along the trajectory.
+  // all tips at once, as near as the joint limits allow), at the start and along the
+  // trajectory; every tip ends at least d / 4 clear of the ball.
   static planner::PlanResult BackedOff(double d) {
     planner::PlanResult p = *plan_;
     auto back = [&](const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
@@ -68,7 +69,13 @@ class BallLiftSim : public ::testing::Test {
         targets.push_back(t);
       }
       const geometry::IkResult ik = geometry::SolveIk(*hand_, base, targets, q);
-      EXPECT_TRUE(ik.reached) << ik.reason;
+      const geometry::HandState moved = geometry::ForwardKinematics(*hand_, ik.q, base);
+      for (const planner::PlannedContact& c : plan_->contacts) {
+        if (c.environment) continue;
+        const geometry::Finger& fi = hand_->fingers[hand_->FindFinger(c.finger)];
+        const Eigen::Vector3d centre = T.inverse() * (moved.link_pose[fi.tip_link] * fi.tip_point);
+        EXPECT_GT(ball_->surface->Touch(centre, fi.tip_radius).distance, 0.25 * d) << "finger " << c.finger;
+      }
       return ik.q;
     };
     p.q = back(p.q, p.base, p.object_pose);
