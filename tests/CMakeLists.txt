@@ -7,7 +7,8 @@ add_executable(metric_tests
   metric/examples_test.cpp
   metric/polytope_test.cpp
   metric/point_grid_test.cpp
-  metric/sensitivity_test.cpp)
+  metric/sensitivity_test.cpp
+  metric/friction_margin_test.cpp)
 target_include_directories(metric_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(metric_tests PRIVATE tvmmp::metric_io GTest::gtest_main Threads::Threads tvmmp_warnings)
 target_compile_definitions(metric_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,7 +33,21 @@ double RequiredFriction(const GraspSystem& system, double mu_max, double toleran
     return result.status == LpStatus::kOptimal || result.status == LpStatus::kUnbounded;
   };
   if (!holds(mu_max)) return std::numeric_limits<double>::quiet_NaN();
-  if (holds(0.0)) return 0.0;
+  // Without friction as frictionless (N) contacts: a friction pyramid of mu = 0 folds onto its
+  // normal, and GLPK took 0.3 s (a hundred times the other LPs) to call such LPs infeasible.
+  // Holding at alpha = 0 is about the forces only, which are the same.
+  {
+    GraspSystem n = s;
+    for (Contact& c : n.contacts) {
+      if (!c.environment && (c.state == ContactState::kF || c.state == ContactState::kS)) {
+        c.state = ContactState::kN;
+        c.slip.resize(0);
+      }
+    }
+    n.Finalize();
+    ws.Evaluate(n, {}, &result);
+    if (result.status == LpStatus::kOptimal || result.status == LpStatus::kUnbounded) return 0.0;
+  }
   double lo = 0.0, hi = mu_max;  // lo fails, hi holds
   while (hi - lo > tolerance) {
     const double mid = 0.5 * (lo + hi);

@@ -83,7 +83,10 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
   const bool explicit_twist = mode == Mode::kPolytope;
   std::vector<int> sig = {static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides,
                           static_cast<int>(s.rvds_cone.size()), uniform};
-  for (const Contact& c : s.contacts) sig.push_back(static_cast<int>(c.state) * 2 + c.environment);
+  // An F-point without friction has one row more (below).
+  for (const Contact& c : s.contacts) {
+    sig.push_back((static_cast<int>(c.state) * 2 + c.environment) * 2 + (c.state == ContactState::kF && c.mu == 0.0));
+  }
 
   // ---- columns
   int col = 0;
@@ -331,6 +334,13 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
       for (int h = 0; h < V.rows(); ++h) {
         const int row = new_row(-kInf, 0.0);
         for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset[i] + k, V(h, k));
+      }
+      // With mu = 0 the pyramid's rows only zero the tangential force and leave the normal
+      // one free in sign: the cone |f_t| <= mu n.f is the ray n.f >= 0, which a positive mu's
+      // rows imply and mu = 0's must state (a contact pushes, it does not pull).
+      if (c.mu == 0.0) {
+        const int row = new_row(-kInf, 0.0);
+        for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset[i] + k, -c.normal[k]);
       }
     }
   }
