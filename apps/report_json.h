@@ -43,10 +43,17 @@ inline std::string PolytopeJson(const PolytopeResult& r) {
   o << ", \"failed_refs\": " << (r.failed_refs >= 0 ? std::to_string(r.failed_refs) : "null");
   o << ", \"reason\": " << (r.reason.empty() ? "null" : JsonString(r.reason));
   o << ", \"tolerance\": " << JsonNumber(r.tolerance);
+  o << ", \"volume_error_bound\": " << JsonNumber(r.volume_error_bound);
+  std::vector<VectorXd> rounding;
+  for (Eigen::Index i = 0; i < r.rounding.rows(); ++i) rounding.push_back(r.rounding.row(i).transpose());
+  o << ", \"rounding\": " << JsonRows(rounding);
+  o << ", \"rounding_center\": " << JsonArray(r.rounding_center);
   const PolytopeStats& st = r.stats;
   o << ", \"stats\": {\"rounds\": " << st.rounds << ", \"hull_calls\": " << st.hull_calls
     << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": "
     << st.grazing_vertices << ", \"qhull_volumes\": " << st.qhull_volumes
+    << ", \"rounding_passes\": " << st.rounding_passes
+    << ", \"rounding_aspect\": " << JsonNumber(st.rounding_aspect)
     << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)
     << ", \"hull_seconds\": " << JsonNumber(st.hull_seconds) << ", \"volume_seconds\": "
     << JsonNumber(st.volume_seconds) << ", \"total_seconds\": " << JsonNumber(st.total_seconds)

@@ -46,8 +46,9 @@ const char* kUsage =
     "            triangle mesh (.obj, .stl, .ply, .glb) for any mesh viewer\n"
     "  --axes    the three axes for --obj, 0-based (default 0,1,2: vx, vy, vz; planar:\n"
     "            vx, vy, w)\n"
-    "  --tolerance T  facet tolerance relative to the polytope's radius (default 1e-4):\n"
-    "            every vertex is within T * radius of S_ov, every facet supports it exactly\n"
+    "  --tolerance T  vertex tolerance (default 1e-4), relative to the polytope's extent in\n"
+    "            rounded coordinates (where it is about as wide in every direction): every\n"
+    "            vertex is within T * extent of S_ov there, every facet supports it exactly\n"
     "\n"
     "Exit status: 0 when every file was evaluated (whatever its status), 2 on invalid input\n"
     "(one line on stderr, nothing on stdout), 1 on an internal error.\n";
@@ -139,6 +140,7 @@ std::string PolytopeTable(const std::string& file, const PolytopeResult& r) {
     o << "  volume (TVMM)     " << Fixed(r.volume) << "   (D-dimensional)\n";
     o << "  relative volume   " << Fixed(r.relative_volume) << "   (" << r.affine_dimension
       << "-dimensional, in the affine hull)\n";
+    o << "  volume bound      " << Fixed(r.volume_error_bound) << "   (relative over-estimate at most)\n";
     o << "  vertices          " << r.vertices.size() << "\n";
     o << "  facets            " << r.facets.size() << "\n";
     if (r.basis.rows() > 0 && r.basis.rows() < r.basis.cols()) {

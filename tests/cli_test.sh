@@ -41,6 +41,7 @@ check "unknown command exits 2" test $? -eq 2
 "$tvmmp" polytope --json --obj "$tmp/p.obj" "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
 check "polytope exits 0" test $? -eq 0
 check "polytope JSON keys in order" grep -q '^{"status": "ok", "affine_dimension": 3, "origin": \[.*\], "basis": \[\[1, 0, 0\], \[0, 1, 0\], \[0, 0, 1\]\], "vertices": \[\[.*\], "facets": \[{"normal": \[.*\], "offset": .*}.*\], "volume": [0-9.e-]*, "relative_volume": [0-9.e-]*, "lp_count": [0-9]*, "unbounded_direction": null, "failed_refs": null' "$tmp/out"
+check "polytope JSON: tolerance, volume bound and rounding" grep -q '"tolerance": [0-9.e-]*, "volume_error_bound": [0-9.e-]*, "rounding": \[\[.*\]\], "rounding_center": \[.*\], "stats": {.*"rounding_passes": [1-9]' "$tmp/out"
 check "polytope nothing on stderr" test ! -s "$tmp/err"
 check "--obj writes vertices and faces" bash -c "grep -q '^v ' '$tmp/p.obj' && grep -q '^f ' '$tmp/p.obj'"
 check "--obj leaves no temporary file" test -z "$(ls -A "$tmp" | grep part)"

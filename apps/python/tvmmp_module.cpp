@@ -199,6 +199,9 @@ py::dict PolytopeDict(const PolytopeResult& r, const GraspSystem& s) {
   out["volume"] = r.volume;
   out["relative_volume"] = r.relative_volume;
   out["tolerance"] = r.tolerance;
+  out["volume_error_bound"] = r.volume_error_bound;
+  out["rounding"] = r.rounding;
+  out["rounding_center"] = r.rounding_center;
   out["unbounded_direction"] = r.unbounded_direction;
   out["failed_refs"] = r.failed_refs;
   out["lp_count"] = r.stats.lp_count;
@@ -416,9 +419,12 @@ The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
   vertices (n, D)   twists [m/s, rad/s]
   facet_normals (m, k), facet_offsets (m,)   normal . (basis (rdot - origin)) <= offset; also
                     facets [{"normal", "offset"}] as the CLI writes them
-  volume (D-dim, 0 when k < D), relative_volume (k-dim), tolerance (absolute)
+  volume (D-dim, 0 when k < D), relative_volume (k-dim), volume_error_bound (relative
+                    over-estimate at most), tolerance (in rounded coordinates z)
+  rounding (k, k), rounding_center (k,)   y = rounding_center + rounding z, y = basis rdot
   unbounded_direction, failed_refs, reason, lp_count
-tolerance is relative to the polytope's radius (see the README).)doc");
+tolerance is relative to the polytope's extent in the rounded coordinates z, where it is about
+as wide in every direction (see the README).)doc");
 
   py::class_<geometry::Hand>(m, "Hand", R"doc(
 A hand model (YAML or URDF): links, joints, fingers. q is the actuated coordinates [rad or m]

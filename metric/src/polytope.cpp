@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -74,7 +75,6 @@ int Rank(const MatrixXd& A, double threshold) {
   return rank;
 }
 
-
 // Volume of P = {y : a_i . y <= b_i} around an interior point c, by the pyramid decomposition
 // over its faces: vol_j(F) = sum over the facets G of F of dist_F(c_F, G) vol_{j-1}(G) / j,
 // with c_F the centroid of F's vertices and vol_0 = 1. The face lattice comes from one qhull
@@ -127,16 +127,6 @@ class SimpleVolume {
       planes_of_.push_back(f.vertices);  // sorted
       for (int p : f.vertices) of_plane_[p].push_back(v);
     }
-  }
-  /// Every vertex of the facet polytope satisfies every plane within `slack`: the facets found
-  /// describe the same polytope as all the planes.
-  bool Consistent(const std::vector<Plane>& all_planes, double slack) const {
-    for (Eigen::Index v = 0; v < vertices_.cols(); ++v) {
-      for (const Plane& p : all_planes) {
-        if (p.a.dot(vertices_.col(v)) > p.b + slack) return false;
-      }
-    }
-    return true;
   }
   double Volume() {
     std::vector<int> all(planes_of_.size());
@@ -474,12 +464,13 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       found.push_back(std::move(sp.x));
     }
   }
-  const double tol = std::max(o.tolerance * radius, kAbsoluteFloor);
-  r.tolerance = tol;
+  // Directions in which S_ov is thinner than this are flat: it decides the affine dimension.
+  // Far below any tolerance, and far above the LPs' round-off.
+  const double flat = std::max(o.flat_tolerance * radius, kAbsoluteFloor);
 
   // ---- 3. Affine hull (a linear subspace, since 0 is in S_ov). The span of the box points
   // first, then every direction orthogonal to what is known: a point off the span grows it,
-  // two support values within tol of 0 prove the direction orthogonal to S_ov.
+  // two support values within `flat` of 0 prove the direction orthogonal to S_ov.
   MatrixXd U(D, 0), N(D, 0);
   auto grow = [](MatrixXd& X, const VectorXd& v) {
     X.conservativeResize(Eigen::NoChange, X.cols() + 1);
@@ -489,8 +480,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     VectorXd e = x - U * (U.transpose() * x);
     return VectorXd(e - N * (N.transpose() * e));
   };
-  for (;;) {  // greedy: the box point farthest off the span, while one is farther than tol
-    double best = tol;
+  for (;;) {  // greedy: the box point farthest off the span, while one is farther than flat
+    double best = flat;
     VectorXd pick;
     for (const VectorXd& x : found) {
       const VectorXd e = off_span(x);
@@ -510,7 +501,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     R.colwise().norm().maxCoeff(&axis);
     const VectorXd c = R.col(axis).normalized();
     VectorXd pick;
-    double best = tol;
+    double best = flat;
     for (double sign : {1.0, -1.0}) {
       SupportPoint sp = support(sign * c);
       if (sp.lp.status != LpStatus::kOptimal) {
@@ -537,10 +528,12 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   if (k == 0) {  // only standing still
     r.vertices = {VectorXd::Zero(D)};
     r.volume = r.relative_volume = 0.0;
+    r.volume_error_bound = 0.0;
+    r.tolerance = 0.0;
     finish(PolytopeStatus::kOk, "");
     return;
   }
-  if (k == 1) {
+  if (k == 1) {  // a segment: its two support values are exact
     const VectorXd u = B.col(0);
     const SupportPoint hi = support(u);
     if (hi.lp.status != LpStatus::kOptimal) return glpk_failed(hi, "the support LP along the hull");
@@ -553,33 +546,99 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     r.facets = {{VectorXd::Constant(1, 1.0), half}, {VectorXd::Constant(1, -1.0), half}};
     r.relative_volume = y_max - y_min;
     r.volume = 0.0;
+    r.volume_error_bound = 0.0;
+    r.rounding = MatrixXd::Constant(1, 1, half);
+    r.rounding_center = VectorXd::Constant(1, 0.5 * (y_max + y_min));
+    r.tolerance = 0.0;
     finish(PolytopeStatus::kOk, "");
     return;
   }
 
-  // ---- 4. Outer approximation in the k basis coordinates y = B^T rdot. P_out = {y : a.y <= b}
-  // over the verified planes, starting from the box of the support values along +-basis.
-  // Its vertices come from qhull's hull of the dual points a / (b - a.c) around an interior
-  // point c. Every vertex v is tested by the gauge LP along c -> v: reaching v confirms it as a
-  // vertex of S_ov; stopping short at b gives, from the LP's duals, a hyperplane supporting S_ov
-  // at b that cuts v off, and one support LP along its normal verifies its offset.
-  std::vector<Plane> planes;
-  VectorXd c = VectorXd::Zero(k);
-  for (int i = 0; i < k; ++i) {
-    for (double sign : {1.0, -1.0}) {
-      const SupportPoint sp = support(sign * B.col(i));
-      if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a support LP along the basis");
-      planes.push_back({sign * VectorXd::Unit(k, i), sp.lp.objective});
-      c += B.transpose() * sp.x / (2.0 * k);
+  // ---- 4. Rounding: an affine map y = centre + L z from rounded coordinates z to the basis
+  // coordinates y = B^T rdot, in which S_ov is about as wide in every direction. Each pass takes
+  // the support points along +-(the current axes), and maps their second moment about their
+  // centroid to the identity; it stops once the widths along the axes agree within a factor
+  // of 2. The tolerance is then measured in z, so that a thin direction (twists mix m/s and
+  // rad/s) is resolved as finely, relative to its width, as a long one.
+  struct ZPlane {
+    VectorXd a;  // unit in z
+    double b;    // a . z <= b
+  };
+  std::vector<ZPlane> planes;
+  MatrixXd L = MatrixXd::Identity(k, k);
+  VectorXd centre = VectorXd::Zero(k);
+  std::vector<std::pair<VectorXd, double>> y_planes;  // (w, h): w . y <= h, w unit in y
+  constexpr int kRoundingPasses = 6;
+  for (int pass = 0;; ++pass) {
+    const MatrixXd W = L.inverse().transpose();  // column i: the normal in y of z_i's axis
+    MatrixXd P(k, 2 * k);
+    VectorXd width(k);
+    y_planes.clear();  // P_out starts from the last pass's planes only (see below)
+    for (int i = 0; i < k; ++i) {
+      double h[2];
+      for (int side = 0; side < 2; ++side) {
+        const VectorXd w = (side == 0 ? 1.0 : -1.0) * W.col(i).normalized();
+        const SupportPoint sp = support(B * w);
+        if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a support LP of the rounding");
+        P.col(2 * i + side) = B.transpose() * sp.x;
+        y_planes.emplace_back(w, sp.lp.objective);
+        h[side] = sp.lp.objective;
+      }
+      width[i] = (h[0] + h[1]) * W.col(i).norm();  // in z_i's units: z_i = W_i . (y - centre)
     }
+    // Scale: every axis of z as wide as S_ov is along it (widths from support LPs, > flat).
+    L = L * (0.5 * width).asDiagonal();
+    centre = P.rowwise().mean();
+    st.rounding_passes = pass + 1;
+    const double widths = width.maxCoeff() / width.minCoeff();
+    // Rotate: onto the principal axes of the support points' second moment (a rotation only: a
+    // point set that misses a direction cannot stretch it), for the next pass to measure.
+    const MatrixXd Zc = L.inverse() * (P.colwise() - centre);
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(Zc * Zc.transpose() / (2.0 * k));
+    const VectorXd l = eig.eigenvalues().cwiseMax(0.0);
+    const double moments = std::sqrt(l.maxCoeff() / std::max(l.minCoeff(), 1e-300));
+    if ((pass > 0 && widths <= 2.0) || moments <= 1.5 || pass + 1 >= kRoundingPasses) break;
+    if (st.lp_count + 4 * k > o.max_lps) break;  // leaves the LP budget to the outer approximation
+    L = L * eig.eigenvectors();
   }
-  const VectorXd x0 = B * c;  // interior: the centroid of 2 k support points spanning k dims
+  st.rounding_aspect = [&] {
+    const Eigen::JacobiSVD<MatrixXd> svd(L);
+    return svd.singularValues().maxCoeff() / svd.singularValues().minCoeff();
+  }();
+  const Eigen::PartialPivLU<MatrixXd> L_lu(L);
+  const MatrixXd L_inv = L_lu.inverse();
+  const double det_L = std::abs(L.determinant());
+  // A plane w . y <= h (w unit in y) in z: (L^T w) . z <= h - w . centre, scaled to a unit normal.
+  auto to_z = [&](const VectorXd& w, double h) {
+    const VectorXd a = L.transpose() * w;
+    const double n = a.norm();
+    return ZPlane{a / n, (h - w.dot(centre)) / n};
+  };
+  // The last pass's 2 k support planes: the earlier passes' are valid too, but each plane
+  // that only touches S_ov at a vertex chops the corners of P_out into vertices that are
+  // within tol of S_ov without being its vertices.
+  for (const auto& [w, h] : y_planes) planes.push_back(to_z(w, h));
+  const VectorXd x0 = B * centre;  // interior: the centroid of 2 k support points spanning k dims
+  const VectorXd c = VectorXd::Zero(k);  // the same point in z
+  // The tolerance in z: relative to the largest distance of a support point from the centre.
+  double radius_z = 0.0;
+  for (const ZPlane& p : planes) radius_z = std::max(radius_z, p.b);
+  const double tol = std::max(o.tolerance * radius_z, kAbsoluteFloor);
+  r.tolerance = tol;
+  r.rounding = L;
+  r.rounding_center = centre;
 
+  // ---- 5. Outer approximation in z. P_out = {z : a.z <= b} over the verified planes. Its
+  // vertices come from qhull's hull of the dual points a / (b - a.c) around the interior point
+  // c. Every vertex v is tested by the gauge LP along c -> v: reaching v confirms it as a
+  // vertex of S_ov; stopping short at p gives, from the LP's duals, a hyperplane supporting
+  // S_ov at p that cuts v off, and one support LP along its normal verifies its offset.
   struct OuterVertex {
-    VectorXd y;
+    VectorXd y;               // z coordinates
     std::vector<int> planes;  // the planes through it
   };
   std::vector<OuterVertex> outer;
+  std::vector<int> dual_vertices;  // the planes that are facets of the last P_out
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
   Basis gauge_basis;
   // Vertices of S_ov reached by a gauge LP.
@@ -620,6 +679,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       st.hull_seconds += Seconds(t0);
       ++st.hull_calls;
       st.joggled_hulls += dual.joggled;
+      dual_vertices = dual.vertices;
       outer.clear();
       PointGrid seen_vertices(tol);  // a joggled hull splits a degenerate vertex: merge them
       for (const HullFacet& f : dual.facets) {
@@ -679,12 +739,12 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       converged = true;
       break;
     }
-    std::vector<Plane> cuts;
+    std::vector<ZPlane> cuts;
     bool out_of_lps = false;
     for (const OuterVertex* v : open) {
       // A vertex that a cut found in this round already removes: no LP for it.
       bool doomed = false;
-      for (const Plane& p : cuts) doomed |= p.a.dot(v->y) > p.b + min_cut;
+      for (const ZPlane& p : cuts) doomed |= p.a.dot(v->y) > p.b + min_cut;
       if (doomed) continue;
       if (st.lp_count + 2 > o.max_lps) {
         out_of_lps = true;
@@ -692,7 +752,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       }
       const VectorXd d = v->y - c;
       const auto t0 = Clock::now();
-      program_.SetGauge(x0, B * d);
+      program_.SetGauge(x0, B * (L * d));
       // Gauge LPs start from the last gauge LP's basis, not from a support LP's in between.
       if (!gauge_basis.empty()) program_.lp().SetBasis(gauge_basis);
       const LpOutcome g = program_.Solve(gauge_options);
@@ -712,25 +772,26 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
         confirm(v->y);
         continue;
       }
-      VectorXd a = -(B.transpose() * pi);
-      if (!(a.norm() > 0.0)) {
+      const VectorXd a_y = -(B.transpose() * pi);
+      if (!(a_y.norm() > 0.0)) {
         finish(PolytopeStatus::kFailed, "a gauge LP stopped short of an outer vertex without a "
                                         "supporting hyperplane (zero duals)");
         return;
       }
-      a.normalize();
-      const SupportPoint sp = support(B * a);
+      const VectorXd w = a_y.normalized();
+      const SupportPoint sp = support(B * w);
       if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a facet's support LP");
+      const ZPlane cut = to_z(w, sp.lp.objective);
       // A ray nearly parallel to the facet it leaves through cuts v off by less than the
       // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
       // features below the tolerance: v counts as on S_ov's boundary.
-      const double separation = a.dot(v->y) - sp.lp.objective;
+      const double separation = cut.a.dot(v->y) - cut.b;
       if (separation <= min_cut) {
         ++st.grazing_vertices;
         confirm(v->y);
         continue;
       }
-      cuts.push_back({a, sp.lp.objective});
+      cuts.push_back(cut);
     }
     planes.insert(planes.end(), cuts.begin(), cuts.end());
     if (out_of_lps) {
@@ -744,54 +805,65 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   }
   st.points_kept = static_cast<int>(outer.size());
 
-  // ---- 5. Vertices, facets (planes through vertices spanning k - 1 dimensions), volumes.
+  // ---- 6. Vertices, facets, volumes. The facets are the planes of P_out that are not
+  // redundant; the volume is the one of the polytope they bound.
   const int nv = static_cast<int>(outer.size());
   MatrixXd V(k, nv);
   for (int i = 0; i < nv; ++i) V.col(i) = outer[i].y;
-  const VectorXd ybar = V.rowwise().mean();
+  auto to_y = [&](const VectorXd& z) { return VectorXd(centre + L * z); };
+  VectorXd ybar = VectorXd::Zero(k);
+  for (int i = 0; i < nv; ++i) ybar += to_y(V.col(i)) / nv;
   r.origin = B * ybar;
-  for (int i = 0; i < nv; ++i) r.vertices.push_back(B * V.col(i));
-  // Facets: the verified planes whose vertices (within 2 tol) span k - 1 dimensions, one per
-  // vertex set.
+  for (int i = 0; i < nv; ++i) r.vertices.push_back(B * to_y(V.col(i)));
+  std::vector<ZPlane> facet_planes;
+  double inradius = kInf;  // of P_out about c, in z
   std::vector<std::vector<int>> seen;
-  std::vector<Plane> facet_planes;
-  for (const Plane& p : planes) {
+  for (int i : dual_vertices) {
+    const ZPlane& p = planes[i];
+    // A plane of P_out that is not redundant meets it in a facet: its vertices on it (within
+    // 2 tol) span k - 1 dimensions. One that touches P_out in a lower-dimensional face only is
+    // redundant; so is a second plane through the same vertices.
     std::vector<int> on;
-    for (int i = 0; i < nv; ++i) {
-      if (std::abs(p.a.dot(V.col(i)) - p.b) <= 2.0 * tol) on.push_back(i);
+    for (int j = 0; j < nv; ++j) {
+      if (std::abs(p.a.dot(V.col(j)) - p.b) <= 2.0 * tol) on.push_back(j);
     }
     if (static_cast<int>(on.size()) < k) continue;
     if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
     MatrixXd E(k, static_cast<Eigen::Index>(on.size()) - 1);
-    for (size_t j = 1; j < on.size(); ++j) {
-      E.col(static_cast<Eigen::Index>(j) - 1) = V.col(on[j]) - V.col(on[0]);
-    }
-    if (Rank(E, 10.0 * tol) < k - 1) continue;  // touches S_ov in a lower-dimensional face only
+    for (size_t j = 1; j < on.size(); ++j) E.col(static_cast<Eigen::Index>(j) - 1) = V.col(on[j]) - V.col(on[0]);
+    if (Rank(E, 10.0 * tol) < k - 1) continue;
     seen.push_back(on);
-    r.facets.push_back({p.a, p.b - p.a.dot(ybar)});
     facet_planes.push_back(p);
+    inradius = std::min(inradius, p.b - p.a.dot(c));
+    // a . z <= b  <=>  (L^-T a) . (y - centre) <= b, unit in y, offset about ybar.
+    const VectorXd w = L_inv.transpose() * p.a;
+    const double n = w.norm();
+    r.facets.push_back({w / n, (p.b + w.dot(centre - ybar)) / n});
   }
+  // vol(S_ov) <= vol(P_out) <= (rho / (rho - tol))^k vol(S_ov) with rho the inradius of P_out
+  // about c: every vertex of P_out is within tol of S_ov, so S_ov holds the ball of radius
+  // rho - tol about c, and P_out lies within tol of S_ov.
+  r.volume_error_bound = inradius > tol ? std::pow(inradius / (inradius - tol), k) - 1.0 : kInf;
   if (o.volume) {
     const auto t0 = Clock::now();
     try {
-      // From 4-D on, the face decomposition over the facets (qhull's triangulation of thousands
-      // of nearly coplanar 6-D vertices takes seconds); qhull's volume when the facets found do
-      // not close the polytope by themselves.
+      // The face decomposition over the facets; qhull's volume of P_out's vertices when it
+      // cannot be formed (more planes than its key holds, or a dual facet through c).
       bool done = false;
-      if (k >= 4 && converged && static_cast<int>(facet_planes.size()) > k) {
+      if (static_cast<int>(facet_planes.size()) > k) {
         try {
-          SimpleVolume faces(facet_planes, c);
-          if (faces.Consistent(planes, 10.0 * tol)) {
-            r.relative_volume = faces.Volume();
-            done = true;
-          }
+          std::vector<Plane> fp;
+          for (const ZPlane& p : facet_planes) fp.push_back({p.a, p.b});
+          SimpleVolume faces(fp, c);
+          r.relative_volume = faces.Volume() * det_L;
+          done = true;
         } catch (const Error&) {
           // falls back to qhull below
         }
       }
       if (!done) {
         ++st.qhull_volumes;
-        r.relative_volume = ComputeConvexHull(V, true).volume;
+        r.relative_volume = ComputeConvexHull(V, true).volume * det_L;
       }
     } catch (const Error& e) {
       st.volume_seconds += Seconds(t0);

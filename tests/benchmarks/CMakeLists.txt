@@ -18,3 +18,7 @@ target_compile_definitions(plan_grasp_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJ
 add_executable(sim_benchmark sim_benchmark.cpp)
 target_link_libraries(sim_benchmark PRIVATE tvmmp::sim benchmark::benchmark tvmmp_warnings)
 target_compile_definitions(sim_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(polytope_suite_benchmark polytope_suite_benchmark.cpp)
+target_include_directories(polytope_suite_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(polytope_suite_benchmark PRIVATE tvmmp::metric benchmark::benchmark tvmmp_warnings)

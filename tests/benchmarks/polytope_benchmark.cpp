@@ -48,6 +48,8 @@ BENCHMARK(BM_Ring)
     ->ArgsProduct({{3, 4, 5}, {8, 16}, {3}})
     ->Args({3, 8, 4})
     ->Args({3, 16, 4})
+    ->Args({4, 8, 4})
+    ->Args({4, 16, 4})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

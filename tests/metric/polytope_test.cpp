@@ -1,9 +1,11 @@
 // The velocity polytope TVMP and its volume TVMM (Problem 1; issue: polytope).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
+#include "metric/polytope_checks.h"
 #include "metric/test_instances.h"
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
@@ -376,6 +378,38 @@ TEST(Polytope, WorkspaceReuse) {
     ASSERT_EQ(a.status, PolytopeStatus::kOk);
     EXPECT_NEAR(a.volume / fresh.volume, 1.0, 1e-4);
   }
+}
+
+// Elongated polytopes (joint speeds and torques spread over 10^3; k = 2 to 6): the tolerance
+// holds in every direction of the rounded coordinates, thin ones keep their dimension, and the
+// volume is that of the reported facets (against halfspace intersection + qhull).
+TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
+  constexpr std::array<std::array<int, 3>, 5> kPatterns = {{{1, 2, 2}, {2, 2, 2}, {2, 2, 3}, {2, 3, 3}, {3, 3, 3}}};
+  std::mt19937 rng(1808);
+  PolytopeOptions o;
+  o.tolerance = 1e-3;
+  PolytopeWorkspace ws;
+  int exercised = 0, elongated = 0;
+  for (int i = 0; i < 15; ++i) {
+    const GraspSystem s = testing::RandomPolytopeGrasp(rng, kPatterns[i % 5], 3.0);
+    const PolytopeResult r = ws.Compute(s, o);
+    if (r.status == PolytopeStatus::kInfeasible) continue;
+    ASSERT_EQ(r.status, PolytopeStatus::kOk) << "instance " << i << ": " << r.reason;
+    EXPECT_EQ(r.affine_dimension, testing::ExpectedDimension(s)) << "instance " << i;
+    const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 40);
+    EXPECT_LE(c.excess, 1.0 + 1e-6) << "instance " << i;
+    EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "instance " << i;
+    // Up to 4-D the two volumes agree to round-off; in 5-D and 6-D the two qhull-based
+    // computations (the face lattice's joggled dual hull, the check's merged one) differ by
+    // up to 1e-4 on these degenerate polytopes (README, issue notes): not yet exact.
+    EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-3) << "instance " << i;
+    EXPECT_TRUE(std::isfinite(r.volume_error_bound)) << "instance " << i;
+    EXPECT_GT(r.volume_error_bound, 0.0) << "instance " << i;
+    elongated += r.stats.rounding_aspect > 30.0;
+    ++exercised;
+  }
+  EXPECT_GE(exercised, 10);
+  EXPECT_GE(elongated, 3);  // the suite must contain thin polytopes for this test to mean anything
 }
 
 TEST(Polytope, LpBudgetIsReported) {

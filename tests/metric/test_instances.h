@@ -1,10 +1,12 @@
 // Grasp systems for the metric tests: hand-made analytic cases and seeded random spatial grasps.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <random>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "tvmmp/metric/grasp_system.h"
 
@@ -96,6 +98,72 @@ inline GraspSystem Transformed(const GraspSystem& s, const Matrix3d& R, const Ve
   for (VectorXd& a : m.rvds_cone) rotate6(a);  // A R^T as rows: (R a) for orthonormal R
   m.Finalize();
   return m;
+}
+
+
+/// Seeded random grasp for the velocity polytope: 3 fingers touching a ball (radius 0.02 to
+/// 0.1 m) with F-points, finger f with joints[f] joints (1 to 3). A finger with fewer than 3
+/// joints keeps its contact point on a curve or surface, so S_ov spans k = 6 - sum(3 - joints)
+/// dimensions (generically; ExpectedDimension computes it). Every joint has its own RE 25-like
+/// range, its torque and speed scaled by 10^u, u uniform in [-spread/2, spread/2]: S_ov is then
+/// up to 10^spread longer in some direction than in another. One REFS vertex (the weight, 1 N).
+inline GraspSystem RandomPolytopeGrasp(std::mt19937& rng, const std::array<int, 3>& joints, double spread) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  GraspSystem s;
+  s.dimension = 3;
+  s.friction_cone_sides = 8;
+  s.object_origin = Vec({0.05 * u(rng), 0.05 * u(rng), 0.1 + 0.02 * u(rng)});
+  const double radius = 0.06 + 0.04 * u(rng);
+  int M = 0;
+  for (int n : joints) M += n;
+  for (int j = 0; j < M; ++j) {
+    const double ts = std::pow(10.0, 0.5 * spread * u(rng)), ws = std::pow(10.0, 0.5 * spread * u(rng));
+    s.ranges.push_back(OperatingRange::Uniform({{0, 0}, {1.052 * ts, 0}, {1.052 * ts, 22.25 * ws}, {0, 25.03 * ws}}));
+    s.range_names.push_back("r" + std::to_string(j));
+    s.joints.push_back({"j" + std::to_string(j), j, 0.02 * u(rng)});
+  }
+  int col = 0;
+  for (int f = 0; f < 3; ++f) {
+    const double az = 2.0 * M_PI * (f + 0.25 * u(rng)) / 3.0, el = -0.3 + 0.3 * u(rng);
+    const Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    Contact c;
+    c.name = "c" + std::to_string(f);
+    c.state = ContactState::kF;
+    c.position = s.object_origin + radius * dir;
+    c.normal = -dir;
+    c.mu = 0.6;
+    c.jacobian = MatrixXd::Zero(3, M);
+    for (int j = 0; j < joints[f]; ++j, ++col) {
+      for (int r = 0; r < 3; ++r) c.jacobian(r, col) = 0.1 * u(rng);
+    }
+    s.contacts.push_back(c);
+  }
+  s.refs = {Vec({0, 0, -1.0, 0, 0, 0})};
+  s.rvds = {Vec({0, 0, 1, 0, 0, 0})};
+  s.Finalize();
+  return s;
+}
+
+/// The dimension of the twists F-points allow: rdot with G_i^T rdot in range(J_i) for every
+/// F-point i (rank of the stacked constraints, relative threshold 1e-9).
+inline int ExpectedDimension(const GraspSystem& s) {
+  const int D = s.twist_dim();
+  MatrixXd C(0, D);
+  for (const Contact& c : s.contacts) {
+    if (c.state != ContactState::kF) continue;
+    const MatrixXd Gt = GraspBlock(c.position, s.object_origin).transpose();  // d x D
+    const Eigen::JacobiSVD<MatrixXd> svd(c.jacobian, Eigen::ComputeFullU);
+    int r = 0;
+    for (int i = 0; i < svd.singularValues().size(); ++i) r += svd.singularValues()[i] > 1e-9 * svd.singularValues()[0];
+    const MatrixXd perp = svd.matrixU().rightCols(c.jacobian.rows() - r);  // range(J)'s complement
+    C.conservativeResize(C.rows() + perp.cols(), Eigen::NoChange);
+    C.bottomRows(perp.cols()) = perp.transpose() * Gt;
+  }
+  if (C.rows() == 0) return D;
+  const Eigen::JacobiSVD<MatrixXd> svd(C);
+  int rank = 0;
+  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()[i] > 1e-9 * svd.singularValues()[0];
+  return D - rank;
 }
 
 }  // namespace tvmmp::testing

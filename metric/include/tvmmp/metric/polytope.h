@@ -14,23 +14,37 @@
 //   2. Bounding box: support LPs along +-e_m (2 D). Any ray of S_ov shows up here, so they
 //      decide boundedness (a recession-cone LP then gives the ray) and fix the scale.
 //   3. Affine hull: the span of the box points, then support LPs along directions orthogonal to
-//      what is known; each finds a point off the span or proves the direction orthogonal.
-//   4. In the k affine coordinates: P_out = {y : a.y <= b} over verified planes, starting with
-//      the support box along +-basis. Its vertices come from qhull's hull of the dual points
-//      a / (b - a.c) around an interior point c (a few hundred points, cheap; coplanar ones
-//      merged). Each vertex v not yet confirmed gets a gauge LP, max t with c + t (v - c) in
-//      S_ov: reaching v within the tolerance confirms it; stopping short gives, from the LP's
-//      duals, a hyperplane supporting S_ov that cuts v off, and a support LP along its normal
-//      verifies its offset. Rounds repeat until every vertex is confirmed. Gauge LPs run in a
-//      nearest-neighbour tour of their rays, each from the last gauge LP's basis with the dual
-//      simplex (the ray's column changes, so that basis is rarely primal feasible); support
-//      LPs from the last support LP's basis with the primal simplex (only the objective
-//      changes).
-//   5. Facets: the planes whose vertices span k - 1 dimensions. Volume (k >= 4): the pyramid
-//      decomposition over the face lattice of the facets (from one joggled qhull run on their
-//      dual points; each face's centroid and directions come from its own vertices, once per
-//      face); qhull's volume of the vertices for k <= 3 or when the facets found do not close
-//      the polytope by themselves.
+//      what is known; each finds a point off the span or proves the direction flat (S_ov
+//      thinner than flat_tolerance x radius along it).
+//   4. Rounding: an affine map y = centre + L z from rounded coordinates z to the k affine
+//      coordinates y, from support LPs along the axes of z: each pass maps the second moment of
+//      its 2 k support points to the identity, until the widths along the axes agree within a
+//      factor of 2 (at most 6 passes). S_ov is about as wide in every direction of z, so a
+//      tolerance measured in z means the same in a thin direction as in a long one (twists mix
+//      m/s and rad/s: S_ov can be a thousand times longer than it is thick).
+//   5. In z: P_out = {z : a.z <= b} over verified planes, starting with the rounding's support
+//      planes. Its vertices come from qhull's hull of the dual points a / (b - a.c) around the
+//      interior point c (the rounding's centre). Each vertex v not yet confirmed gets a gauge LP,
+//      max t with c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping
+//      short gives, from the LP's duals, a hyperplane supporting S_ov that cuts v off, and a
+//      support LP along its normal verifies its offset. Rounds repeat until every vertex is
+//      confirmed. Gauge LPs run in a nearest-neighbour tour of their rays, each from the last
+//      gauge LP's basis with the dual simplex (the ray's column changes, so that basis is rarely
+//      primal feasible); support LPs from the last support LP's basis with the primal simplex
+//      (only the objective changes).
+//   6. Facets: the planes of P_out that are not redundant (vertices of its dual hull), so the
+//      reported facets bound exactly the reported polytope. Volume: the pyramid decomposition
+//      over the face lattice of those facets (from one joggled qhull run on their dual points;
+//      each face's centroid and directions come from its own vertices, once per face), times
+//      |det L|; qhull's volume of the vertices only when the lattice cannot be formed.
+//
+// Guarantee (in z, tol = tolerance x the largest support value in z about c): S_ov is inside
+// the reported polytope (every facet's offset is a support LP's value), and every reported
+// vertex is within tol of S_ov (its gauge LP reached that close; the `grazing_vertices` of the
+// stats, whose best cut missed them by less than 1e-3 tol, are the exception). So the reported
+// polytope lies between S_ov and S_ov + tol (ball in z), and its volume over-estimates TVMM by
+// at most volume_error_bound = (rho / (rho - tol))^k - 1, rho the reported polytope's inradius
+// about c in z. Directions thinner than flat_tolerance x radius are flat (not resolved).
 // Every loop is bounded (`max_lps`, `max_rounds`); a result that hit a bound says so (kLimit).
 #pragma once
 
@@ -54,12 +68,15 @@ enum class PolytopeStatus {
 const char* ToString(PolytopeStatus s);
 
 struct PolytopeOptions {
-  /// Tolerance relative to the polytope's radius (the largest |rdot| of the support points along
-  /// +-e_m; absolute floor 1e-12): every reported vertex lies within tolerance x radius of S_ov
-  /// (its gauge LP reaches that close), and every reported facet is a supporting hyperplane of
-  /// S_ov (its offset is the support LP's value). Finer tolerances resolve the many small facets
-  /// where joint torque limits trade off and cost many more LPs (see README).
+  /// Tolerance in the rounded coordinates z (see the guarantee above), relative to the
+  /// polytope's extent there: every reported vertex lies within tolerance x (the largest support
+  /// value in z) of S_ov, and every reported facet is a supporting hyperplane of S_ov (its
+  /// offset is the support LP's value). Finer tolerances resolve the many small facets where
+  /// joint torque limits trade off and cost many more LPs (see README).
   double tolerance = 1e-4;
+  /// Relative to the radius (the largest |rdot| of the support points along +-e_m): S_ov
+  /// thinner than this along a direction is flat there (decides the affine dimension).
+  double flat_tolerance = 1e-6;
   int max_lps = 200000;
   int max_rounds = 2000;
   int iteration_limit = 100000;  ///< simplex iterations per LP attempt
@@ -79,7 +96,9 @@ struct PolytopeStats {
   int points_kept = 0;    ///< vertices of the last outer approximation
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
   int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
-  int qhull_volumes = 0;     ///< 1 when the volume fell back to qhull's (see polytope.h, step 5)
+  int qhull_volumes = 0;     ///< 1 when the volume fell back to qhull's (see polytope.h, step 6)
+  int rounding_passes = 0;   ///< support-LP passes of the rounding (step 4)
+  double rounding_aspect = 1.0;  ///< condition number of L: how elongated S_ov is in y
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
 };
 
@@ -95,7 +114,14 @@ struct PolytopeResult {
   double volume = std::numeric_limits<double>::quiet_NaN();  ///< D-dim; 0 when k < D
   /// k-dim volume within the affine hull (length for k = 1; 0 for k = 0, the single twist 0).
   double relative_volume = std::numeric_limits<double>::quiet_NaN();
-  double tolerance = 0.0;       ///< the absolute facet tolerance used
+  double tolerance = 0.0;       ///< tol, in the rounded coordinates z (0: exact, k <= 1)
+  /// The rounding y = rounding_center + rounding z (k x k and k; y = basis rdot, basis
+  /// coordinates): the coordinates z in which the tolerance is measured.
+  MatrixXd rounding;
+  VectorXd rounding_center;
+  /// Relative over-estimate bound of relative_volume (and volume): vol(S_ov) <= reported <=
+  /// (1 + bound) vol(S_ov). +inf when the polytope is too thin in z for a bound.
+  double volume_error_bound = std::numeric_limits<double>::quiet_NaN();
   VectorXd unbounded_direction;  ///< unit ray of S_ov when unbounded, else empty
   int failed_refs = -1;          ///< REFS vertex that cannot be held alone, else -1
   PolytopeStats stats;

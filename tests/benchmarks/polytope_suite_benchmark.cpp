@@ -1,0 +1,109 @@
+// The velocity polytope on a randomized suite (testing::RandomPolytopeGrasp): 3 fingers of 1 to
+// 3 joints each, so that S_ov spans k = 1 to 6 dimensions, with joint torques and speeds spread
+// over 10^spread (S_ov up to about 1000 times longer than it is thick). Each instance at the
+// tolerance 10^-exponent; the counters are the worst over the suite:
+//   seconds        the slowest instance
+//   excess         (reported support - true support) / (tol x |direction in z|) over 50 random
+//                  directions per instance: at most 1 by the guarantee of polytope.h
+//   shortfall      (true - reported support) / (tol x |direction in z|): at most 1 (S_ov within
+//                  tol of the hull of the reported vertices)
+//   support_rel    |reported - true| / |true| support
+//   volume_exact   |face-lattice volume - qhull volume of the reported facets| / volume
+//   volume_bound   the largest volume_error_bound reported
+//   aspect         the most elongated instance (condition number of the rounding map)
+//   wrong_k        instances whose affine dimension differs from the F-points' (must be 0)
+//   not_ok         instances whose status is not ok (limit, failed; must be 0)
+// Arguments: instances, -log10 tolerance, seed. Every instance is printed when TVMMP_SUITE_VERBOSE
+// is set.
+//   polytope_suite_benchmark --benchmark_filter=Suite/200/6
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "metric/polytope_checks.h"
+#include "metric/test_instances.h"
+#include "tvmmp/metric/polytope.h"
+
+namespace {
+
+using namespace tvmmp;
+
+// Joints per finger for each affine dimension k = 1 .. 6.
+constexpr std::array<std::array<int, 3>, 6> kPatterns = {{{1, 1, 2}, {1, 2, 2}, {2, 2, 2}, {2, 2, 3}, {2, 3, 3}, {3, 3, 3}}};
+
+void BM_Suite(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  PolytopeOptions o;
+  o.tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
+  const unsigned seed = static_cast<unsigned>(state.range(2));
+  const bool verbose = std::getenv("TVMMP_SUITE_VERBOSE") != nullptr;
+  double worst_s = 0, excess = 0, shortfall = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
+  int wrong_k = 0, not_ok = 0, skipped = 0;
+  for (auto _ : state) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    PolytopeWorkspace ws;
+    for (int i = 0; i < n; ++i) {
+      const int k = 1 + i % 6;
+      GraspSystem s;
+      PolytopeResult r;
+      double seconds = 0;
+      for (int attempt = 0;; ++attempt) {  // an instance that cannot hold its weight: the next
+        s = testing::RandomPolytopeGrasp(rng, kPatterns[k - 1], 3.0 * u(rng));
+        const auto t0 = std::chrono::steady_clock::now();
+        ws.Compute(s, o, &r);
+        seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (r.status != PolytopeStatus::kInfeasible) break;
+        ++skipped;
+      }
+      total += seconds;
+      worst_s = std::max(worst_s, seconds);
+      const int expected = testing::ExpectedDimension(s);
+      if (r.status != PolytopeStatus::kOk) {
+        ++not_ok;
+        std::printf("instance %d: %s: %s\n", i, ToString(r.status), r.reason.c_str());
+        continue;
+      }
+      wrong_k += r.affine_dimension != expected;
+      const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 50);
+      excess = std::max(excess, c.excess);
+      shortfall = std::max(shortfall, c.shortfall);
+      rel = std::max(rel, c.relative);
+      double e = 0;
+      if (r.affine_dimension >= 2) {
+        const double v = testing::FacetVolume(r);
+        e = std::abs(v - r.relative_volume) / r.relative_volume;
+        exact = std::max(exact, e);
+        bound = std::max(bound, r.volume_error_bound);
+      }
+      aspect = std::max(aspect, r.stats.rounding_aspect);
+      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected) {
+        std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, aspect %8.1f, "
+                    "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
+                    i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
+                    r.stats.rounds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume, r.volume_error_bound, e);
+      }
+    }
+  }
+  state.counters["seconds"] = worst_s;
+  state.counters["mean_s"] = total / n;
+  state.counters["excess"] = excess;
+  state.counters["shortfall"] = shortfall;
+  state.counters["support_rel"] = rel;
+  state.counters["volume_exact"] = exact;
+  state.counters["volume_bound"] = bound;
+  state.counters["aspect"] = aspect;
+  state.counters["wrong_k"] = wrong_k;
+  state.counters["not_ok"] = not_ok;
+  state.counters["infeasible_redrawn"] = skipped;
+}
+BENCHMARK(BM_Suite)->Args({200, 6, 1})->Args({200, 4, 1})->Args({30, 4, 1})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,80 @@
+// Independent checks of a velocity polytope (tests and the randomized polytope benchmark):
+// supports in random directions against fresh support LPs, and the volume of the reported
+// facets by halfspace intersection and qhull's triangulation (not the face lattice).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "tvmmp/metric/convex_hull.h"
+#include "tvmmp/metric/lifted_program.h"
+#include "tvmmp/metric/polytope.h"
+
+namespace tvmmp::testing {
+
+struct SupportCheck {
+  /// Worst (reported support - true support) / (tol x |the direction in z|): the guarantee
+  /// says at most 1 (vertices within tol of S_ov in the rounded coordinates).
+  double excess = 0.0;
+  /// Worst (true support - reported support) / (tol x |the direction in z|): at most 1 (S_ov
+  /// within tol of the hull of the vertices; the vertices of P_out closer than tol are merged).
+  double shortfall = 0.0;
+  /// Worst |reported - true| / |true| over the directions (for the record).
+  double relative = 0.0;
+};
+
+/// Supports along `n` random unit twists: max over the reported vertices against the support LP.
+inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r, std::mt19937& rng, int n) {
+  SupportCheck out;
+  const int D = s.twist_dim();
+  LiftedProgram lp;
+  lp.Load(s, LiftedProgram::Mode::kPolytope, static_cast<int>(s.refs.size()));
+  std::normal_distribution<double> g(0.0, 1.0);
+  double radius = 0.0;
+  for (const VectorXd& v : r.vertices) radius = std::max(radius, v.norm());
+  for (int i = 0; i < n; ++i) {
+    VectorXd u(D);
+    for (int m = 0; m < D; ++m) u[m] = g(rng);
+    u.normalize();
+    lp.SetTwistObjective(u);
+    const LpOutcome o = lp.Solve();
+    if (o.status != LpStatus::kOptimal) continue;
+    const double truth = o.objective, reported = r.Support(u);
+    double scale = 0.0;  // |u| as a functional on z: u . (B^T (c + L z)) = (L^T B u) . z + const
+    if (r.rounding.size() > 0) scale = (r.rounding.transpose() * (r.basis * u)).norm();
+    if (r.tolerance > 0 && scale > 0) {
+      out.excess = std::max(out.excess, (reported - truth) / (r.tolerance * scale));
+      out.shortfall = std::max(out.shortfall, (truth - reported) / (r.tolerance * scale));
+    }
+    out.relative = std::max(out.relative, std::abs(reported - truth) / std::max(std::abs(truth), 1e-12 * radius));
+  }
+  return out;
+}
+
+/// The k-dimensional volume of {y : normal . (y - origin) <= offset} over the reported facets:
+/// their intersection's vertices from the dual hull, then qhull's triangulated volume of those
+/// vertices. Both in the reported rounded coordinates z (y = rounding_center + rounding z, where
+/// the polytope is round and qhull well conditioned) about z = 0, times |det rounding|. NaN when
+/// the facets do not bound a polytope about it.
+inline double FacetVolume(const PolytopeResult& r) {
+  const int k = r.affine_dimension;
+  if (k < 2 || r.facets.empty() || r.rounding.rows() != k) return std::nan("");
+  const VectorXd ybar = r.basis * r.origin;
+  MatrixXd Q(k, static_cast<Eigen::Index>(r.facets.size()));
+  for (size_t i = 0; i < r.facets.size(); ++i) {
+    const VectorXd& n = r.facets[i].normal;
+    const double b = r.facets[i].offset - n.dot(r.rounding_center - ybar);
+    if (!(b > 0)) return std::nan("");
+    Q.col(static_cast<Eigen::Index>(i)) = r.rounding.transpose() * n / b;
+  }
+  const ConvexHull dual = ComputeConvexHull(Q);
+  MatrixXd V(k, static_cast<Eigen::Index>(dual.facets.size()));
+  for (size_t i = 0; i < dual.facets.size(); ++i) {
+    if (!(dual.facets[i].offset > 0)) return std::nan("");
+    V.col(static_cast<Eigen::Index>(i)) = dual.facets[i].normal / dual.facets[i].offset;
+  }
+  return ComputeConvexHull(V, true).volume * std::abs(r.rounding.determinant());
+}
+
+}  // namespace tvmmp::testing
