@@ -1,6 +1,6 @@
 // tvmmp: the metric's command-line front end.
 //   tvmmp measure [--robust] [--json] FILE...   TVMMP (Problem 2) of instance files
-//   tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] FILE
+//   tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] [--rounded] FILE
 //                                                 TVMP and TVMM (Problem 1) of one instance
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +31,7 @@ using apps::PolytopeJson;
 
 const char* kUsage =
     "usage: tvmmp measure [--robust] [--json] FILE...\n"
-    "       tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] FILE\n"
+    "       tvmmp polytope [--json] [--obj FILE] [--axes i,j,k] [--tolerance T] [--rounded] FILE\n"
     "\n"
     "  measure   TVMMP (the joint torque-velocity pair based manipulability measure\n"
     "            parameter, Watanabe IROS 2008, Problem 2) of each instance file\n"
@@ -46,9 +46,11 @@ const char* kUsage =
     "            triangle mesh (.obj, .stl, .ply, .glb) for any mesh viewer\n"
     "  --axes    the three axes for --obj, 0-based (default 0,1,2: vx, vy, vz; planar:\n"
     "            vx, vy, w)\n"
-    "  --tolerance T  vertex tolerance (default 1e-4), relative to the polytope's extent in\n"
-    "            rounded coordinates (where it is about as wide in every direction): every\n"
-    "            vertex is within T * extent of S_ov there, every facet supports it exactly\n"
+    "  --tolerance T  vertex tolerance (default 1e-4), relative to the polytope's radius:\n"
+    "            every vertex is within T * radius of S_ov, every facet supports it exactly\n"
+    "  --rounded  measure the tolerance in rounded coordinates, where the polytope is about\n"
+    "            as wide in every direction (thin directions resolved as finely as long ones;\n"
+    "            more LPs), the affine dimension by a 1e-6 flatness; see the README\n"
     "\n"
     "Exit status: 0 when every file was evaluated (whatever its status), 2 on invalid input\n"
     "(one line on stderr, nothing on stdout), 1 on an internal error.\n";
@@ -196,6 +198,7 @@ int Polytope(const std::vector<std::string>& args) {
       args, "tvmmp polytope", kUsage,
       [&](const std::string& a, const std::function<std::string()>& value) {
         if (a == "--json") return json = true;
+        if (a == "--rounded") return options.rounded = true;
         if (a == "--obj") obj = value();
         else if (a == "--axes") axes_text = value();
         else if (a == "--tolerance") options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0);

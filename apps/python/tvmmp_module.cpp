@@ -400,18 +400,19 @@ TVMMP = min over pairs [m/s or rad/s, as the RVDS]. Keys:
 robust=True: one shared joint motion for every REFS vertex (never larger). exact=True confirms
 every LP with GLPK's exact simplex. Raises ValueError when no RVDS vertex is non-zero.)doc");
 
-  m.def("polytope", [](const GraspSystem& s, double tolerance, bool volume) {
+  m.def("polytope", [](const GraspSystem& s, double tolerance, bool volume, bool rounded) {
     PolytopeOptions o;
     o.tolerance = tolerance;
     o.volume = volume;
+    o.rounded = rounded;
     PolytopeResult r;
     {
       py::gil_scoped_release release;
       r = ComputeTvmp(s, o);
     }
     return PolytopeDict(r, s);
-  }, py::arg("system"), py::arg("tolerance") = 1e-4, py::arg("volume") = true, R"doc(
-polytope(system, tolerance=1e-4, volume=True) -> dict
+  }, py::arg("system"), py::arg("tolerance") = 1e-4, py::arg("volume") = true, py::arg("rounded") = false, R"doc(
+polytope(system, tolerance=1e-4, volume=True, rounded=False) -> dict
 
 The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
   status            "ok", "infeasible", "unbounded", "failed"
@@ -420,11 +421,11 @@ The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
   facet_normals (m, k), facet_offsets (m,)   normal . (basis (rdot - origin)) <= offset; also
                     facets [{"normal", "offset"}] as the CLI writes them
   volume (D-dim, 0 when k < D), relative_volume (k-dim), volume_error_bound (relative
-                    over-estimate at most), tolerance (in rounded coordinates z)
+                    over-estimate at most), tolerance (in the coordinates z; z = y unless rounded)
   rounding (k, k), rounding_center (k,)   y = rounding_center + rounding z, y = basis rdot
   unbounded_direction, failed_refs, reason, lp_count
-tolerance is relative to the polytope's extent in the rounded coordinates z, where it is about
-as wide in every direction (see the README).)doc");
+tolerance is relative to the polytope's radius; with rounded=True, to its extent in the rounded
+coordinates z, where it is about as wide in every direction (see the README).)doc");
 
   py::class_<geometry::Hand>(m, "Hand", R"doc(
 A hand model (YAML or URDF): links, joints, fingers. q is the actuated coordinates [rad or m]

@@ -466,7 +466,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   }
   // Directions in which S_ov is thinner than this are flat: it decides the affine dimension.
   // Far below any tolerance, and far above the LPs' round-off.
-  const double flat = std::max(o.flat_tolerance * radius, kAbsoluteFloor);
+  // Without the rounding, as before it: the vertex tolerance relative to the radius decides.
+  const double flat = std::max((o.rounded ? o.flat_tolerance : o.tolerance) * radius, kAbsoluteFloor);
 
   // ---- 3. Affine hull (a linear subspace, since 0 is in S_ov). The span of the box points
   // first, then every direction orthogonal to what is known: a point off the span grows it,
@@ -587,6 +588,11 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       width[i] = (h[0] + h[1]) * W.col(i).norm();  // in z_i's units: z_i = W_i . (y - centre)
     }
     // Scale: every axis of z as wide as S_ov is along it (widths from support LPs, > flat).
+    if (!o.rounded) {  // the basis coordinates themselves: one pass for the starting planes
+      centre = P.rowwise().mean();
+      st.rounding_passes = 1;
+      break;
+    }
     L = L * (0.5 * width).asDiagonal();
     centre = P.rowwise().mean();
     st.rounding_passes = pass + 1;
@@ -623,7 +629,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // The tolerance in z: relative to the largest distance of a support point from the centre.
   double radius_z = 0.0;
   for (const ZPlane& p : planes) radius_z = std::max(radius_z, p.b);
-  const double tol = std::max(o.tolerance * radius_z, kAbsoluteFloor);
+  const double tol = std::max(o.tolerance * (o.rounded ? radius_z : radius), kAbsoluteFloor);
   r.tolerance = tol;
   r.rounding = L;
   r.rounding_center = centre;

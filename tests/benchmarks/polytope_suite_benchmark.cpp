@@ -13,9 +13,9 @@
 //   aspect         the most elongated instance (condition number of the rounding map)
 //   wrong_k        instances whose affine dimension differs from the F-points' (must be 0)
 //   not_ok         instances whose status is not ok (limit, failed; must be 0)
-// Arguments: instances, -log10 tolerance, seed. Every instance is printed when TVMMP_SUITE_VERBOSE
+// Arguments: instances, -log10 tolerance, seed, rounded (PolytopeOptions::rounded, 0 or 1). Every instance is printed when TVMMP_SUITE_VERBOSE
 // is set.
-//   polytope_suite_benchmark --benchmark_filter=Suite/200/6
+//   polytope_suite_benchmark --benchmark_filter=Suite/30/4/1/1
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -41,6 +41,7 @@ void BM_Suite(benchmark::State& state) {
   PolytopeOptions o;
   o.tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
   const unsigned seed = static_cast<unsigned>(state.range(2));
+  o.rounded = state.range(3) != 0;
   const bool verbose = std::getenv("TVMMP_SUITE_VERBOSE") != nullptr;
   double worst_s = 0, excess = 0, shortfall = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
   int wrong_k = 0, not_ok = 0, skipped = 0;
@@ -102,7 +103,11 @@ void BM_Suite(benchmark::State& state) {
   state.counters["not_ok"] = not_ok;
   state.counters["infeasible_redrawn"] = skipped;
 }
-BENCHMARK(BM_Suite)->Args({200, 6, 1})->Args({200, 4, 1})->Args({30, 4, 1})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Suite)
+    ->Args({200, 6, 1, 1})
+    ->Args({200, 4, 1, 1})
+    ->Args({30, 4, 1, 1})
+    ->Args({30, 4, 1, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

@@ -388,6 +388,7 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
   std::mt19937 rng(1808);
   PolytopeOptions o;
   o.tolerance = 1e-3;
+  o.rounded = true;
   PolytopeWorkspace ws;
   int exercised = 0, elongated = 0;
   for (int i = 0; i < 15; ++i) {

@@ -51,8 +51,8 @@ def measure(system, robust=False, exact=False, forces=True):
 measure.__doc__ = _tvmmp.measure.__doc__
 
 
-def polytope(system, tolerance=1e-4, volume=True):
-    r = Result(_tvmmp.polytope(system, tolerance=tolerance, volume=volume))
+def polytope(system, tolerance=1e-4, volume=True, rounded=False):
+    r = Result(_tvmmp.polytope(system, tolerance=tolerance, volume=volume, rounded=rounded))
     # As tvmmp polytope --json: facets [{"normal", "offset"}] beside the arrays.
     r["facets"] = [{"normal": n, "offset": float(o)} for n, o in zip(r["facet_normals"], r["facet_offsets"])]
     return r

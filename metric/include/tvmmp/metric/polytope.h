@@ -16,7 +16,8 @@
 //   3. Affine hull: the span of the box points, then support LPs along directions orthogonal to
 //      what is known; each finds a point off the span or proves the direction flat (S_ov
 //      thinner than flat_tolerance x radius along it).
-//   4. Rounding: an affine map y = centre + L z from rounded coordinates z to the k affine
+//   4. Rounding (PolytopeOptions::rounded; otherwise z = y, L = I, and the tolerance and the
+//      flatness are tolerance x radius): an affine map y = centre + L z from rounded coordinates z to the k affine
 //      coordinates y, from support LPs along the axes of z: each pass maps the second moment of
 //      its 2 k support points to the identity, until the widths along the axes agree within a
 //      factor of 2 (at most 6 passes). S_ov is about as wide in every direction of z, so a
@@ -38,7 +39,8 @@
 //      each face's centroid and directions come from its own vertices, once per face), times
 //      |det L|; qhull's volume of the vertices only when the lattice cannot be formed.
 //
-// Guarantee (in z, tol = tolerance x the largest support value in z about c): S_ov is inside
+// Guarantee (in z; tol = tolerance x the largest support value in z about c when rounded,
+// tolerance x radius otherwise): S_ov is inside
 // the reported polytope (every facet's offset is a support LP's value), and every reported
 // vertex is within tol of S_ov (its gauge LP reached that close; the `grazing_vertices` of the
 // stats, whose best cut missed them by less than 1e-3 tol, are the exception). So the reported
@@ -77,6 +79,12 @@ struct PolytopeOptions {
   /// Relative to the radius (the largest |rdot| of the support points along +-e_m): S_ov
   /// thinner than this along a direction is flat there (decides the affine dimension).
   double flat_tolerance = 1e-6;
+  /// Steps 4 and 5 in rounded coordinates (the guarantee above). Off: z = y (L = I), the
+  /// tolerance relative to the radius, and the affine dimension decided by that tolerance (not
+  /// flat_tolerance), as before the rounding: on polytopes much longer than thick it resolves
+  /// the thin directions coarsely or drops them, but costs 4 to 6 times fewer LPs on the
+  /// 4-finger grasps of the benchmark at the same tolerance (README). Off by default for now.
+  bool rounded = false;
   int max_lps = 200000;
   int max_rounds = 2000;
   int iteration_limit = 100000;  ///< simplex iterations per LP attempt
