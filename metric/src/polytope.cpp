@@ -557,10 +557,12 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
 
   // ---- 4. Rounding: an affine map y = centre + L z from rounded coordinates z to the basis
   // coordinates y = B^T rdot, in which S_ov is about as wide in every direction. Each pass takes
-  // the support points along +-(the current axes), and maps their second moment about their
-  // centroid to the identity; it stops once the widths along the axes agree within a factor
-  // of 2. The tolerance is then measured in z, so that a thin direction (twists mix m/s and
-  // rad/s) is resolved as finely, relative to its width, as a long one.
+  // the support points along +-(the current axes), scales every axis to the width measured
+  // along it, and turns the axes onto the principal axes of those points' second moment; it
+  // stops once the widths agree within a factor of 2 (or the points are round within 1.5).
+  // The tolerance is then measured in z, so that a thin direction (twists mix m/s and rad/s)
+  // is resolved as finely, relative to its width, as a long one. Not rounded: one pass along
+  // +-basis for the starting planes, and z = y.
   struct ZPlane {
     VectorXd a;  // unit in z
     double b;    // a . z <= b
@@ -587,12 +589,12 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       }
       width[i] = (h[0] + h[1]) * W.col(i).norm();  // in z_i's units: z_i = W_i . (y - centre)
     }
-    // Scale: every axis of z as wide as S_ov is along it (widths from support LPs, > flat).
     if (!o.rounded) {  // the basis coordinates themselves: one pass for the starting planes
       centre = P.rowwise().mean();
       st.rounding_passes = 1;
       break;
     }
+    // Scale: every axis of z as wide as S_ov is along it (widths from support LPs, > flat).
     L = L * (0.5 * width).asDiagonal();
     centre = P.rowwise().mean();
     st.rounding_passes = pass + 1;
