@@ -107,7 +107,9 @@ BENCHMARK(BM_Suite)
     ->Args({200, 6, 1, 1})
     ->Args({200, 4, 1, 1})
     ->Args({30, 4, 1, 1})
-    ->Args({30, 4, 1, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+    ->Args({30, 4, 1, 0})
+    ->Args({12, 6, 1, 1})
+    ->Args({12, 6, 1, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
