@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -75,96 +77,139 @@ int Rank(const MatrixXd& A, double threshold) {
   return rank;
 }
 
-// Volume of P = {y : a_i . y <= b_i} around an interior point c, by the pyramid decomposition
-// over its faces: vol_j(F) = sum over the facets G of F of dist_F(c_F, G) vol_{j-1}(G) / j,
-// with c_F the centroid of F's vertices and vol_0 = 1. The face lattice comes from one qhull
-// run on the dual points a_i / (b_i - a_i . c) with joggled input: its facets are simplices,
-// so P is taken as simple (every vertex on exactly k planes; a degenerate vertex is split into
-// coincident ones) and a face is a set of planes. Cheap where qhull's own volume of thousands
-// of 6-D vertices lying by hundreds on each facet is not.
+constexpr int kMaxDim = 8;  // ComputeConvexHull's limit
+
+// A set of at most kMaxDim planes (indices below 0xffff), sorted, packed 16 bits per plane
+// (index + 1) into a 128-bit key: a face of a simple polytope is the set of planes it lies on.
+struct PlaneSet {
+  std::array<std::uint16_t, kMaxDim> p{};
+  int n = 0;
+  bool Has(int plane) const {
+    for (int i = 0; i < n; ++i) {
+      if (p[i] == plane) return true;
+    }
+    return false;
+  }
+  PlaneSet With(int plane) const {
+    PlaneSet g;
+    int i = 0;
+    for (; i < n && p[i] < plane; ++i) g.p[i] = p[i];
+    g.p[i] = static_cast<std::uint16_t>(plane);
+    for (; i < n; ++i) g.p[i + 1] = p[i];
+    g.n = n + 1;
+    return g;
+  }
+  PlaneSet Without(int plane) const {
+    PlaneSet g;
+    for (int i = 0; i < n; ++i) {
+      if (p[i] != plane) g.p[g.n++] = p[i];
+    }
+    return g;
+  }
+  std::pair<std::uint64_t, std::uint64_t> Key() const {
+    std::uint64_t lo = 0, hi = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::uint64_t v = static_cast<std::uint64_t>(p[i]) + 1;
+      (i < 4 ? lo : hi) |= v << (16 * (i % 4));
+    }
+    return {lo, hi};
+  }
+};
+using PlaneKey = std::pair<std::uint64_t, std::uint64_t>;
+struct PlaneKeyHash {
+  size_t operator()(const PlaneKey& k) const {
+    const std::uint64_t h = k.first * 0x9E3779B97F4A7C15ull ^ k.second * 0xC2B2AE3D27D4EB4Full;
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+
+// A simple polytope {z : a_i . z <= b_i}: its vertices, each with the k planes it lies on.
+struct SimpleVertices {
+  std::vector<VectorXd> z;
+  std::vector<PlaneSet> planes;
+  bool joggled = false;
+};
+
+// The vertices of {z : a_i . z <= b_i} around the interior point c, from one qhull run on the
+// dual points a_i / (b_i - a_i . c) with joggled input: its facets are simplices, so the
+// polytope comes out simple (a degenerate vertex is split into coincident ones, each on k
+// planes). Throws Error.
+SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd& c) {
+  const int k = static_cast<int>(c.size());
+  if (k > kMaxDim || planes.size() >= 0xffff) {
+    throw Error("outer approximation: " + std::to_string(planes.size()) + " planes in " +
+                std::to_string(k) + "-D is beyond the face lattice's key");
+  }
+  MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
+  for (size_t i = 0; i < planes.size(); ++i) {
+    const double slack = planes[i].b - planes[i].a.dot(c);
+    if (!(slack > 0.0)) {
+      throw Error("the interior point lies on a verified facet (slack " + std::to_string(slack) +
+                  "); the hull is too thin");
+    }
+    Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / slack;
+  }
+  const ConvexHull dual = ComputeConvexHull(Q, false, true);
+  SimpleVertices out;
+  out.joggled = dual.joggled;
+  MatrixXd A(k, k);
+  VectorXd residual(k);
+  for (const HullFacet& f : dual.facets) {
+    if (!(f.offset > 0.0) || static_cast<int>(f.vertices.size()) != k) {
+      throw Error("the outer approximation is unbounded (dual facet through the interior point)");
+    }
+    // The joggled hull places the vertex within its joggle (~1e-8 relative): it moves to the
+    // nearest point on all its k planes, by the least-squares step of smallest norm. At a
+    // degenerate vertex some of the k planes are dependent: the step then keeps to the
+    // intersection of the independent ones.
+    VectorXd y = c + f.normal / f.offset;
+    PlaneSet set;
+    for (int i = 0; i < k; ++i) {
+      A.row(i) = planes[f.vertices[i]].a.transpose();
+      residual[i] = planes[f.vertices[i]].b - A.row(i).dot(y);
+      set = set.With(f.vertices[i]);
+    }
+    Eigen::FullPivLU<MatrixXd> lu(A);
+    lu.setThreshold(1e-8);
+    VectorXd step;
+    if (lu.rank() == k) {
+      step = lu.solve(residual);
+    } else {
+      Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      svd.setThreshold(1e-8);
+      step = svd.solve(residual);
+    }
+    if (step.norm() <= 1e-6 * (1.0 + y.norm())) y += step;
+    out.z.push_back(std::move(y));
+    out.planes.push_back(set);
+  }
+  return out;
+}
+
+// Volume of a simple polytope given by its vertices and the planes each lies on, by the pyramid
+// decomposition over its faces: vol_j(F) = sum over the facets G of F of dist_F(c_F, G)
+// vol_{j-1}(G) / j, with c_F the centroid of F's vertices and vol_0 = 1; a face is a set of
+// planes. Cheap where qhull's own volume of thousands of 6-D vertices lying by hundreds on each
+// facet is not.
 class SimpleVolume {
  public:
-  SimpleVolume(const std::vector<Plane>& planes, const VectorXd& c)
-      : k_(static_cast<int>(c.size())) {
-    const int k = k_;
-    if (k > kMaxDim || planes.size() >= 0xffff) {
-      throw Error("face volume: " + std::to_string(planes.size()) + " planes in " +
-                  std::to_string(k) + "-D is beyond the face lattice's key");
-    }
-    MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
-    for (size_t i = 0; i < planes.size(); ++i) {
-      Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / (planes[i].b - planes[i].a.dot(c));
-    }
-    const ConvexHull dual = ComputeConvexHull(Q, false, true);
-    of_plane_.resize(planes.size());
-    vertices_.resize(k, static_cast<Eigen::Index>(dual.facets.size()));
-    MatrixXd A(k, k);
-    VectorXd residual(k);
-    for (const HullFacet& f : dual.facets) {
-      if (!(f.offset > 0.0)) throw Error("face volume: the facets do not bound the polytope");
-      const int v = static_cast<int>(planes_of_.size());
-      // The joggled hull places the vertex within its joggle (~1e-8 relative): it moves to the
-      // nearest point on all its k planes, by the least-squares step of smallest norm. At a
-      // degenerate vertex some of the k planes are dependent: the step then keeps to the
-      // intersection of the independent ones.
-      VectorXd y = c + f.normal / f.offset;
-      for (int i = 0; i < k; ++i) {
-        A.row(i) = planes[f.vertices[i]].a.transpose();
-        residual[i] = planes[f.vertices[i]].b - A.row(i).dot(y);
-      }
-      Eigen::FullPivLU<MatrixXd> lu(A);
-      lu.setThreshold(1e-8);
-      VectorXd step;
-      if (lu.rank() == k) {
-        step = lu.solve(residual);
-      } else {
-        Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        svd.setThreshold(1e-8);
-        step = svd.solve(residual);
-      }
-      if (step.norm() <= 1e-6 * (1.0 + y.norm())) y += step;
-      vertices_.col(v) = y;
-      planes_of_.push_back(f.vertices);  // sorted
-      for (int p : f.vertices) of_plane_[p].push_back(v);
-    }
+  SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of)
+      : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)) {
+    for (size_t i = 0; i < z.size(); ++i) vertices_.col(static_cast<Eigen::Index>(i)) = *z[i];
   }
   double Volume() {
     std::vector<int> all(planes_of_.size());
     for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    int planes = 0;
+    for (const PlaneSet& on : planes_of_) planes = std::max(planes, on.n > 0 ? on.p[on.n - 1] + 1 : 0);
     scratch_.assign(k_ + 1, Scratch());
+    for (Scratch& w : scratch_) w.bucket.resize(planes);
+    faces_.reserve(16 * planes_of_.size());
+    pool_.reserve(16 * planes_of_.size() * static_cast<size_t>(2 * k_));
     return faces_[Face(PlaneSet(), all)].volume;
   }
 
  private:
-  static constexpr int kMaxDim = 8;  // ComputeConvexHull's limit
-  // A face: the sorted planes it lies on, packed 16 bits per plane (index + 1) into a key.
-  struct PlaneSet {
-    std::array<std::uint16_t, kMaxDim> p{};
-    int n = 0;
-    bool Has(int plane) const {
-      for (int i = 0; i < n; ++i) {
-        if (p[i] == plane) return true;
-      }
-      return false;
-    }
-    PlaneSet With(int plane) const {
-      PlaneSet g;
-      int i = 0;
-      for (; i < n && p[i] < plane; ++i) g.p[i] = p[i];
-      g.p[i] = static_cast<std::uint16_t>(plane);
-      for (; i < n; ++i) g.p[i + 1] = p[i];
-      g.n = n + 1;
-      return g;
-    }
-    std::pair<std::uint64_t, std::uint64_t> Key() const {
-      std::uint64_t lo = 0, hi = 0;
-      for (int i = 0; i < n; ++i) {
-        const std::uint64_t v = static_cast<std::uint64_t>(p[i]) + 1;
-        (i < 4 ? lo : hi) |= v << (16 * (i % 4));
-      }
-      return {lo, hi};
-    }
-  };
   // Face index by key: open addressing with linear probing in a power-of-two table of at most
   // half load, one cache line per lookup (the memo's lookups were 40 % of the face recursion
   // with a node-based map).
@@ -191,10 +236,7 @@ class SimpleVolume {
       std::uint64_t lo = 0, hi = 0;
       int index = -1;
     };
-    static size_t Hash(const std::pair<std::uint64_t, std::uint64_t>& k) {
-      std::uint64_t h = k.first * 0x9E3779B97F4A7C15ull ^ k.second * 0xC2B2AE3D27D4EB4Full;
-      return static_cast<size_t>(h ^ (h >> 29));
-    }
+    static size_t Hash(const PlaneKey& k) { return PlaneKeyHash()(k); }
     void Grow() {
       std::vector<Slot> old;
       old.swap(slots_);
@@ -255,22 +297,22 @@ class SimpleVolume {
     double volume = 1.0;
     if (j > 0) {
       // The facets of this face: one per plane through some of its vertices and not in S,
-      // with those vertices (one pass and a sort).
-      w.incidence.clear();
+      // with those vertices (one pass, into a bucket per plane; the vertices stay sorted).
+      w.touched.clear();
       for (int v : verts) {
-        for (int p : planes_of_[v]) {
-          if (!S.Has(p)) w.incidence.emplace_back(p, v);
+        const PlaneSet& on = planes_of_[v];
+        for (int i = 0; i < on.n; ++i) {
+          const int p = on.p[i];
+          if (S.Has(p)) continue;
+          std::vector<int>& bucket = w.bucket[p];
+          if (bucket.empty()) w.touched.push_back(p);
+          bucket.push_back(v);
         }
       }
-      std::sort(w.incidence.begin(), w.incidence.end());
       double sum = 0.0;
-      for (size_t i = 0; i < w.incidence.size();) {
-        const int p = w.incidence[i].first;
-        w.sub.clear();
-        for (; i < w.incidence.size() && w.incidence[i].first == p; ++i) {
-          w.sub.push_back(w.incidence[i].second);
-        }
-        const FaceData& g = faces_[Face(S.With(p), w.sub)];
+      for (int p : w.touched) {
+        const FaceData& g = faces_[Face(S.With(p), w.bucket[p])];
+        w.bucket[p].clear();
         // Distance from this face's centroid to the affine hull of g.
         w.e = w.centre - Centre(g);
         w.e -= Directions(g) * (Directions(g).transpose() * w.e);
@@ -295,16 +337,234 @@ class SimpleVolume {
   struct Scratch {
     VectorXd centre, e, best;
     MatrixXd directions;
-    std::vector<std::pair<int, int>> incidence;  // (plane, vertex)
-    std::vector<int> sub;
+    std::vector<std::vector<int>> bucket;  // per plane: the face's vertices on it
+    std::vector<int> touched;              // the planes with a bucket
   };
   int k_ = 0;
   MatrixXd vertices_;  // k x n
-  std::vector<std::vector<int>> planes_of_, of_plane_;
+  std::vector<PlaneSet> planes_of_;
   std::vector<FaceData> faces_;
   std::vector<double> pool_;
   FaceTable memo_;
   std::vector<Scratch> scratch_;
+};
+
+// A point of the convex hull of the columns of P nearest the origin (to within 1e-12 of the
+// largest squared norm), by Wolfe's minimum-norm-point algorithm; its norm bounds the
+// distance from the origin to the hull from above (it is a convex combination of columns).
+double HullDistance(const MatrixXd& P) {
+  const int m = static_cast<int>(P.cols());
+  const VectorXd norms = P.colwise().squaredNorm();
+  Eigen::Index first = 0;
+  norms.minCoeff(&first);
+  const double scale = norms.maxCoeff();
+  std::vector<int> corral{static_cast<int>(first)};
+  std::vector<double> weight{1.0};
+  VectorXd x = P.col(first);
+  MatrixXd M;
+  VectorXd rhs;
+  for (int major = 0; major < 4 * m + 8; ++major) {
+    Eigen::Index j = 0;
+    const double lowest = (P.transpose() * x).minCoeff(&j);
+    if (x.squaredNorm() - lowest <= 1e-12 * scale) break;  // x is the nearest point
+    if (std::find(corral.begin(), corral.end(), static_cast<int>(j)) != corral.end()) break;
+    corral.push_back(static_cast<int>(j));
+    weight.push_back(0.0);
+    for (int minor = 0; minor <= m; ++minor) {
+      // The nearest point of the corral's affine hull: [G 1; 1^T 0] (alpha, mu) = (0, 1).
+      const int n = static_cast<int>(corral.size());
+      M.resize(n + 1, n + 1);
+      rhs = VectorXd::Zero(n + 1);
+      rhs[n] = 1.0;
+      for (int a = 0; a < n; ++a) {
+        for (int b = 0; b <= a; ++b) M(a, b) = M(b, a) = P.col(corral[a]).dot(P.col(corral[b]));
+        M(a, n) = M(n, a) = 1.0;
+      }
+      M(n, n) = 0.0;
+      const VectorXd alpha = M.fullPivLu().solve(rhs).head(n);
+      if (!alpha.allFinite()) break;
+      if ((alpha.array() > 1e-14).all()) {
+        for (int a = 0; a < n; ++a) weight[a] = alpha[a];
+        break;
+      }
+      // Step from the weights towards alpha until one weight reaches 0; drop it.
+      double theta = 1.0;
+      for (int a = 0; a < n; ++a) {
+        if (alpha[a] <= 1e-14) theta = std::min(theta, weight[a] / (weight[a] - alpha[a]));
+      }
+      std::vector<int> kept;
+      std::vector<double> kept_weight;
+      for (int a = 0; a < n; ++a) {
+        const double w = weight[a] + theta * (alpha[a] - weight[a]);
+        if (w > 1e-14) {
+          kept.push_back(corral[a]);
+          kept_weight.push_back(w);
+        }
+      }
+      corral.swap(kept);
+      weight.swap(kept_weight);
+      if (corral.empty()) return std::sqrt(norms[first]);
+    }
+    double total = 0.0;
+    for (double w : weight) total += w;
+    x.setZero();
+    for (size_t a = 0; a < corral.size(); ++a) x += (weight[a] / total) * P.col(corral[a]);
+  }
+  return x.norm();
+}
+
+// The outer approximation P_out = {z : a_i . z <= b_i} as a simple polytope (every vertex on
+// exactly k planes) under cuts, by the double description method: a cut removes the vertices
+// beyond it (found by walking the edges from the one the cut was made for, a convex region),
+// every edge from a removed vertex to a kept one gets a new vertex where it crosses the plane,
+// and the new vertices' edges within the plane pair up by their k - 1 planes. A vertex within
+// 1e-6 tol of the plane counts as kept, which keeps P_out simple (vertices may coincide); the
+// removed cap's volume comes from its own faces, so P_out's volume is kept without its face
+// lattice. Cheap where qhull's dual hull of every plane, round after round, was a third of the
+// time (and the volume's face lattice another third) at 15,000 vertices.
+class OuterPolytope {
+ public:
+  struct Vertex {
+    VectorXd z;
+    PlaneSet planes;  // the k planes it lies on
+    int generation = 0;  // cuts between it and the starting P_out
+    bool alive = true;
+    bool confirmed = false;
+  };
+
+  // A fresh start from every plane (qhull, joggled). Throws Error.
+  void Build(const std::vector<Plane>& planes, const VectorXd& c) {
+    k_ = static_cast<int>(c.size());
+    SimpleVertices sv = SimpleFromPlanes(planes, c);
+    joggled_ = sv.joggled;
+    vertices_.clear();
+    edges_.clear();
+    for (size_t i = 0; i < sv.z.size(); ++i) {
+      vertices_.push_back({std::move(sv.z[i]), sv.planes[i], 0, true, false});
+    }
+    for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
+      for (int i = 0; i < k_; ++i) {
+        const int p = vertices_[v].planes.p[i];
+        auto [it, inserted] = edges_.try_emplace(vertices_[v].planes.Without(p).Key(),
+                                                 std::array<int, 2>{v, -1});
+        if (!inserted) it->second[1] = v;
+      }
+    }
+  }
+
+  // Cuts P_out with planes[h], starting at the vertex `from` beyond it; the removed vertices
+  // and the new ones (generation `generation`) in *removed and *created. False, with P_out
+  // unchanged, when the vertices beyond the plane (by more than eps) do not form a consistent
+  // cap (round-off on vertices nearly on the plane): another eps, or Build() again.
+  bool Cut(const std::vector<Plane>& planes, int h, int from, int generation, double eps,
+           std::vector<int>* removed, std::vector<int>* created) {
+    const Plane& H = planes[h];
+    removed->clear();
+    created->clear();
+    ++stamp_;
+    mark_.resize(vertices_.size(), 0);
+    auto beyond = [&](int v) { return H.a.dot(vertices_[v].z) - H.b; };
+    if (!(beyond(from) > std::abs(eps))) return false;
+    mark_[from] = stamp_;
+    removed->push_back(from);
+    for (size_t q = 0; q < removed->size(); ++q) {
+      const int u = (*removed)[q];
+      for (int i = 0; i < k_; ++i) {
+        const int w = Neighbour(u, vertices_[u].planes.p[i]);
+        if (w < 0) return false;
+        if (mark_[w] != stamp_ && beyond(w) > eps) {
+          mark_[w] = stamp_;
+          removed->push_back(w);
+        }
+      }
+    }
+    // Every edge from a removed vertex u to a kept one w gets a new vertex where it crosses the
+    // plane; edges between two removed vertices go. Nothing changes until the cap is known to
+    // be consistent.
+    fresh_.clear();
+    dropped_.clear();
+    for (int u : *removed) {
+      const double eu = beyond(u);
+      for (int i = 0; i < k_; ++i) {
+        const PlaneSet edge = vertices_[u].planes.Without(vertices_[u].planes.p[i]);
+        const int w = Neighbour(u, vertices_[u].planes.p[i]);
+        if (mark_[w] == stamp_) {
+          if (u < w) dropped_.push_back(edge.Key());
+          continue;
+        }
+        const double s = std::clamp(eu / (eu - beyond(w)), 0.0, 1.0);
+        fresh_.push_back({vertices_[u].z + s * (vertices_[w].z - vertices_[u].z), edge.With(h),
+                          generation, true, false});
+        fresh_ends_.resize(fresh_.size());
+        fresh_ends_.back() = {u, w};
+      }
+    }
+    // Edges within the plane: the new vertices on the same k - 1 planes, two by two.
+    const int base = static_cast<int>(vertices_.size());
+    pairs_.clear();
+    for (int x = 0; x < static_cast<int>(fresh_.size()); ++x) {
+      const PlaneSet& on = fresh_[x].planes;
+      for (int i = 0; i < k_; ++i) {
+        if (on.p[i] == h) continue;
+        auto [it, inserted] = pairs_.try_emplace(on.Without(on.p[i]).Key(), std::array<int, 2>{base + x, -1});
+        if (inserted) continue;
+        if (it->second[1] >= 0) return false;  // a third vertex on one edge
+        it->second[1] = base + x;
+      }
+    }
+    for (const auto& [key, ends] : pairs_) {
+      if (ends[1] < 0) return false;  // an edge with one end
+    }
+    // Consistent: commit.
+    for (const PlaneKey& key : dropped_) edges_.erase(key);
+    for (size_t x = 0; x < fresh_.size(); ++x) {
+      const auto [u, w] = fresh_ends_[x];
+      std::array<int, 2>& ends = edges_[fresh_[x].planes.Without(h).Key()];
+      ends = {w, base + static_cast<int>(x)};
+      vertices_.push_back(std::move(fresh_[x]));
+      created->push_back(base + static_cast<int>(x));
+    }
+    for (const auto& [key, ends] : pairs_) edges_[key] = ends;
+    for (int u : *removed) vertices_[u].alive = false;
+    return true;
+  }
+
+  // Volume of P_out (its alive vertices).
+  double Volume() const {
+    std::vector<const VectorXd*> z;
+    std::vector<PlaneSet> on;
+    for (const Vertex& v : vertices_) {
+      if (!v.alive) continue;
+      z.push_back(&v.z);
+      on.push_back(v.planes);
+    }
+    return SimpleVolume(k_, z, std::move(on)).Volume();
+  }
+
+  std::vector<Vertex>& vertices() { return vertices_; }
+
+  bool joggled() const { return joggled_; }
+
+ private:
+  // The other end of the edge from v that leaves `plane`, or -1.
+  int Neighbour(int v, int plane) const {
+    const auto it = edges_.find(vertices_[v].planes.Without(plane).Key());
+    if (it == edges_.end()) return -1;
+    return it->second[0] == v ? it->second[1] : it->second[0];
+  }
+
+  int k_ = 0;
+  bool joggled_ = false;
+  std::vector<Vertex> vertices_;
+  std::unordered_map<PlaneKey, std::array<int, 2>, PlaneKeyHash> edges_;  // k - 1 planes -> ends
+  std::vector<int> mark_;
+  int stamp_ = 0;
+  // Cut()'s scratch: the new vertices with the edge each lies on, the edges dropped, the new
+  // edges within the plane.
+  std::vector<Vertex> fresh_;
+  std::vector<std::pair<int, int>> fresh_ends_;
+  std::vector<PlaneKey> dropped_;
+  std::unordered_map<PlaneKey, std::array<int, 2>, PlaneKeyHash> pairs_;
 };
 
 }  // namespace
@@ -563,10 +823,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // The tolerance is then measured in z, so that a thin direction (twists mix m/s and rad/s)
   // is resolved as finely, relative to its width, as a long one. Not rounded: one pass along
   // +-basis for the starting planes, and z = y.
-  struct ZPlane {
-    VectorXd a;  // unit in z
-    double b;    // a . z <= b
-  };
+  using ZPlane = Plane;  // a unit in z, a . z <= b
   std::vector<ZPlane> planes;
   MatrixXd L = MatrixXd::Identity(k, k);
   VectorXd centre = VectorXd::Zero(k);
@@ -636,212 +893,195 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   r.rounding = L;
   r.rounding_center = centre;
 
-  // ---- 5. Outer approximation in z. P_out = {z : a.z <= b} over the verified planes. Its
-  // vertices come from qhull's hull of the dual points a / (b - a.c) around the interior point
-  // c. Every vertex v is tested by the gauge LP along c -> v: reaching v confirms it as a
-  // vertex of S_ov; stopping short at p gives, from the LP's duals, a hyperplane supporting
-  // S_ov at p that cuts v off, and one support LP along its normal verifies its offset.
-  struct OuterVertex {
-    VectorXd y;               // z coordinates
-    std::vector<int> planes;  // the planes through it
-  };
-  std::vector<OuterVertex> outer;
-  std::vector<int> dual_vertices;  // the planes that are facets of the last P_out
+  // ---- 5. Outer approximation in z. P_out = {z : a.z <= b} over the verified planes, a
+  // simple polytope kept under cuts (OuterPolytope), its vertices tested one by one, breadth
+  // first: a cut's new vertices join the end of the queue, nearest first, so that consecutive
+  // gauge LPs mostly run along nearby rays. A vertex within tol of the hull of points already
+  // known to lie in S_ov (the ends of earlier gauge LPs, the support points) is confirmed
+  // without an LP. Otherwise the gauge LP along c -> v: reaching v within tol confirms it;
+  // stopping short at p gives, from the LP's duals, a hyperplane supporting S_ov at p that cuts
+  // v off, and one support LP along its normal verifies its offset; the cut is made at once.
+  OuterPolytope outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
+  const double on_cut = 1e-6 * tol;   // a vertex this close to a cut stays (P_out stays simple)
+  auto build = [&]() -> bool {
+    const auto t0 = Clock::now();
+    try {
+      outer.Build(planes, c);
+    } catch (const Error& e) {
+      st.hull_seconds += Seconds(t0);
+      finish(PolytopeStatus::kFailed, e.what());
+      return false;
+    }
+    ++st.hull_calls;
+    st.joggled_hulls += outer.joggled();
+    st.hull_seconds += Seconds(t0);
+    return true;
+  };
+  if (!build()) return;
+  std::vector<OuterPolytope::Vertex>& verts = outer.vertices();
+  std::vector<int> queue;  // the vertices to test, breadth first: a cut's new vertices at the end
+  auto push_all_open = [&]() {
+    queue.clear();
+    for (int i = 0; i < static_cast<int>(verts.size()); ++i) {
+      if (verts[i].alive && !verts[i].confirmed) queue.push_back(i);
+    }
+  };
+  push_all_open();
+  // Points of S_ov, in z: a vertex within tol of their hull is within tol of S_ov. Only those
+  // within kHullReach tol of the vertex are taken (the hull of far ones is rarely closer).
+  constexpr double kHullReach = 20.0;
+  PointGrid known_grid(kHullReach * tol);
+  std::vector<VectorXd> known;
+  auto know = [&](const VectorXd& z) {
+    known_grid.Insert(z, static_cast<int>(known.size()));
+    known.push_back(z);
+  };
+  std::vector<int> near;
+  MatrixXd near_points;
+  auto within_known_hull = [&](const VectorXd& z) {
+    near.clear();
+    known_grid.FindAll(z, &near);
+    if (near.empty()) return false;
+    near_points.resize(k, static_cast<Eigen::Index>(near.size()));
+    for (size_t i = 0; i < near.size(); ++i) near_points.col(static_cast<Eigen::Index>(i)) = known[near[i]] - z;
+    return HullDistance(near_points) <= tol;
+  };
   Basis gauge_basis;
-  // Vertices of S_ov reached by a gauge LP.
-  PointGrid confirmed(tol);
-  int n_confirmed = 0;
-  auto is_confirmed = [&](const VectorXd& y) { return confirmed.Find(y) >= 0; };
-  auto confirm = [&](const VectorXd& y) { confirmed.Insert(y, n_confirmed++); };
   bool converged = false;
   std::string limit_reason;
-  int open_vertices = 0;
-  for (int round = 0;; ++round) {
-    if (round >= o.max_rounds) {
-      limit_reason = "max_rounds (" + std::to_string(o.max_rounds) + ") reached";
+  std::vector<int> removed, created;
+  for (size_t next = 0; next < queue.size(); ++next) {
+    const int id = queue[next];
+    if (!verts[id].alive || verts[id].confirmed) continue;
+    const VectorXd z = verts[id].z;
+    const int generation = verts[id].generation;
+    if (generation >= o.max_rounds) {
+      limit_reason = "max_rounds (" + std::to_string(o.max_rounds) + " generations of cuts) reached";
       break;
     }
-    st.rounds = round + 1;
-    // Vertices of P_out: the facets of the dual hull.
-    {
-      MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
-      for (size_t i = 0; i < planes.size(); ++i) {
-        const double slack = planes[i].b - planes[i].a.dot(c);
-        if (!(slack > 0.0)) {
-          finish(PolytopeStatus::kFailed, "the interior point lies on a verified facet (slack " +
-                                              std::to_string(slack) + "); the hull is too thin");
-          return;
-        }
-        Q.col(static_cast<Eigen::Index>(i)) = planes[i].a / slack;
-      }
-      const auto t0 = Clock::now();
-      ConvexHull dual;
-      try {
-        dual = ComputeConvexHull(Q);
-      } catch (const Error& e) {
-        st.hull_seconds += Seconds(t0);
-        finish(PolytopeStatus::kFailed, e.what());
-        return;
-      }
-      st.hull_seconds += Seconds(t0);
-      ++st.hull_calls;
-      st.joggled_hulls += dual.joggled;
-      dual_vertices = dual.vertices;
-      outer.clear();
-      PointGrid seen_vertices(tol);  // a joggled hull splits a degenerate vertex: merge them
-      for (const HullFacet& f : dual.facets) {
-        if (!(f.offset > 0.0)) {
-          finish(PolytopeStatus::kFailed, "the outer approximation is unbounded (dual facet "
-                                          "through the interior point)");
-          return;
-        }
-        const VectorXd y = c + f.normal / f.offset;
-        const int same = seen_vertices.Find(y);
-        if (same >= 0) {
-          outer[same].planes.insert(outer[same].planes.end(), f.vertices.begin(), f.vertices.end());
-        } else {
-          seen_vertices.Insert(y, static_cast<int>(outer.size()));
-          outer.push_back({y, f.vertices});
-        }
-      }
-      for (OuterVertex& v : outer) {
-        std::sort(v.planes.begin(), v.planes.end());
-        v.planes.erase(std::unique(v.planes.begin(), v.planes.end()), v.planes.end());
-      }
+    st.rounds = std::max(st.rounds, generation + 1);
+    if (within_known_hull(z)) {
+      verts[id].confirmed = true;
+      ++st.hull_confirmed;
+      continue;
     }
-    std::vector<const OuterVertex*> open;
-    for (const OuterVertex& v : outer) {
-      if (!is_confirmed(v.y)) open.push_back(&v);
-    }
-    open_vertices = static_cast<int>(open.size());
-    // Consecutive gauge LPs along nearby rays start from a nearby optimal basis: a greedy
-    // nearest-neighbour tour of the ray directions. Quadratic, but a quarter of the simplex
-    // pivots of a k-d tree order here, and cheap next to the LPs.
-    {
-      MatrixXd dirs(k, static_cast<Eigen::Index>(open.size()));
-      for (size_t i = 0; i < open.size(); ++i) {
-        dirs.col(static_cast<Eigen::Index>(i)) = (open[i]->y - c).normalized();
-      }
-      std::vector<char> used(open.size(), 0);
-      std::vector<const OuterVertex*> tour;
-      size_t cur = 0;
-      for (size_t step = 0; step < open.size(); ++step) {
-        used[cur] = 1;
-        tour.push_back(open[cur]);
-        double best = -2.0;
-        size_t next = cur;
-        for (size_t j = 0; j < open.size(); ++j) {
-          if (used[j]) continue;
-          const double cosine = dirs.col(static_cast<Eigen::Index>(cur)).dot(dirs.col(static_cast<Eigen::Index>(j)));
-          if (cosine > best) {
-            best = cosine;
-            next = j;
-          }
-        }
-        cur = next;
-      }
-      open.swap(tour);
-    }
-    if (open.empty()) {
-      converged = true;
-      break;
-    }
-    std::vector<ZPlane> cuts;
-    bool out_of_lps = false;
-    for (const OuterVertex* v : open) {
-      // A vertex that a cut found in this round already removes: no LP for it.
-      bool doomed = false;
-      for (const ZPlane& p : cuts) doomed |= p.a.dot(v->y) > p.b + min_cut;
-      if (doomed) continue;
-      if (st.lp_count + 2 > o.max_lps) {
-        out_of_lps = true;
-        break;
-      }
-      const VectorXd d = v->y - c;
-      const auto t0 = Clock::now();
-      program_.SetGauge(x0, B * (L * d));
-      // Gauge LPs start from the last gauge LP's basis, not from a support LP's in between.
-      if (!gauge_basis.empty()) program_.lp().SetBasis(gauge_basis);
-      const LpOutcome g = program_.Solve(gauge_options);
-      program_.lp().GetBasis(&gauge_basis);
-      ++st.lp_count;
-      st.gauge_iterations += g.iterations;
-      st.gauge_attempts += g.attempts;
-      const VectorXd pi = g.status == LpStatus::kOptimal ? program_.RayDual() : VectorXd();
-      st.oracle_seconds += Seconds(t0);
-      if (g.status != LpStatus::kOptimal) {
-        finish(PolytopeStatus::kFailed,
-               std::string("GLPK could not solve a gauge LP (") + ToString(g.status) + "): " + g.reason);
-        return;
-      }
-      const double t = g.objective;
-      if ((1.0 - t) * d.norm() <= tol) {
-        confirm(v->y);
-        continue;
-      }
-      const VectorXd a_y = -(B.transpose() * pi);
-      if (!(a_y.norm() > 0.0)) {
-        finish(PolytopeStatus::kFailed, "a gauge LP stopped short of an outer vertex without a "
-                                        "supporting hyperplane (zero duals)");
-        return;
-      }
-      const VectorXd w = a_y.normalized();
-      const SupportPoint sp = support(B * w);
-      if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a facet's support LP");
-      const ZPlane cut = to_z(w, sp.lp.objective);
-      // A ray nearly parallel to the facet it leaves through cuts v off by less than the
-      // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
-      // features below the tolerance: v counts as on S_ov's boundary.
-      const double separation = cut.a.dot(v->y) - cut.b;
-      if (separation <= min_cut) {
-        ++st.grazing_vertices;
-        confirm(v->y);
-        continue;
-      }
-      cuts.push_back(cut);
-    }
-    planes.insert(planes.end(), cuts.begin(), cuts.end());
-    if (out_of_lps) {
+    if (st.lp_count + 2 > o.max_lps) {
       limit_reason = "max_lps (" + std::to_string(o.max_lps) + ") reached";
       break;
     }
-    if (cuts.empty()) {  // every open vertex confirmed: P_out stands, no need for its hull again
-      converged = true;
+    const VectorXd d = z - c;
+    const auto t0 = Clock::now();
+    program_.SetGauge(x0, B * (L * d));
+    // Gauge LPs start from the last gauge LP's basis, not from a support LP's in between.
+    if (!gauge_basis.empty()) program_.lp().SetBasis(gauge_basis);
+    const LpOutcome g = program_.Solve(gauge_options);
+    program_.lp().GetBasis(&gauge_basis);
+    ++st.lp_count;
+    st.gauge_iterations += g.iterations;
+    st.gauge_attempts += g.attempts;
+    const VectorXd pi = g.status == LpStatus::kOptimal ? program_.RayDual() : VectorXd();
+    st.oracle_seconds += Seconds(t0);
+    if (g.status != LpStatus::kOptimal) {
+      finish(PolytopeStatus::kFailed,
+             std::string("GLPK could not solve a gauge LP (") + ToString(g.status) + "): " + g.reason);
+      return;
+    }
+    const double t = g.objective;
+    know(c + std::min(t, 1.0) * d);
+    if ((1.0 - t) * d.norm() <= tol) {
+      verts[id].confirmed = true;
+      continue;
+    }
+    const VectorXd a_y = -(B.transpose() * pi);
+    if (!(a_y.norm() > 0.0)) {
+      finish(PolytopeStatus::kFailed, "a gauge LP stopped short of an outer vertex without a "
+                                      "supporting hyperplane (zero duals)");
+      return;
+    }
+    const VectorXd w = a_y.normalized();
+    const SupportPoint sp = support(B * w);
+    if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a facet's support LP");
+    know(L_inv * (B.transpose() * sp.x - centre));
+    const ZPlane cut = to_z(w, sp.lp.objective);
+    // A ray nearly parallel to the facet it leaves through cuts v off by less than the
+    // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
+    // features below the tolerance: v counts as on S_ov's boundary.
+    if (cut.a.dot(z) - cut.b <= min_cut) {
+      ++st.grazing_vertices;
+      verts[id].confirmed = true;
+      continue;
+    }
+    if (planes.size() + 1 >= 0xffff) {
+      limit_reason = "65,534 planes (the face key's limit) reached";
       break;
     }
-  }
-  st.points_kept = static_cast<int>(outer.size());
-
-  // ---- 6. Vertices, facets, volumes. The facets are the planes of P_out that are not
-  // redundant; the volume is the one of the polytope they bound.
-  const int nv = static_cast<int>(outer.size());
-  MatrixXd V(k, nv);
-  for (int i = 0; i < nv; ++i) V.col(i) = outer[i].y;
-  auto to_y = [&](const VectorXd& z) { return VectorXd(centre + L * z); };
-  VectorXd ybar = VectorXd::Zero(k);
-  for (int i = 0; i < nv; ++i) ybar += to_y(V.col(i)) / nv;
-  r.origin = B * ybar;
-  for (int i = 0; i < nv; ++i) r.vertices.push_back(B * to_y(V.col(i)));
-  std::vector<ZPlane> facet_planes;
-  double inradius = kInf;  // of P_out about c, in z
-  std::vector<std::vector<int>> seen;
-  for (int i : dual_vertices) {
-    const ZPlane& p = planes[i];
-    // A plane of P_out that is not redundant meets it in a facet: its vertices on it (within
-    // 2 tol) span k - 1 dimensions. One that touches P_out in a lower-dimensional face only is
-    // redundant; so is a second plane through the same vertices.
-    std::vector<int> on;
-    for (int j = 0; j < nv; ++j) {
-      if (std::abs(p.a.dot(V.col(j)) - p.b) <= 2.0 * tol) on.push_back(j);
+    planes.push_back(cut);
+    const auto t1 = Clock::now();
+    const int h = static_cast<int>(planes.size()) - 1;
+    // A cut that round-off makes inconsistent is tried again with the vertices nearly on it
+    // counted as removed, then with wider margins either way (a vertex kept or made within the
+    // margin of the plane is that far off it), before P_out starts again from every plane.
+    bool cut_made = false;
+    for (const double margin : {on_cut, -on_cut, 10.0 * on_cut, -10.0 * on_cut}) {
+      if (outer.Cut(planes, h, id, generation + 1, margin, &removed, &created)) {
+        cut_made = true;
+        break;
+      }
+      ++st.recut_attempts;
     }
+    if (!cut_made) {
+      // Round-off made the cap inconsistent: start again from every plane.
+      ++st.rebuilds;
+      st.hull_seconds += Seconds(t1);
+      if (!build()) return;
+      push_all_open();
+      next = static_cast<size_t>(-1);  // the loop's ++next starts the new queue at 0
+      continue;
+    }
+    st.hull_seconds += Seconds(t1);
+    // The new vertices in the queue, the nearest to v first.
+    std::sort(created.begin(), created.end(), [&](int i, int j) {
+      return (verts[i].z - z).squaredNorm() < (verts[j].z - z).squaredNorm();
+    });
+    queue.insert(queue.end(), created.begin(), created.end());
+  }
+  converged = limit_reason.empty();
+  int open_vertices = 0;
+  for (const OuterPolytope::Vertex& v : verts) open_vertices += v.alive && !v.confirmed;
+
+  // ---- 6. Vertices, facets, volumes. The vertices are P_out's (coincident ones once); the
+  // facets are the planes whose vertices span k - 1 dimensions, so that they bound P_out; the
+  // volume is P_out's.
+  auto to_y = [&](const VectorXd& z) { return VectorXd(centre + L * z); };
+  std::vector<const VectorXd*> kept;
+  {
+    PointGrid coincident(std::max(1e-12 * radius_z, kAbsoluteFloor));
+    for (const OuterPolytope::Vertex& v : verts) {
+      if (!v.alive || coincident.Find(v.z) >= 0) continue;
+      coincident.Insert(v.z, static_cast<int>(kept.size()));
+      kept.push_back(&v.z);
+    }
+  }
+  st.points_kept = static_cast<int>(kept.size());
+  VectorXd ybar = VectorXd::Zero(k);
+  for (const VectorXd* z : kept) ybar += to_y(*z) / static_cast<double>(kept.size());
+  r.origin = B * ybar;
+  for (const VectorXd* z : kept) r.vertices.push_back(B * to_y(*z));
+  std::vector<std::vector<int>> on_plane(planes.size());
+  for (int v = 0; v < static_cast<int>(verts.size()); ++v) {
+    if (!verts[v].alive) continue;
+    for (int i = 0; i < k; ++i) on_plane[verts[v].planes.p[i]].push_back(v);
+  }
+  double inradius = kInf;  // of P_out about c, in z
+  const double flat_face = std::max(1e-9 * radius_z, kAbsoluteFloor);
+  for (size_t i = 0; i < planes.size(); ++i) {
+    const std::vector<int>& on = on_plane[i];
     if (static_cast<int>(on.size()) < k) continue;
-    if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
     MatrixXd E(k, static_cast<Eigen::Index>(on.size()) - 1);
-    for (size_t j = 1; j < on.size(); ++j) E.col(static_cast<Eigen::Index>(j) - 1) = V.col(on[j]) - V.col(on[0]);
-    if (Rank(E, 10.0 * tol) < k - 1) continue;
-    seen.push_back(on);
-    facet_planes.push_back(p);
+    for (size_t j = 1; j < on.size(); ++j) E.col(static_cast<Eigen::Index>(j) - 1) = verts[on[j]].z - verts[on[0]].z;
+    if (Rank(E, flat_face) < k - 1) continue;  // meets P_out in a lower-dimensional face only
+    const ZPlane& p = planes[i];
     inradius = std::min(inradius, p.b - p.a.dot(c));
     // a . z <= b  <=>  (L^-T a) . (y - centre) <= b, unit in y, offset about ybar.
     const VectorXd w = L_inv.transpose() * p.a;
@@ -855,26 +1095,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   if (o.volume) {
     const auto t0 = Clock::now();
     try {
-      // The face decomposition over the facets; qhull's volume of P_out's vertices when it
-      // cannot be formed (more planes than its key holds, or a dual facet through c).
-      bool done = false;
-      if (static_cast<int>(facet_planes.size()) > k) {
-        try {
-          std::vector<Plane> fp;
-          for (const ZPlane& p : facet_planes) fp.push_back({p.a, p.b});
-          SimpleVolume faces(fp, c);
-          r.relative_volume = faces.Volume() * det_L;
-          done = true;
-        } catch (const Error&) {
-          // falls back to qhull below
-        }
-      }
-      if (!done) {
-        ++st.qhull_volumes;
-        r.relative_volume = ComputeConvexHull(V, true).volume * det_L;
-      }
+      r.relative_volume = outer.Volume() * det_L;
     } catch (const Error& e) {
-      st.volume_seconds += Seconds(t0);
       finish(PolytopeStatus::kFailed, std::string("volume: ") + e.what());
       return;
     }

@@ -32,6 +32,7 @@ void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent) {
   state.counters["vertices"] = static_cast<double>(r.vertices.size());
   state.counters["facets"] = static_cast<double>(r.facets.size());
   state.counters["rounds"] = r.stats.rounds;
+  state.counters["hull_confirmed"] = r.stats.hull_confirmed;
   state.counters["oracle_s"] = r.stats.oracle_seconds;
   state.counters["hull_s"] = r.stats.hull_seconds;
   state.counters["volume_s"] = r.stats.volume_seconds;

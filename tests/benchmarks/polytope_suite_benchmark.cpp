@@ -8,7 +8,10 @@
 //   shortfall      (true - reported support) / (tol x |direction in z|): at most 1 (S_ov within
 //                  tol of the hull of the reported vertices)
 //   support_rel    |reported - true| / |true| support
-//   volume_exact   |face-lattice volume - qhull volume of the reported facets| / volume
+//   volume_exact   |face-lattice volume - qhull volume of the reported facets| / volume, for
+//                  k <= 4 (in 5-D and 6-D qhull's volume of the thousands of vertices lying by
+//                  hundreds on each facet is not reliable: two qhull runs on the same vertices
+//                  differ by up to 2e-4, and it takes up to a minute)
 //   volume_bound   the largest volume_error_bound reported
 //   aspect         the most elongated instance (condition number of the rounding map)
 //   wrong_k        instances whose affine dimension differs from the F-points' (must be 0)
@@ -76,11 +79,11 @@ void BM_Suite(benchmark::State& state) {
       shortfall = std::max(shortfall, c.shortfall);
       rel = std::max(rel, c.relative);
       double e = 0;
-      if (r.affine_dimension >= 2) {
+      if (r.affine_dimension >= 2) bound = std::max(bound, r.volume_error_bound);
+      if (r.affine_dimension >= 2 && r.affine_dimension <= 4) {
         const double v = testing::FacetVolume(r);
         e = std::abs(v - r.relative_volume) / r.relative_volume;
         exact = std::max(exact, e);
-        bound = std::max(bound, r.volume_error_bound);
       }
       aspect = std::max(aspect, r.stats.rounding_aspect);
       if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected) {

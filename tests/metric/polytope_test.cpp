@@ -207,26 +207,27 @@ TEST(Polytope, AgreesWithMeasureAndSupportLp) {
     // joggled input on these nearly coplanar sets: agreement to its joggle, ~1e-6).
     MatrixXd V(6, static_cast<Eigen::Index>(p.vertices.size()));
     for (size_t i = 0; i < p.vertices.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = p.vertices[i];
-    EXPECT_EQ(p.stats.qhull_volumes, 0);
+    EXPECT_EQ(p.stats.rebuilds, 0);
     EXPECT_NEAR(p.volume / ComputeConvexHull(V, true).volume, 1.0, 1e-5);
   }
 }
 
 // A coarser tolerance resolves fewer vertices and gives nearly the same volume (the all-F
-// Case 2 grasp; tighter than 1e-5 the vertex count grows past a unit test's budget).
+// Case 2 grasp: at 1e-3 and 1e-4 the same 136 vertices, the features below them appear at 1e-5).
 TEST(Polytope, ToleranceShrinksTheOuterApproximation) {
   const GraspSystem s = testing::PaperCase2(ContactState::kF, 0.02);
   PolytopeOptions c;
   c.tolerance = 1e-3;
   const PolytopeResult coarse = ComputeTvmp(s, c);
   PolytopeOptions o;
-  o.tolerance = 1e-4;
+  o.tolerance = 1e-5;
   const PolytopeResult tight = ComputeTvmp(s, o);
   ASSERT_EQ(coarse.status, PolytopeStatus::kOk) << coarse.reason;
   ASSERT_EQ(tight.status, PolytopeStatus::kOk) << tight.reason;
   EXPECT_GE(coarse.vertices.size(), 20u);
   EXPECT_GT(tight.vertices.size(), coarse.vertices.size());  // finer features resolved
   EXPECT_NEAR(coarse.volume / tight.volume, 1.0, 1e-4);
+  EXPECT_LE(tight.volume_error_bound, coarse.volume_error_bound);
   ExpectFacetsTight(s, coarse);
 }
 
@@ -400,9 +401,10 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 40);
     EXPECT_LE(c.excess, 1.0 + 1e-6) << "instance " << i;
     EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "instance " << i;
-    // Up to 4-D the two volumes agree to round-off; in 5-D and 6-D the two qhull-based
-    // computations (the face lattice's joggled dual hull, the check's merged one) differ by
-    // up to 1e-4 on these degenerate polytopes (README, issue notes): not yet exact.
+    // Up to 4-D the two volumes agree to round-off. In 5-D and 6-D the check is the weak one:
+    // qhull's volume of vertices lying by hundreds on each facet differs between two runs on
+    // the same points by up to 2e-4 (issue 18's notes), while the face lattice of the cut
+    // polytope needs no qhull.
     EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-3) << "instance " << i;
     EXPECT_TRUE(std::isfinite(r.volume_error_bound)) << "instance " << i;
     EXPECT_GT(r.volume_error_bound, 0.0) << "instance " << i;

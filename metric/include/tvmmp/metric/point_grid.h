@@ -21,6 +21,32 @@ class PointGrid {
 
   /// The index given to a stored point within `radius` of y (the first stored), or -1.
   int Find(const VectorXd& y) const {
+    int found = -1;
+    Visit(y, [&](int index) {
+      found = index;
+      return true;
+    });
+    return found;
+  }
+
+  /// The indices of every stored point within `radius` of y, appended to `out`.
+  void FindAll(const VectorXd& y, std::vector<int>* out) const {
+    Visit(y, [&](int index) {
+      out->push_back(index);
+      return false;
+    });
+  }
+
+  void Insert(const VectorXd& y, int index) {
+    std::vector<std::int64_t> key(y.size());
+    for (int i = 0; i < y.size(); ++i) key[i] = static_cast<std::int64_t>(std::floor(y[i] / cell_));
+    cells_[key].emplace_back(index, y);
+  }
+
+ private:
+  // Calls visit(index) for the stored points within `radius` of y until it returns true.
+  template <class Visitor>
+  void Visit(const VectorXd& y, Visitor&& visit) const {
     const int n = static_cast<int>(y.size());
     key_.resize(n);
     base_.resize(n);
@@ -48,19 +74,10 @@ class PointGrid {
       const auto it = cells_.find(key_);
       if (it == cells_.end()) continue;
       for (const auto& [index, p] : it->second) {
-        if ((p - y).norm() <= radius_) return index;
+        if ((p - y).norm() <= radius_ && visit(index)) return;
       }
     }
-    return -1;
   }
-
-  void Insert(const VectorXd& y, int index) {
-    std::vector<std::int64_t> key(y.size());
-    for (int i = 0; i < y.size(); ++i) key[i] = static_cast<std::int64_t>(std::floor(y[i] / cell_));
-    cells_[key].emplace_back(index, y);
-  }
-
- private:
   struct KeyHash {
     size_t operator()(const std::vector<std::int64_t>& key) const {
       std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the cell coordinates

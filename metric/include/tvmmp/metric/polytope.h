@@ -23,27 +23,34 @@
 //      factor of 2 (at most 6 passes). S_ov is about as wide in every direction of z, so a
 //      tolerance measured in z means the same in a thin direction as in a long one (twists mix
 //      m/s and rad/s: S_ov can be a thousand times longer than it is thick).
-//   5. In z: P_out = {z : a.z <= b} over verified planes, starting with the rounding's support
-//      planes. Its vertices come from qhull's hull of the dual points a / (b - a.c) around the
-//      interior point c (the rounding's centre). Each vertex v not yet confirmed gets a gauge LP,
-//      max t with c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping
-//      short gives, from the LP's duals, a hyperplane supporting S_ov that cuts v off, and a
-//      support LP along its normal verifies its offset. Rounds repeat until every vertex is
-//      confirmed. Gauge LPs run in a nearest-neighbour tour of their rays, each from the last
-//      gauge LP's basis with the dual simplex (the ray's column changes, so that basis is rarely
-//      primal feasible); support LPs from the last support LP's basis with the primal simplex
-//      (only the objective changes).
-//   6. Facets: the planes of P_out that are not redundant (vertices of its dual hull), so the
-//      reported facets bound exactly the reported polytope. Volume: the pyramid decomposition
-//      over the face lattice of those facets (from one joggled qhull run on their dual points;
-//      each face's centroid and directions come from its own vertices, once per face), times
-//      |det L|; qhull's volume of the vertices only when the lattice cannot be formed.
+//   5. In z: P_out = {z : a.z <= b} over verified planes, starting with the rounding's box of
+//      support planes, kept as a simple polytope (every vertex on exactly k planes; a degenerate
+//      vertex is several coincident ones) and cut in place by the double description method: a
+//      cut removes the vertices beyond it, walking P_out's edges, and puts a new vertex where
+//      each edge from a removed vertex to a kept one crosses the plane. The vertices are tested
+//      in a queue, breadth first (a cut's new vertices at its end, nearest first). A vertex
+//      within tol of the convex hull of points already known to lie in S_ov (the ends of
+//      earlier gauge LPs and the support points within 20 tol, by Wolfe's minimum-norm-point
+//      algorithm) is confirmed without an LP. Otherwise a gauge LP, max t with
+//      c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping short gives,
+//      from the LP's duals, a hyperplane supporting S_ov that cuts v off, and a support LP along
+//      its normal verifies its offset; the cut is made at once. Gauge LPs start from the last
+//      gauge LP's basis with the dual simplex (the ray's column changes, so that basis is
+//      rarely primal feasible); support LPs from the last support LP's basis with the primal
+//      simplex (only the objective changes). A cut that round-off makes inconsistent is tried
+//      with other margins for the vertices nearly on it, then P_out starts again from every
+//      plane (qhull's joggled dual hull; `rebuilds` counts these).
+//   6. Facets: the planes whose vertices on P_out span k - 1 dimensions, so the reported facets
+//      bound exactly the reported polytope. Volume: the pyramid decomposition over the face
+//      lattice of the simple polytope P_out (each face's centroid and directions from its own
+//      vertices, once per face), times |det L|.
 //
 // Guarantee (in z; tol = tolerance x the largest support value in z about c when rounded,
 // tolerance x radius otherwise): S_ov is inside
 // the reported polytope (every facet's offset is a support LP's value), and every reported
-// vertex is within tol of S_ov (its gauge LP reached that close; the `grazing_vertices` of the
-// stats, whose best cut missed them by less than 1e-3 tol, are the exception). So the reported
+// vertex is within tol of S_ov (its gauge LP reached that close, or it is within tol of the hull
+// of points of S_ov; the `grazing_vertices` of the stats, whose best cut missed them by less than
+// 1e-3 tol, are the exception). So the reported
 // polytope lies between S_ov and S_ov + tol (ball in z), and its volume over-estimates TVMM by
 // at most volume_error_bound = (rho / (rho - tol))^k - 1, rho the reported polytope's inradius
 // about c in z. Directions thinner than flat_tolerance x radius are flat (not resolved).
@@ -86,7 +93,7 @@ struct PolytopeOptions {
   /// 4-finger grasps of the benchmark at the same tolerance (README). Off by default for now.
   bool rounded = false;
   int max_lps = 200000;
-  int max_rounds = 2000;
+  int max_rounds = 2000;  ///< generations of cuts (a cut made for a vertex of generation g: g + 1)
   int iteration_limit = 100000;  ///< simplex iterations per LP attempt
   bool volume = true;            ///< compute the volumes (one more qhull run)
 };
@@ -98,13 +105,15 @@ struct PolytopeFacet {
 
 struct PolytopeStats {
   int lp_count = 0;  ///< LPs solved (feasibility, affine hull, oracle, recession)
-  int rounds = 0;    ///< hull rounds
-  int hull_calls = 0;
+  int rounds = 0;    ///< generations of cuts (1 + the deepest tested vertex's)
+  int hull_calls = 0;  ///< qhull runs building P_out (1, plus the rebuilds)
   int joggled_hulls = 0;  ///< qhull runs that needed joggled input
-  int points_kept = 0;    ///< vertices of the last outer approximation
+  int points_kept = 0;    ///< distinct vertices of the last outer approximation
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
   int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
-  int qhull_volumes = 0;     ///< 1 when the volume fell back to qhull's (see polytope.h, step 6)
+  int hull_confirmed = 0;  ///< vertices confirmed by the hull of known points of S_ov, no LP
+  int recut_attempts = 0;  ///< cuts that round-off made inconsistent, tried with another margin
+  int rebuilds = 0;        ///< fresh starts of P_out from every plane after such a cut failed
   int rounding_passes = 0;   ///< support-LP passes of the rounding (step 4)
   double rounding_aspect = 1.0;  ///< condition number of L: how elongated S_ov is in y
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
