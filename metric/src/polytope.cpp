@@ -195,7 +195,12 @@ class SimpleVolume {
  public:
   SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of)
       : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)) {
-    for (size_t i = 0; i < z.size(); ++i) vertices_.col(static_cast<Eigen::Index>(i)) = *z[i];
+    double size = 0.0;
+    for (size_t i = 0; i < z.size(); ++i) {
+      vertices_.col(static_cast<Eigen::Index>(i)) = *z[i];
+      size = std::max(size, z[i]->norm());
+    }
+    flat2_ = 1e-24 * size * size;
   }
   double Volume() {
     std::vector<int> all(planes_of_.size());
@@ -274,8 +279,9 @@ class SimpleVolume {
     w.centre /= static_cast<double>(verts.size());
     // Its directions from the vertex positions themselves: at a degenerate vertex the planes of
     // a face of the joggled hull can be dependent, its vertices are not. Gram-Schmidt on the
-    // vertex farthest from the span found so far, j times (a face too small for its directions
-    // to be resolved has a volume too small to matter).
+    // vertex farthest from the span found so far, j times. A face that spans fewer than j
+    // directions by more than 1e-12 of the polytope's size (coincident vertices: a degenerate
+    // vertex split into simple ones) has no j-volume, and is not decomposed further.
     int found = 0;
     if (j < k_) {
       w.directions.resize(k_, j);
@@ -290,12 +296,14 @@ class SimpleVolume {
             w.best = w.e;
           }
         }
-        if (!(best > 0.0)) break;
+        if (!(best > flat2_)) break;
         w.directions.col(found) = w.best / std::sqrt(best);
       }
     }
     double volume = 1.0;
-    if (j > 0) {
+    if (j > 0 && j < k_ && found < j) {
+      volume = 0.0;  // flatter than 1e-12 of the polytope's size in some direction of the face
+    } else if (j > 0) {
       // The facets of this face: one per plane through some of its vertices and not in S,
       // with those vertices (one pass, into a bucket per plane; the vertices stay sorted).
       w.touched.clear();
@@ -341,6 +349,7 @@ class SimpleVolume {
     std::vector<int> touched;              // the planes with a bucket
   };
   int k_ = 0;
+  double flat2_ = 0.0;  // a face thinner than sqrt(flat2_) in one of its directions is flat
   MatrixXd vertices_;  // k x n
   std::vector<PlaneSet> planes_of_;
   std::vector<FaceData> faces_;
@@ -1007,7 +1016,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     // A ray nearly parallel to the facet it leaves through cuts v off by less than the
     // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
     // features below the tolerance: v counts as on S_ov's boundary.
-    if (cut.a.dot(z) - cut.b <= min_cut) {
+    const double separation = cut.a.dot(z) - cut.b;
+    if (separation <= min_cut) {
       ++st.grazing_vertices;
       verts[id].confirmed = true;
       continue;

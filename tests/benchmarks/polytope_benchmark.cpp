@@ -2,10 +2,11 @@
 // RE 25 + 1:40, gravity torques) standing around a ball of radius 0.1 m and holding it by their
 // fingertips (F-points, mu 0.3), one REFS vertex (the weight, 1 N), friction pyramids of 8 or 16
 // sides (testing::RingGrasp), and the paper's Case 2 grasp with all F-points lifted 2 cm.
-// Arguments: fingers, pyramid sides, -log10 of the tolerance. Counters: LPs, vertices, facets,
+// Arguments: fingers, pyramid sides, -log10 of the tolerance, rounded (PolytopeOptions::rounded,
+// 0 or 1). Counters: LPs, vertices, facets,
 // the volume TVMM (tvmm), rounds, simplex iterations of the gauge and support LPs and the
 // seconds spent in the LP oracle, in qhull's dual hulls and in the volume.
-//   polytope_benchmark --benchmark_filter=Ring/4/8/3
+//   polytope_benchmark --benchmark_filter=Ring/4/8/4/0
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -18,9 +19,10 @@ namespace {
 using namespace tvmmp;
 
 // One polytope per iteration with tolerance 10^-exponent; the counters of the last one.
-void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent) {
+void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent, bool rounded = false) {
   PolytopeOptions o;
   o.tolerance = std::pow(10.0, -static_cast<double>(exponent));
+  o.rounded = rounded;
   PolytopeWorkspace ws;
   PolytopeResult r;
   for (auto _ : state) ws.Compute(s, o, &r);
@@ -43,14 +45,15 @@ void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent) {
 
 void BM_Ring(benchmark::State& state) {
   Run(state, testing::RingGrasp(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))),
-      state.range(2));
+      state.range(2), state.range(3) != 0);
 }
 BENCHMARK(BM_Ring)
-    ->ArgsProduct({{3, 4, 5}, {8, 16}, {3}})
-    ->Args({3, 8, 4})
-    ->Args({3, 16, 4})
-    ->Args({4, 8, 4})
-    ->Args({4, 16, 4})
+    ->ArgsProduct({{3, 4, 5}, {8, 16}, {3}, {0}})
+    ->Args({3, 8, 4, 0})
+    ->Args({3, 16, 4, 0})
+    ->Args({4, 8, 4, 0})
+    ->Args({4, 16, 4, 0})
+    ->ArgsProduct({{4}, {8, 16}, {3, 4}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -13,6 +13,8 @@
 //                  hundreds on each facet is not reliable: two qhull runs on the same vertices
 //                  differ by up to 2e-4, and it takes up to a minute)
 //   volume_bound   the largest volume_error_bound reported
+//   vertex_excess  the worst excess of a reported vertex over a reported facet / tol (in z)
+//   thin_facets    instances with a facet holding fewer than k vertices (must be 0)
 //   aspect         the most elongated instance (condition number of the rounding map)
 //   wrong_k        instances whose affine dimension differs from the F-points' (must be 0)
 //   not_ok         instances whose status is not ok (limit, failed; must be 0)
@@ -46,6 +48,8 @@ void BM_Suite(benchmark::State& state) {
   const unsigned seed = static_cast<unsigned>(state.range(2));
   o.rounded = state.range(3) != 0;
   const bool verbose = std::getenv("TVMMP_SUITE_VERBOSE") != nullptr;
+  double incidence = 0;
+  int thin_facets = 0;
   double worst_s = 0, excess = 0, shortfall = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
   int wrong_k = 0, not_ok = 0, skipped = 0;
   for (auto _ : state) {
@@ -80,13 +84,19 @@ void BM_Suite(benchmark::State& state) {
       rel = std::max(rel, c.relative);
       double e = 0;
       if (r.affine_dimension >= 2) bound = std::max(bound, r.volume_error_bound);
+      const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
+      if (r.affine_dimension >= 2) {
+        incidence = std::max(incidence, fi.worst_excess);
+        thin_facets += fi.fewest_on_facet < r.affine_dimension;
+      }
       if (r.affine_dimension >= 2 && r.affine_dimension <= 4) {
         const double v = testing::FacetVolume(r);
         e = std::abs(v - r.relative_volume) / r.relative_volume;
         exact = std::max(exact, e);
       }
       aspect = std::max(aspect, r.stats.rounding_aspect);
-      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected) {
+      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected ||
+          fi.worst_excess > 1e-4) {
         std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, aspect %8.1f, "
                     "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
                     i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
@@ -101,6 +111,8 @@ void BM_Suite(benchmark::State& state) {
   state.counters["support_rel"] = rel;
   state.counters["volume_exact"] = exact;
   state.counters["volume_bound"] = bound;
+  state.counters["vertex_excess"] = incidence;
+  state.counters["thin_facets"] = thin_facets;
   state.counters["aspect"] = aspect;
   state.counters["wrong_k"] = wrong_k;
   state.counters["not_ok"] = not_ok;

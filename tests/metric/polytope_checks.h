@@ -5,7 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
+
+#include <Eigen/LU>
 
 #include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/lifted_program.h"
@@ -48,6 +52,41 @@ inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r,
       out.shortfall = std::max(out.shortfall, (truth - reported) / (r.tolerance * scale));
     }
     out.relative = std::max(out.relative, std::abs(reported - truth) / std::max(std::abs(truth), 1e-12 * radius));
+  }
+  return out;
+}
+
+/// How the reported vertices sit on the reported facets, in the rounded coordinates z and in
+/// units of the tolerance there: the worst excess of a vertex over a facet (the vertices should
+/// lie in the polytope the facets bound), and the fewest vertices within 1e-4 tol of one facet
+/// (a facet of a k-polytope holds at least k).
+struct FacetIncidence {
+  double worst_excess = 0.0;
+  int fewest_on_facet = 0;
+};
+inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
+  FacetIncidence out;
+  const int k = r.affine_dimension;
+  if (k < 2 || r.facets.empty() || !(r.tolerance > 0)) return out;
+  const VectorXd ybar = r.basis * r.origin;
+  const Eigen::PartialPivLU<MatrixXd> lu(r.rounding);
+  std::vector<VectorXd> z;
+  for (const VectorXd& v : r.vertices) z.push_back(lu.solve(r.basis * v - r.rounding_center));
+  out.worst_excess = -std::numeric_limits<double>::infinity();
+  out.fewest_on_facet = static_cast<int>(z.size());
+  for (const PolytopeFacet& f : r.facets) {
+    VectorXd a = r.rounding.transpose() * f.normal;
+    double b = f.offset - f.normal.dot(r.rounding_center - ybar);
+    const double n = a.norm();
+    a /= n;
+    b /= n;
+    int on = 0;
+    for (const VectorXd& p : z) {
+      const double e = (a.dot(p) - b) / r.tolerance;
+      out.worst_excess = std::max(out.worst_excess, e);
+      on += std::abs(e) <= 1e-4;
+    }
+    out.fewest_on_facet = std::min(out.fewest_on_facet, on);
   }
   return out;
 }

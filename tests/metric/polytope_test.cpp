@@ -406,6 +406,11 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     // the same points by up to 2e-4 (issue 18's notes), while the face lattice of the cut
     // polytope needs no qhull.
     EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-3) << "instance " << i;
+    // The vertices lie in the polytope of the facets (to the margin of the cuts, 1e-5 tol), and
+    // every facet holds at least k of them: the facets bound exactly the reported polytope.
+    const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
+    EXPECT_LE(fi.worst_excess, 1e-4) << "instance " << i;
+    EXPECT_GE(fi.fewest_on_facet, r.affine_dimension) << "instance " << i;
     EXPECT_TRUE(std::isfinite(r.volume_error_bound)) << "instance " << i;
     EXPECT_GT(r.volume_error_bound, 0.0) << "instance " << i;
     elongated += r.stats.rounding_aspect > 30.0;

@@ -37,9 +37,10 @@
 //      its normal verifies its offset; the cut is made at once. Gauge LPs start from the last
 //      gauge LP's basis with the dual simplex (the ray's column changes, so that basis is
 //      rarely primal feasible); support LPs from the last support LP's basis with the primal
-//      simplex (only the objective changes). A cut that round-off makes inconsistent is tried
-//      with other margins for the vertices nearly on it, then P_out starts again from every
-//      plane (qhull's joggled dual hull; `rebuilds` counts these).
+//      simplex (only the objective changes). A cut that round-off makes inconsistent (vertices
+//      nearly on it) is tried with those vertices counted as removed, then with margins of
+//      1e-5 tol either way, then P_out starts again from every plane (qhull's joggled dual
+//      hull; `rebuilds`).
 //   6. Facets: the planes whose vertices on P_out span k - 1 dimensions, so the reported facets
 //      bound exactly the reported polytope. Volume: the pyramid decomposition over the face
 //      lattice of the simple polytope P_out (each face's centroid and directions from its own
@@ -112,7 +113,7 @@ struct PolytopeStats {
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
   int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
   int hull_confirmed = 0;  ///< vertices confirmed by the hull of known points of S_ov, no LP
-  int recut_attempts = 0;  ///< cuts that round-off made inconsistent, tried with another margin
+  int recut_attempts = 0;  ///< cut attempts that round-off made inconsistent
   int rebuilds = 0;        ///< fresh starts of P_out from every plane after such a cut failed
   int rounding_passes = 0;   ///< support-LP passes of the rounding (step 4)
   double rounding_aspect = 1.0;  ///< condition number of L: how elongated S_ov is in y
