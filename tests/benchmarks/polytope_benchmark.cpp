@@ -5,7 +5,7 @@
 // Arguments: fingers, pyramid sides, -log10 of the tolerance, rounded (PolytopeOptions::rounded,
 // 0 or 1). Counters: LPs, vertices, facets,
 // the volume TVMM (tvmm), rounds, simplex iterations of the gauge and support LPs and the
-// seconds spent in the LP oracle, in qhull's dual hulls and in the volume.
+// seconds spent in the LP oracle, in the cuts of the outer approximation and in the volume.
 //   polytope_benchmark --benchmark_filter=Ring/4/8/4/0
 #include <benchmark/benchmark.h>
 
