@@ -427,10 +427,11 @@ double HullDistance(const MatrixXd& P) {
 // beyond it (found by walking the edges from the one the cut was made for, a convex region),
 // every edge from a removed vertex to a kept one gets a new vertex where it crosses the plane,
 // and the new vertices' edges within the plane pair up by their k - 1 planes. A vertex within
-// 1e-6 tol of the plane counts as kept, which keeps P_out simple (vertices may coincide); the
-// removed cap's volume comes from its own faces, so P_out's volume is kept without its face
-// lattice. Cheap where qhull's dual hull of every plane, round after round, was a third of the
-// time (and the volume's face lattice another third) at 15,000 vertices.
+// a margin (1e-6 tol) of the plane counts as kept, which keeps P_out simple (vertices may
+// coincide). A cut costs in proportion to the vertices it touches, where qhull's dual hull of
+// every plane, round after round, was a third of the time at 15,000 vertices. (Keeping the
+// volume by subtracting each removed cap's own face lattice was tried: the caps together held
+// seven times the vertices of the final P_out, so its face lattice is computed once, at the end.)
 class OuterPolytope {
  public:
   struct Vertex {
