@@ -133,8 +133,9 @@ struct SimpleVertices {
 // The vertices of {z : a_i . z <= b_i} around the interior point c, from one qhull run on the
 // dual points a_i / (b_i - a_i . c) with joggled input: its facets are simplices, so the
 // polytope comes out simple (a degenerate vertex is split into coincident ones, each on k
-// planes). Throws Error.
-SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd& c) {
+// planes). Vertices within `merge` of each other whose planes all pass within `merge` of one
+// point are put at that point, the same for each (see below). Throws Error.
+SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd& c, double merge) {
   const int k = static_cast<int>(c.size());
   if (k > kMaxDim || planes.size() >= 0xffff) {
     throw Error("outer approximation: " + std::to_string(planes.size()) + " planes in " +
@@ -182,6 +183,55 @@ SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd
     if (step.norm() <= 1e-6 * (1.0 + y.norm())) y += step;
     out.z.push_back(std::move(y));
     out.planes.push_back(set);
+  }
+  // The copies of a degenerate vertex: each was moved onto its own k planes, some of them
+  // nearly dependent, so along their common direction it keeps the joggle (seen up to 4e-8 of
+  // the radius). Cut by one plane, such copies could fall on both sides of it and make the cut
+  // inconsistent. Each cluster of copies goes to the least-squares point of every plane
+  // through any of them, bit for bit the same point for all.
+  const int n = static_cast<int>(out.z.size());
+  std::vector<int> root(n);
+  for (int i = 0; i < n; ++i) root[i] = i;
+  auto find = [&](int i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  {
+    PointGrid grid(merge);
+    std::vector<int> near;
+    for (int i = 0; i < n; ++i) {
+      near.clear();
+      grid.FindAll(out.z[i], &near);
+      for (const int j : near) root[find(j)] = find(i);
+      grid.Insert(out.z[i], i);
+    }
+  }
+  std::vector<std::vector<int>> clusters(n);
+  for (int i = 0; i < n; ++i) clusters[find(i)].push_back(i);
+  std::vector<int> through;
+  for (const std::vector<int>& cluster : clusters) {
+    if (cluster.size() < 2) continue;
+    through.clear();
+    for (const int i : cluster) through.insert(through.end(), out.planes[i].p.begin(), out.planes[i].p.begin() + k);
+    std::sort(through.begin(), through.end());
+    through.erase(std::unique(through.begin(), through.end()), through.end());
+    MatrixXd M(static_cast<Eigen::Index>(through.size()), k);
+    VectorXd rhs(M.rows());
+    for (Eigen::Index r = 0; r < M.rows(); ++r) {
+      M.row(r) = planes[through[r]].a.transpose();
+      rhs[r] = planes[through[r]].b;
+    }
+    // From the cluster's mean, the least-squares step of smallest norm: where the planes are
+    // dependent, the point stays where the copies are.
+    VectorXd y = VectorXd::Zero(k);
+    for (const int i : cluster) y += out.z[i] / static_cast<double>(cluster.size());
+    Eigen::JacobiSVD<MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-8);
+    y += svd.solve(rhs - M * y);
+    double spread = 0.0;
+    for (const int i : cluster) spread = std::max(spread, (out.z[i] - y).norm());
+    if (!(spread <= merge && (M * y - rhs).lpNorm<Eigen::Infinity>() <= merge)) continue;
+    for (const int i : cluster) out.z[i] = y;
   }
   return out;
 }
@@ -443,9 +493,9 @@ class OuterPolytope {
   };
 
   // A fresh start from every plane (qhull, joggled). Throws Error.
-  void Build(const std::vector<Plane>& planes, const VectorXd& c) {
+  void Build(const std::vector<Plane>& planes, const VectorXd& c, double merge) {
     k_ = static_cast<int>(c.size());
-    SimpleVertices sv = SimpleFromPlanes(planes, c);
+    SimpleVertices sv = SimpleFromPlanes(planes, c, merge);
     joggled_ = sv.joggled;
     vertices_.clear();
     edges_.clear();
@@ -917,7 +967,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   auto build = [&]() -> bool {
     const auto t0 = Clock::now();
     try {
-      outer.Build(planes, c);
+      outer.Build(planes, c, 1e-2 * tol);
     } catch (const Error& e) {
       st.hull_seconds += Seconds(t0);
       finish(PolytopeStatus::kFailed, e.what());
@@ -961,7 +1011,17 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   bool converged = false;
   std::string limit_reason;
   std::vector<int> removed, created;
-  for (size_t next = 0; next < queue.size(); ++next) {
+  std::vector<int> deferred;  // verified planes not yet cut into P_out (see below)
+  for (size_t next = 0;; ++next) {
+    if (next == queue.size()) {
+      if (deferred.empty()) break;
+      ++st.rebuilds;
+      deferred.clear();
+      if (!build()) return;
+      push_all_open();
+      next = 0;
+      if (queue.empty()) break;
+    }
     const int id = queue[next];
     if (!verts[id].alive || verts[id].confirmed) continue;
     const VectorXd z = verts[id].z;
@@ -1041,16 +1101,22 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       }
       ++st.recut_attempts;
     }
+    st.hull_seconds += Seconds(t1);
     if (!cut_made) {
-      // Round-off made the cap inconsistent: start again from every plane.
-      ++st.rebuilds;
-      st.hull_seconds += Seconds(t1);
-      if (!build()) return;
-      push_all_open();
-      next = static_cast<size_t>(-1);  // the loop's ++next starts the new queue at 0
+      // Round-off made the cap inconsistent: the plane waits for the next start from every
+      // plane, when the queue is empty (one rebuild for all the cuts that failed in a pass,
+      // not one each; v stays in P_out until then). Another vertex beyond it may find it
+      // again: it is kept once.
+      for (const int q : deferred) {
+        if ((planes[q].a - cut.a).lpNorm<Eigen::Infinity>() <= 1e-12 &&
+            std::abs(planes[q].b - cut.b) <= 1e-12 * radius_z) {
+          planes.pop_back();
+          break;
+        }
+      }
+      if (static_cast<int>(planes.size()) == h + 1) deferred.push_back(h);
       continue;
     }
-    st.hull_seconds += Seconds(t1);
     // The new vertices in the queue, the nearest to v first.
     std::sort(created.begin(), created.end(), [&](int i, int j) {
       return (verts[i].z - z).squaredNorm() < (verts[j].z - z).squaredNorm();

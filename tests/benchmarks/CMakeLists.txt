@@ -21,4 +21,4 @@ target_compile_definitions(sim_benchmark PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOU
 
 add_executable(polytope_suite_benchmark polytope_suite_benchmark.cpp)
 target_include_directories(polytope_suite_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(polytope_suite_benchmark PRIVATE tvmmp::metric benchmark::benchmark tvmmp_warnings)
+target_link_libraries(polytope_suite_benchmark PRIVATE tvmmp::metric tvmmp::metric_io benchmark::benchmark tvmmp_warnings)

@@ -18,8 +18,10 @@
 //   aspect         the most elongated instance (condition number of the rounding map)
 //   wrong_k        instances whose affine dimension differs from the F-points' (must be 0)
 //   not_ok         instances whose status is not ok (limit, failed; must be 0)
-// Arguments: instances, -log10 tolerance, seed, rounded (PolytopeOptions::rounded, 0 or 1). Every instance is printed when TVMMP_SUITE_VERBOSE
-// is set.
+// Arguments: instances, -log10 tolerance, seed, rounded (PolytopeOptions::rounded, 0 or 1). Every
+// instance is printed when TVMMP_SUITE_VERBOSE is set. When TVMMP_SUITE_SAVE names a folder, every
+// instance that is printed is also written there as suite_<i>.yaml (tvmmp-instance/1), to be run
+// again alone with `tvmmp polytope --tolerance T [--rounded] suite_<i>.yaml`.
 //   polytope_suite_benchmark --benchmark_filter=Suite/30/4/1/1
 #include <benchmark/benchmark.h>
 
@@ -29,9 +31,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 #include "metric/polytope_checks.h"
 #include "metric/test_instances.h"
+#include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/polytope.h"
 
 namespace {
@@ -48,6 +52,10 @@ void BM_Suite(benchmark::State& state) {
   const unsigned seed = static_cast<unsigned>(state.range(2));
   o.rounded = state.range(3) != 0;
   const bool verbose = std::getenv("TVMMP_SUITE_VERBOSE") != nullptr;
+  const char* save = std::getenv("TVMMP_SUITE_SAVE");
+  auto keep = [&](const GraspSystem& s, int i) {
+    if (save != nullptr) SaveInstance(s, std::string(save) + "/suite_" + std::to_string(i) + ".yaml");
+  };
   double incidence = 0;
   int thin_facets = 0;
   double worst_s = 0, excess = 0, shortfall = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
@@ -75,6 +83,7 @@ void BM_Suite(benchmark::State& state) {
       if (r.status != PolytopeStatus::kOk) {
         ++not_ok;
         std::printf("instance %d: %s: %s\n", i, ToString(r.status), r.reason.c_str());
+        keep(s, i);
         continue;
       }
       wrong_k += r.affine_dimension != expected;
@@ -101,6 +110,7 @@ void BM_Suite(benchmark::State& state) {
                     "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
                     i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
                     r.stats.rounds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume, r.volume_error_bound, e);
+        keep(s, i);
       }
     }
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/lifted_program.h"
@@ -94,24 +95,45 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
 /// The k-dimensional volume of {y : normal . (y - origin) <= offset} over the reported facets:
 /// their intersection's vertices from the dual hull, then qhull's triangulated volume of those
 /// vertices. Both in the reported rounded coordinates z (y = rounding_center + rounding z, where
-/// the polytope is round and qhull well conditioned) about z = 0, times |det rounding|. NaN when
-/// the facets do not bound a polytope about it.
+/// the polytope is round and qhull well conditioned) about z = 0, times |det rounding|. The dual
+/// hull gives which facets meet at each vertex; the vertex is moved from qhull's dual hyperplane
+/// onto where they meet (the least-squares step of smallest norm, along directions in which the
+/// facets are independent to 1e-6), as qhull averages the hyperplane over the dual facets it
+/// merges: on one 4-D suite instance that cost 1.5e-5 of the volume. NaN when the facets do not
+/// bound a polytope about it.
 inline double FacetVolume(const PolytopeResult& r) {
   const int k = r.affine_dimension;
   if (k < 2 || r.facets.empty() || r.rounding.rows() != k) return std::nan("");
   const VectorXd ybar = r.basis * r.origin;
-  MatrixXd Q(k, static_cast<Eigen::Index>(r.facets.size()));
-  for (size_t i = 0; i < r.facets.size(); ++i) {
-    const VectorXd& n = r.facets[i].normal;
-    const double b = r.facets[i].offset - n.dot(r.rounding_center - ybar);
-    if (!(b > 0)) return std::nan("");
-    Q.col(static_cast<Eigen::Index>(i)) = r.rounding.transpose() * n / b;
+  const auto m = static_cast<Eigen::Index>(r.facets.size());
+  MatrixXd A(m, k);  // unit normals in z
+  VectorXd b(m);
+  MatrixXd Q(k, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const VectorXd& n = r.facets[static_cast<size_t>(i)].normal;
+    const double offset = r.facets[static_cast<size_t>(i)].offset - n.dot(r.rounding_center - ybar);
+    if (!(offset > 0)) return std::nan("");
+    const VectorXd a = r.rounding.transpose() * n;
+    A.row(i) = a.transpose() / a.norm();
+    b[i] = offset / a.norm();
+    Q.col(i) = A.row(i).transpose() / b[i];
   }
   const ConvexHull dual = ComputeConvexHull(Q);
   MatrixXd V(k, static_cast<Eigen::Index>(dual.facets.size()));
   for (size_t i = 0; i < dual.facets.size(); ++i) {
-    if (!(dual.facets[i].offset > 0)) return std::nan("");
-    V.col(static_cast<Eigen::Index>(i)) = dual.facets[i].normal / dual.facets[i].offset;
+    const HullFacet& f = dual.facets[i];
+    if (!(f.offset > 0)) return std::nan("");
+    MatrixXd M(static_cast<Eigen::Index>(f.vertices.size()), k);
+    VectorXd rhs(M.rows());
+    for (Eigen::Index j = 0; j < M.rows(); ++j) {
+      M.row(j) = A.row(f.vertices[static_cast<size_t>(j)]);
+      rhs[j] = b[f.vertices[static_cast<size_t>(j)]];
+    }
+    const VectorXd y0 = f.normal / f.offset;
+    Eigen::JacobiSVD<MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-6);
+    const VectorXd step = svd.solve(rhs - M * y0);
+    V.col(static_cast<Eigen::Index>(i)) = y0 + step;
   }
   return ComputeConvexHull(V, true).volume * std::abs(r.rounding.determinant());
 }
