@@ -353,6 +353,12 @@ class SimpleVolume {
     double volume = 1.0;
     if (j > 0 && j < k_ && found < j) {
       volume = 0.0;  // flatter than 1e-12 of the polytope's size in some direction of the face
+    } else if (j == 1) {
+      // An edge: each of its (two) vertices is its facet, at its distance from the centroid;
+      // the vertices need no faces of their own (on 4 fingers at 1e-4: volume 0.61 -> 0.50 s
+      // with 8-sided pyramids, 0.69 -> 0.67 s with 16).
+      volume = 0.0;
+      for (int v : verts) volume += (vertices_.col(v) - w.centre).norm();
     } else if (j > 0) {
       // The facets of this face: one per plane through some of its vertices and not in S,
       // with those vertices (one pass, into a bucket per plane; the vertices stay sorted).
