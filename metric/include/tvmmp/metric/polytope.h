@@ -39,8 +39,10 @@
 //      rarely primal feasible); support LPs from the last support LP's basis with the primal
 //      simplex (only the objective changes). A cut that round-off makes inconsistent (vertices
 //      nearly on it) is tried with those vertices counted as removed, then with margins of
-//      1e-5 tol either way, then P_out starts again from every plane (qhull's joggled dual
-//      hull; `rebuilds`).
+//      1e-5 tol either way; if all fail, the plane waits, and when the queue runs out P_out
+//      starts again from every plane (qhull's joggled dual hull; `rebuilds`: one for all the
+//      cuts that failed in that pass). There the coincident copies of a degenerate vertex are
+//      put at one point, the least-squares point of all their planes.
 //   6. Facets: the planes whose vertices on P_out span k - 1 dimensions, so the reported facets
 //      bound exactly the reported polytope. Volume: the pyramid decomposition over the face
 //      lattice of the simple polytope P_out (each face's centroid and directions from its own
@@ -96,7 +98,7 @@ struct PolytopeOptions {
   int max_lps = 200000;
   int max_rounds = 2000;  ///< generations of cuts (a cut made for a vertex of generation g: g + 1)
   int iteration_limit = 100000;  ///< simplex iterations per LP attempt
-  bool volume = true;            ///< compute the volumes (one more qhull run)
+  bool volume = true;            ///< compute the volumes (the face lattice of P_out)
 };
 
 struct PolytopeFacet {
@@ -114,7 +116,7 @@ struct PolytopeStats {
   int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
   int hull_confirmed = 0;  ///< vertices confirmed by the hull of known points of S_ov, no LP
   int recut_attempts = 0;  ///< cut attempts that round-off made inconsistent
-  int rebuilds = 0;        ///< fresh starts of P_out from every plane after such a cut failed
+  int rebuilds = 0;        ///< fresh starts of P_out from every plane for the cuts that failed
   int rounding_passes = 0;   ///< support-LP passes of the rounding (step 4)
   double rounding_aspect = 1.0;  ///< condition number of L: how elongated S_ov is in y
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
