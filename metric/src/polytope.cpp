@@ -417,7 +417,9 @@ class SimpleVolume {
 // A point of the convex hull of the columns of P nearest the origin (to within 1e-12 of the
 // largest squared norm), by Wolfe's minimum-norm-point algorithm; its norm bounds the
 // distance from the origin to the hull from above (it is a convex combination of columns).
-double HullDistance(const MatrixXd& P) {
+// It stops as soon as the distance is known to be at most `decide` (the norm returned is) or
+// more (the norm returned is then more too).
+double HullDistance(const MatrixXd& P, double decide) {
   const int m = static_cast<int>(P.cols());
   const VectorXd norms = P.colwise().squaredNorm();
   Eigen::Index first = 0;
@@ -429,9 +431,14 @@ double HullDistance(const MatrixXd& P) {
   MatrixXd M;
   VectorXd rhs;
   for (int major = 0; major < 4 * m + 8; ++major) {
+    // x is in the hull, so |x| bounds the distance from above; every point of the hull has
+    // x . p >= lowest, so lowest / |x| bounds it from below.
+    const double x2 = x.squaredNorm();
+    if (x2 <= decide * decide) break;
     Eigen::Index j = 0;
     const double lowest = (P.transpose() * x).minCoeff(&j);
-    if (x.squaredNorm() - lowest <= 1e-12 * scale) break;  // x is the nearest point
+    if (lowest > decide * std::sqrt(x2)) break;
+    if (x2 - lowest <= 1e-12 * scale) break;  // x is the nearest point
     if (std::find(corral.begin(), corral.end(), static_cast<int>(j)) != corral.end()) break;
     corral.push_back(static_cast<int>(j));
     weight.push_back(0.0);
@@ -995,8 +1002,10 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   };
   push_all_open();
   // Points of S_ov, in z: a vertex within tol of their hull is within tol of S_ov. Only those
-  // within kHullReach tol of the vertex are taken (the hull of far ones is rarely closer).
-  constexpr double kHullReach = 20.0;
+  // within kHullReach tol of the vertex are taken (the hull of far ones is rarely closer). On
+  // 4 fingers at 1e-4, 8 sides, a reach of 20 / 40 / 80 / 160 tol: 7,400 / 4,800 / 3,600 /
+  // 3,400 LPs, 11 / 20 / 36 / 46 points per test.
+  constexpr double kHullReach = 80.0;
   PointGrid known_grid(kHullReach * tol);
   std::vector<VectorXd> known;
   auto know = [&](const VectorXd& z) {
@@ -1011,7 +1020,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     if (near.empty()) return false;
     near_points.resize(k, static_cast<Eigen::Index>(near.size()));
     for (size_t i = 0; i < near.size(); ++i) near_points.col(static_cast<Eigen::Index>(i)) = known[near[i]] - z;
-    return HullDistance(near_points) <= tol;
+    return HullDistance(near_points, tol) <= tol;
   };
   Basis gauge_basis;
   bool converged = false;

@@ -30,7 +30,7 @@
 //      each edge from a removed vertex to a kept one crosses the plane. The vertices are tested
 //      in a queue, breadth first (a cut's new vertices at its end, nearest first). A vertex
 //      within tol of the convex hull of points already known to lie in S_ov (the ends of
-//      earlier gauge LPs and the support points within 20 tol, by Wolfe's minimum-norm-point
+//      earlier gauge LPs and the support points within 80 tol, by Wolfe's minimum-norm-point
 //      algorithm) is confirmed without an LP. Otherwise a gauge LP, max t with
 //      c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping short gives,
 //      from the LP's duals, a hyperplane supporting S_ov that cuts v off, and a support LP along
