@@ -106,10 +106,10 @@ void BM_Suite(benchmark::State& state) {
       aspect = std::max(aspect, r.stats.rounding_aspect);
       if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected ||
           fi.worst_excess > 1e-4) {
-        std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, aspect %8.1f, "
+        std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, %d rebuilds, aspect %8.1f, "
                     "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
                     i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
-                    r.stats.rounds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume, r.volume_error_bound, e);
+                    r.stats.rounds, r.stats.rebuilds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume, r.volume_error_bound, e);
         keep(s, i);
       }
     }

@@ -4,12 +4,14 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "metric/polytope_checks.h"
 #include "metric/test_instances.h"
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
 #include "tvmmp/metric/convex_hull.h"
+#include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/measure.h"
 #include "tvmmp/metric/polytope.h"
 
@@ -418,6 +420,36 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
   }
   EXPECT_GE(exercised, 10);
   EXPECT_GE(elongated, 3);  // the suite must contain thin polytopes for this test to mean anything
+}
+
+// The hardest instance of the randomized suite (configs/instances/elongated_6d.yaml): 6-D,
+// 9,000 times longer than thick, at 1e-6 in rounded coordinates. Cuts there meet round-off,
+// wait, and P_out is rebuilt from every plane with its degenerate vertices merged (it took
+// 111 s when each inconsistent cut rebuilt at once; a few seconds now, see the README). The
+// result must keep the guarantee of polytope.h like any other.
+TEST(Polytope, ElongatedSixDimensionalAtTightTolerance) {
+  const GraspSystem s = LoadInstance(std::string(TVMMP_SOURCE_DIR) + "/configs/instances/elongated_6d.yaml");
+  PolytopeOptions o;
+  o.tolerance = 1e-6;
+  o.rounded = true;
+  const PolytopeResult r = ComputeTvmp(s, o);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  EXPECT_EQ(r.affine_dimension, 6);
+  EXPECT_GT(r.stats.rounding_aspect, 1000.0);
+  std::mt19937 rng(173);
+  const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 30);
+  EXPECT_LE(c.excess, 1.0 + 1e-6);
+  EXPECT_LE(c.shortfall, 1.0 + 1e-6);
+  // After the rebuild, the joggled dual hull's combinatorics leave some vertices beyond planes
+  // they are not on, by up to the joggle (3e-8 of the radius, 0.031 tol measured here), where
+  // the cuts alone keep them within 1e-4 tol (RoundedToleranceHoldsInEveryDirection).
+  const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
+  EXPECT_LE(fi.worst_excess, 0.1);
+  EXPECT_GE(fi.fewest_on_facet, 6);
+  EXPECT_GT(r.volume_error_bound, 0.0);
+  EXPECT_LT(r.volume_error_bound, 1e-4);
+  RecordProperty("rebuilds", r.stats.rebuilds);
+  RecordProperty("lps", r.stats.lp_count);
 }
 
 TEST(Polytope, LpBudgetIsReported) {
