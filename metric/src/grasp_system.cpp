@@ -57,6 +57,11 @@ std::string Vec(const VectorXd& v) {
   return s.str();
 }
 
+// A number GLPK can take: finite, not subnormal, within +-kMaxMagnitude.
+bool Usable(double x) {
+  return std::isfinite(x) && std::fpclassify(x) != FP_SUBNORMAL && std::abs(x) <= kMaxMagnitude;
+}
+
 void CheckFinite(const std::string& field, const MatrixXd& m) {
   for (int i = 0; i < m.rows(); ++i) {
     for (int j = 0; j < m.cols(); ++j) {
@@ -169,7 +174,7 @@ void GraspSystem::Finalize() {
     if (jt.range < 0 || jt.range >= static_cast<int>(ranges.size())) {
       throw Error(field + ".range: index " + std::to_string(jt.range) + " out of range");
     }
-    if (!std::isfinite(jt.gravity_torque) || std::abs(jt.gravity_torque) > kMaxMagnitude || std::fpclassify(jt.gravity_torque) == FP_SUBNORMAL) {
+    if (!Usable(jt.gravity_torque)) {
       throw Error(field + ".gravity_torque: " + std::to_string(jt.gravity_torque) +
                   " is not a finite torque within +-1e9 N m");
     }
@@ -190,7 +195,7 @@ void GraspSystem::Finalize() {
     }
     c.normal /= norm;
     if (c.state == ContactState::kF || c.state == ContactState::kS) {
-      if (!std::isfinite(c.mu) || c.mu < 0.0 || c.mu > kMaxMagnitude || std::fpclassify(c.mu) == FP_SUBNORMAL) {
+      if (!Usable(c.mu) || c.mu < 0.0) {
         throw Error(field + ".mu: " + std::to_string(c.mu) +
                     " is not a friction coefficient >= 0 (state " + ToString(c.state) +
                     " needs one)");

@@ -1023,7 +1023,6 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     return HullDistance(near_points, tol) <= tol;
   };
   Basis gauge_basis;
-  bool converged = false;
   std::string limit_reason;
   std::vector<int> removed, created;
   std::vector<int> deferred;  // verified planes not yet cut into P_out (see below)
@@ -1138,7 +1137,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     });
     queue.insert(queue.end(), created.begin(), created.end());
   }
-  converged = limit_reason.empty();
+  const bool converged = limit_reason.empty();
   int open_vertices = 0;
   for (const OuterPolytope::Vertex& v : verts) open_vertices += v.alive && !v.confirmed;
 

@@ -156,45 +156,52 @@ double Evaluator::FloorClearance(const HandState& s) const {
   return m;
 }
 
+void Evaluator::WaypointAt(const Candidate& c, const std::vector<LocalContact>& contacts, int j, Waypoint* w) const {
+  const int steps = p_.task.steps;
+  w->s = steps == 0 ? 0.0 : static_cast<double>(j) / steps;
+  w->object = p_.task.PoseAt(p_.start, w->s);
+  w->base = p_.free_hand ? Eigen::Isometry3d(w->object * p_.start.inverse() * c.base) : c.base;
+  w->points.resize(contacts.size());
+  w->inward.resize(contacts.size());
+  for (size_t f = 0; f < contacts.size(); ++f) {
+    w->points[f] = w->object * contacts[f].point;
+    w->inward[f] = -(w->object.linear() * contacts[f].outward);
+  }
+}
+
 // TVMMP along the trajectory: the contacts move with the object, a fixed hand's fingers follow
 // by IK, a free hand's wrist moves with the object. Empty reason when every waypoint is valid.
 Verdict Evaluator::Profile(const Candidate& c, std::vector<ProfilePoint>* profile, std::string* detail) {
   profile->clear();
-  const int steps = p_.task.steps;
   Eigen::VectorXd q = c.q;
-  for (int k = 0; k <= steps; ++k) {
-    const double s = steps == 0 ? 0.0 : static_cast<double>(k) / steps;
-    const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, s);
-    const Eigen::Isometry3d base = p_.free_hand ? Eigen::Isometry3d(T * p_.start.inverse() * c.base) : c.base;
+  Waypoint w;
+  for (int k = 0; k <= p_.task.steps; ++k) {
+    WaypointAt(c, c.contacts, k, &w);
+    auto where = [&w] { return "at s = " + std::to_string(w.s) + ": "; };
     if (k > 0) {
-      std::vector<Eigen::Vector3d> points, inward;
-      for (const LocalContact& lc : c.contacts) {
-        points.push_back(T * lc.point);
-        inward.push_back(-(T.linear() * lc.outward));
-      }
-      const geometry::IkResult ik = Touch(base, points, inward, q);
+      const geometry::IkResult ik = Touch(w.base, w.points, w.inward, q);
       if (!ik.reached) {
-        if (detail) *detail = "at s = " + std::to_string(s) + ": " + ik.reason;
+        if (detail) *detail = where() + ik.reason;
         return Rejection::kTrajectoryUnreachable;
       }
       q = ik.q;
-      scene_.SetObject(T);
-      scene_.SetHand(geometry::ForwardKinematics(p_.hand, q, base));
+      scene_.SetObject(w.object);
+      scene_.SetHand(geometry::ForwardKinematics(p_.hand, q, w.base));
       std::string what;
       const Verdict why = scene_.Check(touching_, &what);
       scene_.SetObject(p_.start);
       if (why) {
-        if (detail) *detail = "at s = " + std::to_string(s) + ": " + what;
+        if (detail) *detail = where() + what;
         return AlongTrajectory(*why);
       }
     }
     double t = 0.0;
-    const Verdict why = Score(System(q, base, T, c.contacts, k == 0), &t);
+    const Verdict why = Score(System(q, w.base, w.object, c.contacts, k == 0), &t);
     if (why) {
-      if (detail) *detail = "at s = " + std::to_string(s) + ": TVMMP " + ToString(*why);
+      if (detail) *detail = where() + "TVMMP " + ToString(*why);
       return AlongTrajectory(*why);
     }
-    profile->push_back({s, t, q, base, T});
+    profile->push_back({w.s, t, q, w.base, w.object});
   }
   return std::nullopt;
 }
@@ -214,23 +221,16 @@ LocalContact Evaluator::Moved(int f, const LocalContact& c, double a, double b) 
 // previous one's joints (Profile()'s chain; waypoint 0 too, since the contacts moved).
 bool Evaluator::SystemsAt(const Candidate& c, const std::vector<LocalContact>& contacts, const std::vector<int>& ks,
                           double tolerance, std::vector<GraspSystem>* out) const {
-  const int steps = p_.task.steps;
   out->clear();
   Eigen::VectorXd q = c.q;
-  std::vector<Eigen::Vector3d> points(contacts.size()), inward(contacts.size());
+  Waypoint w;
   size_t next = 0;
   for (int j = 0; next < ks.size(); ++j) {
-    const double s = steps == 0 ? 0.0 : static_cast<double>(j) / steps;
-    const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, s);
-    const Eigen::Isometry3d base = p_.free_hand ? Eigen::Isometry3d(T * p_.start.inverse() * c.base) : c.base;
-    for (size_t f = 0; f < contacts.size(); ++f) {
-      points[f] = T * contacts[f].point;
-      inward[f] = -(T.linear() * contacts[f].outward);
-    }
-    const geometry::IkResult ik = Touch(base, points, inward, q, tolerance);
+    WaypointAt(c, contacts, j, &w);
+    const geometry::IkResult ik = Touch(w.base, w.points, w.inward, q, tolerance);
     if (!ik.reached) return false;
     q = ik.q;
-    for (; next < ks.size() && ks[next] == j; ++next) out->push_back(System(q, base, T, contacts, j == 0));
+    for (; next < ks.size() && ks[next] == j; ++next) out->push_back(System(q, w.base, w.object, contacts, j == 0));
   }
   return true;
 }

@@ -72,6 +72,15 @@ class Evaluator {
                  std::vector<Eigen::VectorXd>* pieces);
 
  private:
+  // Waypoint j of the task: its parameter s, the object's pose, the hand's base (moving with the
+  // object for a free hand), and `contacts` (object frame) in the world with inward normals.
+  struct Waypoint {
+    double s = 0.0;
+    Eigen::Isometry3d object, base;
+    std::vector<Eigen::Vector3d> points, inward;
+  };
+  void WaypointAt(const Candidate& c, const std::vector<LocalContact>& contacts, int j, Waypoint* w) const;
+
   const GraspProblem& p_;
   Scene scene_;
   MeasureWorkspace measure_;

@@ -58,7 +58,6 @@ Refinement Refine(Evaluator& ev, const Followed& start, const RunClock& clock) {
     RefineRound(ev, from, clock, &r);
     if (!(r.after > was * (1.0 + 1e-6))) break;
   }
-  r.after_bobyqa = r.after;
   if (o.ascent_steps > 0) Ascend(ev, clock, &r);
   return r;
 }

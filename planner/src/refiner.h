@@ -15,7 +15,6 @@ struct Refinement {
   double after = 0.0;    // the best's
   int evaluations = 0;   // objective evaluations, BOBYQA's and the line searches'
   int gradients = 0;     // gradients taken by the ascent
-  double after_bobyqa = 0.0;  // the best's minimum TVMMP before the gradient ascent
 };
 
 // Refines `start` within +-2 RefineOptions::step per contact coordinate, at most
