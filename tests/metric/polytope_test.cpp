@@ -403,11 +403,10 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 40);
     EXPECT_LE(c.excess, 1.0 + 1e-6) << "instance " << i;
     EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "instance " << i;
-    // Up to 4-D the two volumes agree to round-off. In 5-D and 6-D the check is the weak one:
-    // qhull's volume of vertices lying by hundreds on each facet differs between two runs on
-    // the same points by up to 2e-4 (issue 18's notes), while the face lattice of the cut
-    // polytope needs no qhull.
-    EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-3) << "instance " << i;
+    // The volume against FacetVolume (qhull's dual hull of the facets, vertices by least
+    // squares): up to 4-D they agree to round-off; in 5-D and 6-D to 1e-15 but for one 6-D
+    // instance at 1.2e-7, where qhull's merged dual facets are the likelier culprit.
+    EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-6) << "instance " << i;
     // The vertices lie in the polytope of the facets (to the margin of the cuts, 1e-5 tol), and
     // every facet holds at least k of them: the facets bound exactly the reported polytope.
     const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
