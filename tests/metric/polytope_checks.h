@@ -57,6 +57,27 @@ inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r,
   return out;
 }
 
+/// The reported facets in the rounded coordinates z (y = rounding_center + rounding z, z = 0 the
+/// centre): row i of a is facet i's unit normal there and b[i] its offset, a.row(i) z <= b[i].
+struct ZFacets {
+  MatrixXd a;
+  VectorXd b;
+};
+inline ZFacets FacetsInZ(const PolytopeResult& r) {
+  const int k = r.affine_dimension;
+  const auto m = static_cast<Eigen::Index>(r.facets.size());
+  const VectorXd ybar = r.basis * r.origin;
+  ZFacets out{MatrixXd(m, k), VectorXd(m)};
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const PolytopeFacet& f = r.facets[static_cast<size_t>(i)];
+    const VectorXd a = r.rounding.transpose() * f.normal;
+    const double n = a.norm();
+    out.a.row(i) = a.transpose() / n;
+    out.b[i] = (f.offset - f.normal.dot(r.rounding_center - ybar)) / n;
+  }
+  return out;
+}
+
 /// How the reported vertices sit on the reported facets, in the rounded coordinates z and in
 /// units of the tolerance there: the worst excess of a vertex over a facet (the vertices should
 /// lie in the polytope the facets bound), and the fewest vertices within 1e-4 tol of one facet
@@ -69,21 +90,16 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
   FacetIncidence out;
   const int k = r.affine_dimension;
   if (k < 2 || r.facets.empty() || !(r.tolerance > 0)) return out;
-  const VectorXd ybar = r.basis * r.origin;
   const Eigen::PartialPivLU<MatrixXd> lu(r.rounding);
   std::vector<VectorXd> z;
   for (const VectorXd& v : r.vertices) z.push_back(lu.solve(r.basis * v - r.rounding_center));
+  const ZFacets zf = FacetsInZ(r);
   out.worst_excess = -std::numeric_limits<double>::infinity();
   out.fewest_on_facet = static_cast<int>(z.size());
-  for (const PolytopeFacet& f : r.facets) {
-    VectorXd a = r.rounding.transpose() * f.normal;
-    double b = f.offset - f.normal.dot(r.rounding_center - ybar);
-    const double n = a.norm();
-    a /= n;
-    b /= n;
+  for (Eigen::Index i = 0; i < zf.a.rows(); ++i) {
     int on = 0;
     for (const VectorXd& p : z) {
-      const double e = (a.dot(p) - b) / r.tolerance;
+      const double e = (zf.a.row(i).dot(p) - zf.b[i]) / r.tolerance;
       out.worst_excess = std::max(out.worst_excess, e);
       on += std::abs(e) <= 1e-4;
     }
@@ -104,18 +120,12 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
 inline double FacetVolume(const PolytopeResult& r) {
   const int k = r.affine_dimension;
   if (k < 2 || r.facets.empty() || r.rounding.rows() != k) return std::nan("");
-  const VectorXd ybar = r.basis * r.origin;
-  const auto m = static_cast<Eigen::Index>(r.facets.size());
-  MatrixXd A(m, k);  // unit normals in z
-  VectorXd b(m);
-  MatrixXd Q(k, m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    const VectorXd& n = r.facets[static_cast<size_t>(i)].normal;
-    const double offset = r.facets[static_cast<size_t>(i)].offset - n.dot(r.rounding_center - ybar);
-    if (!(offset > 0)) return std::nan("");
-    const VectorXd a = r.rounding.transpose() * n;
-    A.row(i) = a.transpose() / a.norm();
-    b[i] = offset / a.norm();
+  const ZFacets zf = FacetsInZ(r);
+  const MatrixXd& A = zf.a;
+  const VectorXd& b = zf.b;
+  MatrixXd Q(k, A.rows());
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    if (!(b[i] > 0)) return std::nan("");
     Q.col(i) = A.row(i).transpose() / b[i];
   }
   const ConvexHull dual = ComputeConvexHull(Q);
