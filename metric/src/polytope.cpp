@@ -1121,14 +1121,15 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       // plane, when the queue is empty (one rebuild for all the cuts that failed in a pass,
       // not one each; v stays in P_out until then). Another vertex beyond it may find it
       // again: it is kept once.
-      for (const int q : deferred) {
-        if ((planes[q].a - cut.a).lpNorm<Eigen::Infinity>() <= 1e-12 &&
-            std::abs(planes[q].b - cut.b) <= 1e-12 * radius_z) {
-          planes.pop_back();
-          break;
-        }
+      const bool waiting = std::any_of(deferred.begin(), deferred.end(), [&](int q) {
+        return (planes[q].a - cut.a).lpNorm<Eigen::Infinity>() <= 1e-12 &&
+               std::abs(planes[q].b - cut.b) <= 1e-12 * radius_z;
+      });
+      if (waiting) {
+        planes.pop_back();
+      } else {
+        deferred.push_back(h);
       }
-      if (static_cast<int>(planes.size()) == h + 1) deferred.push_back(h);
       continue;
     }
     // The new vertices in the queue, the nearest to v first.
