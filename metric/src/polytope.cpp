@@ -236,165 +236,190 @@ SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd
   return out;
 }
 
-// Volume of a simple polytope given by its vertices and the planes each lies on, by the pyramid
-// decomposition over its faces: vol_j(F) = sum over the facets G of F of dist_F(c_F, G)
-// vol_{j-1}(G) / j, with c_F the centroid of F's vertices and vol_0 = 1; a face is a set of
-// planes. Cheap where qhull's own volume of thousands of 6-D vertices lying by hundreds on each
-// facet is not.
+// Volume of a simple polytope {z : a_i . z <= b_i} given by its vertices and the planes each
+// lies on, by the pyramid decomposition over its faces: vol_j(F) = sum over the facets G of F of
+// h_F(G) vol_{j-1}(G) / j, with h_F(G) the signed distance within aff(F) from c_F (the centroid
+// of F's vertices) to G's plane and vol_0 = 1; a face is a set of planes. Cheap where qhull's
+// own volume of thousands of 6-D vertices lying by hundreds on each facet is not.
+//
+// The distance is taken from G's plane a . z = b: (b - a . c_F) / |P_F a|, with P_F the
+// projector onto F's directions (found from F's vertices), so a face needs nothing of its
+// facets but their volumes, and the memo keeps only those (it kept every face's centroid and
+// directions: 4.4 million doubles on 4 fingers, 16 sides, and a third of the time in page
+// faults). Where the plane is nearly parallel to F (|P_F a| < 1e-6) the distance is taken from
+// G's vertices instead. An edge's length comes from its vertices, with no memo entry.
 class SimpleVolume {
  public:
-  SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of)
-      : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)) {
+  SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of,
+               const std::vector<Plane>& planes)
+      : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)),
+        normals_(k, static_cast<Eigen::Index>(planes.size())), offsets_(planes.size()) {
     double size = 0.0;
     for (size_t i = 0; i < z.size(); ++i) {
       vertices_.col(static_cast<Eigen::Index>(i)) = *z[i];
       size = std::max(size, z[i]->norm());
+    }
+    for (size_t i = 0; i < planes.size(); ++i) {
+      normals_.col(static_cast<Eigen::Index>(i)) = planes[i].a;
+      offsets_[static_cast<Eigen::Index>(i)] = planes[i].b;
     }
     flat2_ = 1e-24 * size * size;
   }
   double Volume() {
     std::vector<int> all(planes_of_.size());
     for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    int planes = 0;
-    for (const PlaneSet& on : planes_of_) planes = std::max(planes, on.n > 0 ? on.p[on.n - 1] + 1 : 0);
     scratch_.assign(k_ + 1, Scratch());
-    for (Scratch& w : scratch_) w.bucket.resize(planes);
-    faces_.reserve(16 * planes_of_.size());
-    pool_.reserve(16 * planes_of_.size() * static_cast<size_t>(2 * k_));
-    return faces_[Face(PlaneSet(), all)].volume;
+    for (Scratch& w : scratch_) w.bucket.resize(static_cast<size_t>(normals_.cols()));
+    memo_.Reserve(4 * planes_of_.size());
+    return Face(PlaneSet(), all);
   }
 
  private:
-  // Face index by key: open addressing with linear probing in a power-of-two table of at most
+  // Face volume by key: open addressing with linear probing in a power-of-two table of at most
   // half load, one cache line per lookup (the memo's lookups were 40 % of the face recursion
   // with a node-based map).
   class FaceTable {
    public:
-    int Find(const std::pair<std::uint64_t, std::uint64_t>& key) const {
-      if (slots_.empty()) return -1;
+    void Reserve(size_t n) {
+      size_t slots = 1024;
+      while (slots < 2 * n) slots *= 2;
+      if (slots > slots_.size()) Rehash(slots);
+    }
+    bool Find(const PlaneKey& key, double* volume) const {
+      if (slots_.empty()) return false;
       for (size_t i = Hash(key) & mask_;; i = (i + 1) & mask_) {
         const Slot& s = slots_[i];
-        if (s.index < 0) return -1;
-        if (s.lo == key.first && s.hi == key.second) return s.index;
+        if (!s.used) return false;
+        if (s.lo == key.first && s.hi == key.second) {
+          *volume = s.volume;
+          return true;
+        }
       }
     }
-    void Insert(const std::pair<std::uint64_t, std::uint64_t>& key, int index) {
-      if (2 * (size_ + 1) > slots_.size()) Grow();
+    void Insert(const PlaneKey& key, double volume) {
+      if (2 * (size_ + 1) > slots_.size()) Rehash(std::max<size_t>(1024, 2 * slots_.size()));
       size_t i = Hash(key) & mask_;
-      while (slots_[i].index >= 0) i = (i + 1) & mask_;
-      slots_[i] = {key.first, key.second, index};
+      while (slots_[i].used) i = (i + 1) & mask_;
+      slots_[i] = {key.first, key.second, volume, true};
       ++size_;
     }
 
    private:
     struct Slot {
       std::uint64_t lo = 0, hi = 0;
-      int index = -1;
+      double volume = 0.0;
+      bool used = false;
     };
     static size_t Hash(const PlaneKey& k) { return PlaneKeyHash()(k); }
-    void Grow() {
+    void Rehash(size_t slots) {
       std::vector<Slot> old;
       old.swap(slots_);
-      slots_.assign(std::max<size_t>(1024, 2 * old.size()), Slot());
+      slots_.assign(slots, Slot());
       mask_ = slots_.size() - 1;
       size_ = 0;
       for (const Slot& s : old) {
-        if (s.index >= 0) Insert({s.lo, s.hi}, s.index);
+        if (s.used) Insert({s.lo, s.hi}, s.volume);
       }
     }
     std::vector<Slot> slots_;
     size_t mask_ = 0, size_ = 0;
   };
-  // A face of dimension j: its volume, and where its centroid (k numbers) and an orthonormal
-  // basis of its directions (k x j, column-major) start in pool_; its parents need both for
-  // their distance to it.
-  struct FaceData {
-    double volume = 0.0;
-    size_t data = 0;
-    int dim = 0;
-  };
-  Eigen::Map<const VectorXd> Centre(const FaceData& f) const { return {pool_.data() + f.data, k_}; }
-  Eigen::Map<const MatrixXd> Directions(const FaceData& f) const {
-    return {pool_.data() + f.data + k_, k_, f.dim};
+
+  // Gram-Schmidt on the vertex of `verts` farthest from the span found so far, up to `j` times,
+  // from `centre`, into w.directions: how many directions stand out by more than 1e-12 of the
+  // polytope's size.
+  struct Scratch;
+  int Directions(const std::vector<int>& verts, const VectorXd& centre, int j, Scratch& w) const {
+    w.directions.resize(k_, j);
+    int found = 0;
+    for (; found < j; ++found) {
+      double best = 0.0;
+      for (int v : verts) {
+        w.e = vertices_.col(v) - centre;
+        for (int i = 0; i < found; ++i) w.e -= w.directions.col(i).dot(w.e) * w.directions.col(i);
+        const double n2 = w.e.squaredNorm();
+        if (n2 > best) {
+          best = n2;
+          w.best = w.e;
+        }
+      }
+      if (!(best > flat2_)) break;
+      w.directions.col(found) = w.best / std::sqrt(best);
+    }
+    return found;
   }
 
-  // The face on the planes S with vertices `verts` (sorted), computed once; its index in faces_.
-  int Face(const PlaneSet& S, const std::vector<int>& verts) {
-    const auto key = S.Key();
-    if (const int known = memo_.Find(key); known >= 0) return known;
+  // The j-volume of the face on the planes S with vertices `verts` (sorted), j = k - |S|.
+  double Face(const PlaneSet& S, const std::vector<int>& verts) {
     const int j = k_ - S.n;
     Scratch& w = scratch_[S.n];  // sized once in Volume(), so the parents' stay in place
     w.centre = VectorXd::Zero(k_);
     for (int v : verts) w.centre += vertices_.col(v);
     w.centre /= static_cast<double>(verts.size());
+    if (j == 1) {
+      // An edge: each of its (two) vertices is its facet, at its distance from the centroid.
+      double length = 0.0;
+      for (int v : verts) length += (vertices_.col(v) - w.centre).norm();
+      return length;
+    }
+    const auto key = S.Key();
+    double volume = 0.0;
+    if (memo_.Find(key, &volume)) return volume;
     // Its directions from the vertex positions themselves: at a degenerate vertex the planes of
-    // a face of the joggled hull can be dependent, its vertices are not. Gram-Schmidt on the
-    // vertex farthest from the span found so far, j times. A face that spans fewer than j
-    // directions by more than 1e-12 of the polytope's size (coincident vertices: a degenerate
-    // vertex split into simple ones) has no j-volume, and is not decomposed further.
-    int found = 0;
-    if (j < k_) {
-      w.directions.resize(k_, j);
-      for (; found < j; ++found) {
-        double best = 0.0;
-        for (int v : verts) {
-          w.e = vertices_.col(v) - w.centre;
-          for (int i = 0; i < found; ++i) w.e -= w.directions.col(i).dot(w.e) * w.directions.col(i);
-          const double n2 = w.e.squaredNorm();
-          if (n2 > best) {
-            best = n2;
-            w.best = w.e;
-          }
-        }
-        if (!(best > flat2_)) break;
-        w.directions.col(found) = w.best / std::sqrt(best);
+    // a face of the joggled hull can be dependent, its vertices are not. A face that spans fewer
+    // than j directions (coincident vertices: a degenerate vertex split into simple ones) has no
+    // j-volume, and is not decomposed further.
+    const bool full = j == k_;
+    if (!full && Directions(verts, w.centre, j, w) < j) {
+      memo_.Insert(key, 0.0);
+      return 0.0;
+    }
+    // The facets of this face: one per plane through some of its vertices and not in S, with
+    // those vertices (one pass, into a bucket per plane; the vertices stay sorted).
+    w.touched.clear();
+    for (int v : verts) {
+      const PlaneSet& on = planes_of_[v];
+      for (int i = 0; i < on.n; ++i) {
+        const int p = on.p[i];
+        if (S.Has(p)) continue;
+        std::vector<int>& bucket = w.bucket[p];
+        if (bucket.empty()) w.touched.push_back(p);
+        bucket.push_back(v);
       }
     }
-    double volume = 1.0;
-    if (j > 0 && j < k_ && found < j) {
-      volume = 0.0;  // flatter than 1e-12 of the polytope's size in some direction of the face
-    } else if (j == 1) {
-      // An edge: each of its (two) vertices is its facet, at its distance from the centroid;
-      // the vertices need no faces of their own (on 4 fingers at 1e-4: volume 0.61 -> 0.50 s
-      // with 8-sided pyramids, 0.69 -> 0.67 s with 16).
-      volume = 0.0;
-      for (int v : verts) volume += (vertices_.col(v) - w.centre).norm();
-    } else if (j > 0) {
-      // The facets of this face: one per plane through some of its vertices and not in S,
-      // with those vertices (one pass, into a bucket per plane; the vertices stay sorted).
-      w.touched.clear();
-      for (int v : verts) {
-        const PlaneSet& on = planes_of_[v];
-        for (int i = 0; i < on.n; ++i) {
-          const int p = on.p[i];
-          if (S.Has(p)) continue;
-          std::vector<int>& bucket = w.bucket[p];
-          if (bucket.empty()) w.touched.push_back(p);
-          bucket.push_back(v);
+    double sum = 0.0;
+    for (int p : w.touched) {
+      const double g = Face(S.With(p), w.bucket[p]);
+      if (g != 0.0) {
+        const auto a = normals_.col(p);
+        double tilt = 1.0;  // |P_F a|
+        if (!full) {
+          w.e.noalias() = w.directions.transpose() * a;
+          tilt = w.e.norm();
+        }
+        if (tilt >= 1e-6) {
+          sum += (offsets_[p] - a.dot(w.centre)) / tilt * g;
+        } else {
+          sum += DistanceToHull(w.centre, w.bucket[p], j - 1) * g;
         }
       }
-      double sum = 0.0;
-      for (int p : w.touched) {
-        const FaceData& g = faces_[Face(S.With(p), w.bucket[p])];
-        w.bucket[p].clear();
-        // Distance from this face's centroid to the affine hull of g.
-        w.e = w.centre - Centre(g);
-        w.e -= Directions(g) * (Directions(g).transpose() * w.e);
-        sum += w.e.norm() * g.volume;
-      }
-      volume = sum / j;
+      w.bucket[p].clear();
     }
-    FaceData face;
-    face.volume = volume;
-    face.data = pool_.size();
-    face.dim = found;
-    pool_.insert(pool_.end(), w.centre.data(), w.centre.data() + k_);
-    pool_.insert(pool_.end(), w.directions.data(),
-                 w.directions.data() + static_cast<size_t>(k_) * found);
-    const int index = static_cast<int>(faces_.size());
-    faces_.push_back(face);
-    memo_.Insert(key, index);
-    return index;
+    volume = sum / j;
+    memo_.Insert(key, volume);
+    return volume;
+  }
+
+  // Distance from x to the affine hull of the vertices `verts`, which span `j` directions.
+  double DistanceToHull(const VectorXd& x, const std::vector<int>& verts, int j) const {
+    Scratch w;
+    VectorXd centre = VectorXd::Zero(k_);
+    for (int v : verts) centre += vertices_.col(v);
+    centre /= static_cast<double>(verts.size());
+    const int found = Directions(verts, centre, j, w);
+    VectorXd e = x - centre;
+    for (int i = 0; i < found; ++i) e -= w.directions.col(i).dot(e) * w.directions.col(i);
+    return e.norm();
   }
 
   // Per recursion depth, reused from face to face.
@@ -408,8 +433,8 @@ class SimpleVolume {
   double flat2_ = 0.0;  // a face thinner than sqrt(flat2_) in one of its directions is flat
   MatrixXd vertices_;  // k x n
   std::vector<PlaneSet> planes_of_;
-  std::vector<FaceData> faces_;
-  std::vector<double> pool_;
+  MatrixXd normals_;   // k x planes
+  VectorXd offsets_;
   FaceTable memo_;
   std::vector<Scratch> scratch_;
 };
@@ -602,8 +627,8 @@ class OuterPolytope {
     return true;
   }
 
-  // Volume of P_out (its alive vertices).
-  double Volume() const {
+  // Volume of P_out = {z : a_i . z <= b_i} (its alive vertices), `planes` its planes.
+  double Volume(const std::vector<Plane>& planes) const {
     std::vector<const VectorXd*> z;
     std::vector<PlaneSet> on;
     for (const Vertex& v : vertices_) {
@@ -611,7 +636,7 @@ class OuterPolytope {
       z.push_back(&v.z);
       on.push_back(v.planes);
     }
-    return SimpleVolume(k_, z, std::move(on)).Volume();
+    return SimpleVolume(k_, z, std::move(on), planes).Volume();
   }
 
   std::vector<Vertex>& vertices() { return vertices_; }
@@ -1187,7 +1212,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   if (o.volume) {
     const auto t0 = Clock::now();
     try {
-      r.relative_volume = outer.Volume() * det_L;
+      r.relative_volume = outer.Volume(planes) * det_L;
     } catch (const Error& e) {
       finish(PolytopeStatus::kFailed, std::string("volume: ") + e.what());
       return;
