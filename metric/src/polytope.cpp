@@ -246,10 +246,15 @@ SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd
 // projector onto F's directions (found from F's vertices), so a face needs nothing of its
 // facets but their volumes, and the memo keeps only those (it kept every face's centroid and
 // directions: 4.4 million doubles on 4 fingers, 16 sides, and a third of the time in page
-// faults). Where the plane is nearly parallel to F (|P_F a| < 1e-6) the distance is taken from
-// G's vertices instead. An edge's length comes from its vertices, with no memo entry.
+// faults). Where the plane is nearly parallel to F (|P_F a| < kTilt) the distance is taken from
+// G's vertices instead: dividing by a small |P_F a| magnifies a vertex's offset from its plane
+// (with 1e-6 as the threshold, the 6-D instance elongated_6d.yaml at 1e-6 came out 3.2e-6 from
+// the distances taken from vertices everywhere; with 1e-2, 3.5e-10). An edge's length comes
+// from its vertices, with no memo entry.
 class SimpleVolume {
  public:
+  static constexpr double kTilt = 1e-2;
+
   SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of,
                const std::vector<Plane>& planes)
       : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)),
@@ -397,8 +402,13 @@ class SimpleVolume {
           w.e.noalias() = w.directions.transpose() * a;
           tilt = w.e.norm();
         }
-        if (tilt >= 1e-6) {
-          sum += (offsets_[p] - a.dot(w.centre)) / tilt * g;
+        // G's plane, at the mean of G's vertices on it (a vertex of a rebuilt P_out can sit
+        // off its planes by up to 1e-2 tol: the mean takes that offset out to first order).
+        double on = 0.0;
+        for (int v : w.bucket[p]) on += a.dot(vertices_.col(v));
+        on /= static_cast<double>(w.bucket[p].size());
+        if (tilt >= kTilt) {
+          sum += (on - a.dot(w.centre)) / tilt * g;
         } else {
           sum += DistanceToHull(w.centre, w.bucket[p], j - 1) * g;
         }
@@ -1109,10 +1119,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       return;
     }
     const VectorXd w = a_y.normalized();
-    const SupportPoint sp = support(B * w);
-    if (sp.lp.status != LpStatus::kOptimal) return glpk_failed(sp, "a facet's support LP");
-    know(L_inv * (B.transpose() * sp.x - centre));
-    const ZPlane cut = to_z(w, sp.lp.objective);
+    const ZPlane cut = to_z(w, w.dot(centre + L * (c + t * d)));
     // A ray nearly parallel to the facet it leaves through cuts v off by less than the
     // distance from v to b; a cut that separates v by less than 1e-3 tol would only carve
     // features below the tolerance: v counts as on S_ov's boundary.

@@ -7,6 +7,8 @@
 //                  directions per instance: at most 1 by the guarantee of polytope.h
 //   shortfall      (true - reported support) / (tol x |direction in z|): at most 1 (S_ov within
 //                  tol of the hull of the reported vertices)
+//   facet_gap      |a facet's offset - the true support along its normal| / (tol x |normal in
+//                  z|): the facets support S_ov (to round-off; at most 0.1)
 //   support_rel    |reported - true| / |true| support
 //   volume_exact   |face-lattice volume - qhull volume of the reported facets| / volume, for
 //                  k <= 4 (in 5-D and 6-D qhull's volume of the thousands of vertices lying by
@@ -58,7 +60,7 @@ void BM_Suite(benchmark::State& state) {
   };
   double incidence = 0;
   int thin_facets = 0;
-  double worst_s = 0, excess = 0, shortfall = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
+  double worst_s = 0, excess = 0, shortfall = 0, facet_gap = 0, rel = 0, exact = 0, bound = 0, aspect = 0, total = 0;
   int wrong_k = 0, not_ok = 0, skipped = 0;
   for (auto _ : state) {
     std::mt19937 rng(seed);
@@ -91,6 +93,8 @@ void BM_Suite(benchmark::State& state) {
       excess = std::max(excess, c.excess);
       shortfall = std::max(shortfall, c.shortfall);
       rel = std::max(rel, c.relative);
+      const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+      if (r.affine_dimension >= 2) facet_gap = std::max(facet_gap, fs.gap);
       double e = 0;
       if (r.affine_dimension >= 2) bound = std::max(bound, r.volume_error_bound);
       const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
@@ -104,7 +108,7 @@ void BM_Suite(benchmark::State& state) {
         exact = std::max(exact, e);
       }
       aspect = std::max(aspect, r.stats.rounding_aspect);
-      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || e > 1e-9 || r.affine_dimension != expected ||
+      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || (r.affine_dimension >= 2 && fs.gap > 0.1) || e > 1e-9 || r.affine_dimension != expected ||
           fi.worst_excess > 1e-4) {
         std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, %d rebuilds, aspect %8.1f, "
                     "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
@@ -118,6 +122,7 @@ void BM_Suite(benchmark::State& state) {
   state.counters["mean_s"] = total / n;
   state.counters["excess"] = excess;
   state.counters["shortfall"] = shortfall;
+  state.counters["facet_gap"] = facet_gap;
   state.counters["support_rel"] = rel;
   state.counters["volume_exact"] = exact;
   state.counters["volume_bound"] = bound;

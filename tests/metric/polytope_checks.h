@@ -29,12 +29,48 @@ struct SupportCheck {
   double relative = 0.0;
 };
 
+/// Fresh support LPs of S_ov, and the length of a twist direction as a functional on the
+/// rounded coordinates z of a result: u . (B^T (c + L z)) = (L^T B u) . z + const.
+class SupportOracle {
+ public:
+  SupportOracle(const GraspSystem& s, const PolytopeResult& r) : r_(r) {
+    lp_.Load(s, LiftedProgram::Mode::kPolytope, static_cast<int>(s.refs.size()));
+  }
+  /// max u . rdot over S_ov, or NaN when the LP is not optimal. GLPK's floating-point simplex
+  /// can stop short on these elongated polytopes (seen 8.7 tol below the optimum, 1.6e-5
+  /// relative, on a 6-D instance at 1e-6): where its value is above `reported` by more than
+  /// 0.01 tol, or below it by more than `excess` tol, the LP is solved again with the exact
+  /// rational simplex (glp_exact), and that value is the truth.
+  double Support(const VectorXd& u, double reported, double excess) {
+    lp_.SetTwistObjective(u);
+    LpOutcome o = lp_.Solve();
+    if (o.status == LpStatus::kOptimal &&
+        (o.objective - reported > 0.01 * Unit(u) || reported - o.objective > excess * Unit(u))) {
+      LpSolveOptions exact;
+      exact.exact = true;
+      o = lp_.Solve(exact);
+      ++exact_solves_;
+    }
+    return o.status == LpStatus::kOptimal ? o.objective : std::numeric_limits<double>::quiet_NaN();
+  }
+  int exact_solves() const { return exact_solves_; }
+  /// tol x |u| in z: the guarantee's unit along u (0 without a rounding).
+  double Unit(const VectorXd& u) const {
+    if (r_.rounding.size() == 0) return 0.0;
+    return r_.tolerance * (r_.rounding.transpose() * (r_.basis * u)).norm();
+  }
+
+ private:
+  const PolytopeResult& r_;
+  LiftedProgram lp_;
+  int exact_solves_ = 0;
+};
+
 /// Supports along `n` random unit twists: max over the reported vertices against the support LP.
 inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r, std::mt19937& rng, int n) {
   SupportCheck out;
   const int D = s.twist_dim();
-  LiftedProgram lp;
-  lp.Load(s, LiftedProgram::Mode::kPolytope, static_cast<int>(s.refs.size()));
+  SupportOracle oracle(s, r);
   std::normal_distribution<double> g(0.0, 1.0);
   double radius = 0.0;
   for (const VectorXd& v : r.vertices) radius = std::max(radius, v.norm());
@@ -42,17 +78,42 @@ inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r,
     VectorXd u(D);
     for (int m = 0; m < D; ++m) u[m] = g(rng);
     u.normalize();
-    lp.SetTwistObjective(u);
-    const LpOutcome o = lp.Solve();
-    if (o.status != LpStatus::kOptimal) continue;
-    const double truth = o.objective, reported = r.Support(u);
-    double scale = 0.0;  // |u| as a functional on z: u . (B^T (c + L z)) = (L^T B u) . z + const
-    if (r.rounding.size() > 0) scale = (r.rounding.transpose() * (r.basis * u)).norm();
-    if (r.tolerance > 0 && scale > 0) {
-      out.excess = std::max(out.excess, (reported - truth) / (r.tolerance * scale));
-      out.shortfall = std::max(out.shortfall, (truth - reported) / (r.tolerance * scale));
+    const double reported = r.Support(u), truth = oracle.Support(u, reported, 0.9), unit = oracle.Unit(u);
+    if (std::isnan(truth)) continue;
+    if (unit > 0) {
+      out.excess = std::max(out.excess, (reported - truth) / unit);
+      out.shortfall = std::max(out.shortfall, (truth - reported) / unit);
     }
     out.relative = std::max(out.relative, std::abs(reported - truth) / std::max(std::abs(truth), 1e-12 * radius));
+  }
+  return out;
+}
+
+struct FacetSupportCheck {
+  /// Worst (true support - the facet's offset) / (tol x |normal in z|) over the reported facets:
+  /// positive where a facet cuts into S_ov. The outer approximation must keep it at round-off.
+  double cut_into = -std::numeric_limits<double>::infinity();
+  /// Worst |offset - true support| in the same unit: the facets touch S_ov.
+  double gap = 0.0;
+  int failed_lps = 0;
+};
+
+/// Each reported facet against a fresh support LP along its normal.
+inline FacetSupportCheck CheckFacetSupports(const GraspSystem& s, const PolytopeResult& r) {
+  FacetSupportCheck out;
+  SupportOracle oracle(s, r);
+  for (const PolytopeFacet& f : r.facets) {
+    // normal . (B rdot - origin_y) <= offset, so the support along u = B^T normal is
+    // offset + normal . origin_y.
+    const VectorXd u = r.basis.transpose() * f.normal;
+    const double bound = f.offset + f.normal.dot(r.basis * r.origin);
+    const double truth = oracle.Support(u, bound, 0.01), unit = oracle.Unit(u);
+    if (std::isnan(truth)) {
+      ++out.failed_lps;
+      continue;
+    }
+    out.cut_into = std::max(out.cut_into, (truth - bound) / unit);
+    out.gap = std::max(out.gap, std::abs(truth - bound) / unit);
   }
   return out;
 }

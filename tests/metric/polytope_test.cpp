@@ -403,6 +403,12 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 40);
     EXPECT_LE(c.excess, 1.0 + 1e-6) << "instance " << i;
     EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "instance " << i;
+    // Every facet supports S_ov: a fresh LP along its normal gives its offset to round-off
+    // (a cut's offset is taken at the end of its gauge LP, where LP duality makes the plane
+    // supporting; 0.026 tol is the worst measured over the suite at 1e-6).
+    const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+    EXPECT_EQ(fs.failed_lps, 0) << "instance " << i;
+    EXPECT_LE(fs.gap, 0.1) << "instance " << i;
     // The volume against FacetVolume (qhull's dual hull of the facets, vertices by least
     // squares): up to 4-D they agree to round-off; in 5-D and 6-D to 1e-15 but for one 6-D
     // instance at 1.2e-7, where qhull's merged dual facets are the likelier culprit.
@@ -439,6 +445,9 @@ TEST(Polytope, ElongatedSixDimensionalAtTightTolerance) {
   const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 30);
   EXPECT_LE(c.excess, 1.0 + 1e-6);
   EXPECT_LE(c.shortfall, 1.0 + 1e-6);
+  const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+  EXPECT_EQ(fs.failed_lps, 0);
+  EXPECT_LE(fs.gap, 0.1);
   // After the rebuild, the joggled dual hull's combinatorics leave some vertices beyond planes
   // they are not on, by up to the joggle (3e-8 of the radius, 0.031 tol measured here), where
   // the cuts alone keep them within 1e-4 tol (RoundedToleranceHoldsInEveryDirection).
