@@ -1005,10 +1005,14 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // simple polytope kept under cuts (OuterPolytope), its vertices tested one by one, breadth
   // first: a cut's new vertices join the end of the queue, nearest first, so that consecutive
   // gauge LPs mostly run along nearby rays. A vertex within tol of the hull of points already
-  // known to lie in S_ov (the ends of earlier gauge LPs, the support points) is confirmed
+  // known to lie in S_ov (the ends of earlier gauge LPs) is confirmed
   // without an LP. Otherwise the gauge LP along c -> v: reaching v within tol confirms it;
   // stopping short at p gives, from the LP's duals, a hyperplane supporting S_ov at p that cuts
-  // v off, and one support LP along its normal verifies its offset; the cut is made at once.
+  // v off, and the cut is made at once. Its offset is a . p: by LP duality the plane supports
+  // S_ov at p. (A support LP along the normal used to set the offset: GLPK's primal simplex
+  // there stopped up to 8.7 tol short of glp_exact's optimum on a 6-D instance at 1e-6, and so
+  // cut into S_ov, where a . p agreed with glp_exact to 3e-10 relative; it was also 11 % of
+  // the LPs.)
   OuterPolytope outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
   const double on_cut = 1e-6 * tol;   // a vertex this close to a cut stays (P_out stays simple)

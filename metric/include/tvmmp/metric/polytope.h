@@ -30,14 +30,14 @@
 //      each edge from a removed vertex to a kept one crosses the plane. The vertices are tested
 //      in a queue, breadth first (a cut's new vertices at its end, nearest first). A vertex
 //      within tol of the convex hull of points already known to lie in S_ov (the ends of
-//      earlier gauge LPs and the support points within 80 tol, by Wolfe's minimum-norm-point
+//      earlier gauge LPs within 80 tol, by Wolfe's minimum-norm-point
 //      algorithm) is confirmed without an LP. Otherwise a gauge LP, max t with
-//      c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping short gives,
-//      from the LP's duals, a hyperplane supporting S_ov that cuts v off, and a support LP along
-//      its normal verifies its offset; the cut is made at once. Gauge LPs start from the last
-//      gauge LP's basis with the dual simplex (the ray's column changes, so that basis is
-//      rarely primal feasible); support LPs from the last support LP's basis with the primal
-//      simplex (only the objective changes). A cut that round-off makes inconsistent (vertices
+//      c + t (v - c) in S_ov: reaching v within the tolerance confirms it; stopping short at p
+//      gives, from the LP's duals, a hyperplane a . y <= a . p supporting S_ov at p (LP
+//      duality) that cuts v off; the cut is made at once. Gauge LPs start from the last gauge
+//      LP's basis with the dual simplex (the ray's column changes, so that basis is rarely
+//      primal feasible); the support LPs of steps 2-4 from the last support LP's basis with the
+//      primal simplex (only the objective changes). A cut that round-off makes inconsistent (vertices
 //      nearly on it) is tried with those vertices counted as removed, then with margins of
 //      1e-5 tol either way; if all fail, the plane waits, and when the queue runs out P_out
 //      starts again from every plane (qhull's joggled dual hull; `rebuilds`: one for all the
@@ -46,11 +46,13 @@
 //   6. Facets: the planes whose vertices on P_out span k - 1 dimensions, so the reported facets
 //      bound exactly the reported polytope. Volume: the pyramid decomposition over the face
 //      lattice of the simple polytope P_out (each face's centroid and directions from its own
-//      vertices, once per face), times |det L|.
+//      vertices, once per face; the height of a face over its facet from the facet's plane),
+//      times |det L|.
 //
 // Guarantee (in z; tol = tolerance x the largest support value in z about c when rounded,
 // tolerance x radius otherwise): S_ov is inside
-// the reported polytope (every facet's offset is a support LP's value), and every reported
+// the reported polytope (every facet's offset is a support LP's value or a gauge LP's dual
+// bound, attained at the LP's optimum), and every reported
 // vertex is within tol of S_ov (its gauge LP reached that close, or it is within tol of the hull
 // of points of S_ov; the `grazing_vertices` of the stats, whose best cut missed them by less than
 // 1e-3 tol, are the exception). So the reported
