@@ -77,9 +77,8 @@ ConvexHull RunQhull(const MatrixXd& points, const char* options, bool volume) {
   return hull;
 }
 
-}  // namespace
-
-ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
+// Throws Error unless the columns of `points` can span their 2 to 8 dimensions.
+void CheckPoints(const MatrixXd& points) {
   const int k = static_cast<int>(points.rows());
   if (k < 2 || k > 8) throw Error("convex hull: dimension " + std::to_string(k) + " not in 2..8");
   if (points.cols() < k + 1) {
@@ -87,6 +86,13 @@ ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
                 std::to_string(k) + " dimensions");
   }
   if (!points.allFinite()) throw Error("convex hull: a point has a NaN or infinite coordinate");
+}
+
+}  // namespace
+
+ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
+  CheckPoints(points);
+  const int k = static_cast<int>(points.rows());
   try {
     if (!joggle) return RunQhull(points, "", volume);
   } catch (const QhullError&) {
@@ -104,6 +110,35 @@ ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
     throw Error("convex hull of " + std::to_string(points.cols()) + " points in " +
                 std::to_string(k) + "-D failed: " + what.substr(0, nl));
   }
+}
+
+double SimplicialHullVolume(const MatrixXd& points, double joggle) {
+  CheckPoints(points);
+  const int k = static_cast<int>(points.rows());
+  if (!(joggle > 0.0)) throw Error("convex hull: joggle " + std::to_string(joggle) + " is not positive");
+  char option[32];
+  std::snprintf(option, sizeof(option), "QJ%.3g", joggle);
+  ConvexHull hull;
+  try {
+    hull = RunQhull(points, option, false);
+  } catch (const QhullError& e) {
+    throw Error("convex hull of " + std::to_string(points.cols()) + " points in " + std::to_string(k) +
+                "-D failed: " + e.message.substr(0, e.message.find('\n')));
+  }
+  const VectorXd c = points.rowwise().mean();
+  double factorial = 1.0;
+  for (int i = 2; i <= k; ++i) factorial *= i;
+  MatrixXd M(k, k);
+  double volume = 0.0;
+  for (const HullFacet& f : hull.facets) {
+    if (static_cast<int>(f.vertices.size()) != k) {
+      throw Error("convex hull: a joggled facet has " + std::to_string(f.vertices.size()) +
+                  " vertices, not " + std::to_string(k));
+    }
+    for (int j = 0; j < k; ++j) M.col(j) = points.col(f.vertices[static_cast<size_t>(j)]) - c;
+    volume += std::abs(M.determinant()) / factorial;
+  }
+  return volume;
 }
 
 TriangleMesh3 HullMesh(const Matrix3Xd& points, double rank_tolerance) {

@@ -1015,7 +1015,10 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // the LPs.)
   OuterPolytope outer;
   const double min_cut = 1e-3 * tol;  // a cut must separate its vertex by more than this
-  const double on_cut = 1e-6 * tol;   // a vertex this close to a cut stays (P_out stays simple)
+  // A vertex this close to a cut stays (P_out stays simple). Not below 1e-11 of the radius: at
+  // tolerance 1e-6 a margin of 1e-6 tol is round-off, and decisions there left a 6-D suite
+  // instance's face lattice 2e-5 above the hull of its own vertices (5e-12 with this floor).
+  const double on_cut = std::max(1e-6 * tol, 1e-11 * radius_z);
   auto build = [&]() -> bool {
     const auto t0 = Clock::now();
     try {

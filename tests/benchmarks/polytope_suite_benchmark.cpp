@@ -10,10 +10,10 @@
 //   facet_gap      |a facet's offset - the true support along its normal| / (tol x |normal in
 //                  z|): the facets support S_ov (to round-off; at most 0.1)
 //   support_rel    |reported - true| / |true| support
-//   volume_exact   |face-lattice volume - qhull volume of the reported facets| / volume, for
-//                  k <= 4 (in 5-D and 6-D qhull's volume of the thousands of vertices lying by
-//                  hundreds on each facet is not reliable: two qhull runs on the same vertices
-//                  differ by up to 2e-4, and it takes up to a minute)
+//   volume_exact   |face-lattice volume - the independent one| / volume: for k <= 4 FacetVolume
+//                  (the reported facets' intersection), for k = 5, 6 with at most 3,000
+//                  vertices VertexHullVolume (the hull of the reported vertices; FacetVolume's
+//                  dual hull misplaces vertices there, and qhull takes minutes on more)
 //   volume_bound   the largest volume_error_bound reported
 //   vertex_excess  the worst excess of a reported vertex over a reported facet / tol (in z)
 //   thin_facets    instances with a facet holding fewer than k vertices (must be 0)
@@ -102,8 +102,8 @@ void BM_Suite(benchmark::State& state) {
         incidence = std::max(incidence, fi.worst_excess);
         thin_facets += fi.fewest_on_facet < r.affine_dimension;
       }
-      if (r.affine_dimension >= 2 && r.affine_dimension <= 4) {
-        const double v = testing::FacetVolume(r);
+      if (r.affine_dimension >= 2 && (r.affine_dimension <= 4 || r.vertices.size() <= 3000)) {
+        const double v = r.affine_dimension <= 4 ? testing::FacetVolume(r) : testing::VertexHullVolume(r);
         e = std::abs(v - r.relative_volume) / r.relative_volume;
         exact = std::max(exact, e);
       }

@@ -170,8 +170,9 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
 }
 
 /// The k-dimensional volume of {y : normal . (y - origin) <= offset} over the reported facets:
-/// their intersection's vertices from the dual hull, then qhull's triangulated volume of those
-/// vertices. Both in the reported rounded coordinates z (y = rounding_center + rounding z, where
+/// their intersection's vertices from the dual hull, then the volume of their hull as the sum
+/// of simplices over qhull's triangulation of them joggled by 1e-11 (SimplicialHullVolume; qhull's
+/// own volume of thousands of 6-D vertices lying by hundreds on each facet was up to 2e-4 off). Both in the reported rounded coordinates z (y = rounding_center + rounding z, where
 /// the polytope is round and qhull well conditioned) about z = 0, times |det rounding|. The dual
 /// hull gives which facets meet at each vertex; the vertex is moved from qhull's dual hyperplane
 /// onto where they meet (the least-squares step of smallest norm, along directions in which the
@@ -206,7 +207,22 @@ inline double FacetVolume(const PolytopeResult& r) {
     const VectorXd step = svd.solve(rhs - M * y0);
     V.col(static_cast<Eigen::Index>(i)) = y0 + step;
   }
-  return ComputeConvexHull(V, true).volume * std::abs(r.rounding.determinant());
+  return SimplicialHullVolume(V) * std::abs(r.rounding.determinant());
+}
+
+/// The volume of the hull of the reported vertices (SimplicialHullVolume, in z, times
+/// |det rounding|): where the vertices lie in every facet (CheckFacetIncidence) and every facet
+/// holds k of them, it is the facets' volume too, without FacetVolume's dual hull, whose
+/// merged facets in 5-D and 6-D misplace vertices (seen 1e-6 off on suite instances at 1e-6).
+inline double VertexHullVolume(const PolytopeResult& r) {
+  const int k = r.affine_dimension;
+  if (k < 2 || r.rounding.rows() != k) return std::nan("");
+  const MatrixXd L_inv = r.rounding.inverse();
+  MatrixXd V(k, static_cast<Eigen::Index>(r.vertices.size()));
+  for (size_t i = 0; i < r.vertices.size(); ++i) {
+    V.col(static_cast<Eigen::Index>(i)) = L_inv * (r.basis * r.vertices[i] - r.rounding_center);
+  }
+  return SimplicialHullVolume(V) * std::abs(r.rounding.determinant());
 }
 
 }  // namespace tvmmp::testing

@@ -410,9 +410,9 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     EXPECT_EQ(fs.failed_lps, 0) << "instance " << i;
     EXPECT_LE(fs.gap, 0.1) << "instance " << i;
     // The volume against FacetVolume (qhull's dual hull of the facets, vertices by least
-    // squares): up to 4-D they agree to round-off; in 5-D and 6-D to 1e-15 but for one 6-D
-    // instance at 1.2e-7, where qhull's merged dual facets are the likelier culprit.
-    EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, r.affine_dimension <= 4 ? 1e-9 : 1e-6) << "instance " << i;
+    // squares, simplices over a joggled triangulation).
+    const double fv = testing::FacetVolume(r);
+    EXPECT_NEAR(fv / r.relative_volume, 1.0, 1e-9) << "instance " << i;
     // The vertices lie in the polytope of the facets (to the margin of the cuts, 1e-5 tol), and
     // every facet holds at least k of them: the facets bound exactly the reported polytope.
     const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
@@ -428,10 +428,11 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
 }
 
 // The hardest instance of the randomized suite (configs/instances/elongated_6d.yaml): 6-D,
-// 9,000 times longer than thick, at 1e-6 in rounded coordinates. Cuts there meet round-off,
-// wait, and P_out is rebuilt from every plane with its degenerate vertices merged (it took
-// 111 s when each inconsistent cut rebuilt at once; a few seconds now, see the README). The
-// result must keep the guarantee of polytope.h like any other.
+// 9,000 times longer than thick, at 1e-6 in rounded coordinates. Its cuts met round-off: with a
+// cut margin of 1e-6 tol (1e-12 of the radius) they failed, waited and rebuilt P_out from every
+// plane (111 s when each rebuilt at once, then 5 s with one rebuild); with the margin's floor of
+// 1e-11 of the radius none fails (1.5 s, 6,900 LPs). The result must keep the guarantee of
+// polytope.h like any other.
 TEST(Polytope, ElongatedSixDimensionalAtTightTolerance) {
   const GraspSystem s = LoadInstance(std::string(TVMMP_SOURCE_DIR) + "/configs/instances/elongated_6d.yaml");
   PolytopeOptions o;
@@ -448,16 +449,47 @@ TEST(Polytope, ElongatedSixDimensionalAtTightTolerance) {
   const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
   EXPECT_EQ(fs.failed_lps, 0);
   EXPECT_LE(fs.gap, 0.1);
-  // After the rebuild, the joggled dual hull's combinatorics leave some vertices beyond planes
-  // they are not on, by up to the joggle (3e-8 of the radius, 0.031 tol measured here), where
-  // the cuts alone keep them within 1e-4 tol (RoundedToleranceHoldsInEveryDirection).
+  // A rebuild's joggled dual hull can leave vertices beyond planes they are not on, by up to
+  // the joggle (0.031 tol measured here when it rebuilt); the cuts alone keep them within the
+  // margins, 1e-4 tol.
   const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
-  EXPECT_LE(fi.worst_excess, 0.1);
+  EXPECT_LE(fi.worst_excess, r.stats.rebuilds > 0 ? 0.1 : 1e-4);
   EXPECT_GE(fi.fewest_on_facet, 6);
   EXPECT_GT(r.volume_error_bound, 0.0);
   EXPECT_LT(r.volume_error_bound, 1e-4);
   RecordProperty("rebuilds", r.stats.rebuilds);
   RecordProperty("lps", r.stats.lp_count);
+}
+
+// The benchmark's 4-finger grasp (polytope_benchmark Ring/4/8/3/0): 6-D, 1,700 vertices lying by
+// the hundred on 91 facets. The face lattice's volume against the independent one of the
+// reported facets (measured 4e-13; qhull's own volume of the same vertices is 1.5e-6 off, so
+// this needs SimplicialHullVolume), and every facet against a fresh LP.
+TEST(Polytope, BenchmarkGraspVolumeIsTheFacetsVolume) {
+  const GraspSystem s = testing::RingGrasp(4, 8);
+  PolytopeOptions o;
+  o.tolerance = 1e-3;
+  const PolytopeResult r = ComputeTvmp(s, o);
+  ASSERT_EQ(r.status, PolytopeStatus::kOk) << r.reason;
+  ASSERT_EQ(r.affine_dimension, 6);
+  EXPECT_GT(r.vertices.size(), 1000u);
+  EXPECT_NEAR(testing::FacetVolume(r) / r.relative_volume, 1.0, 1e-9);
+  const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+  EXPECT_EQ(fs.failed_lps, 0);
+  EXPECT_LE(fs.gap, 0.1);
+}
+
+TEST(SimplicialHullVolume, UnitCubeAndSimplexAndBadInput) {
+  MatrixXd cube(3, 8);
+  for (int i = 0; i < 8; ++i) cube.col(i) << (i & 1), (i >> 1 & 1), (i >> 2 & 1);
+  EXPECT_NEAR(SimplicialHullVolume(cube), 1.0, 1e-12);
+  MatrixXd simplex = MatrixXd::Zero(6, 7);
+  simplex.rightCols(6) = 2.0 * MatrixXd::Identity(6, 6);
+  EXPECT_NEAR(SimplicialHullVolume(simplex), 64.0 / 720.0, 1e-14);
+  EXPECT_THROW(SimplicialHullVolume(cube.leftCols(3)), Error);
+  EXPECT_THROW(SimplicialHullVolume(cube, 0.0), Error);
+  cube(0, 0) = std::nan("");
+  EXPECT_THROW(SimplicialHullVolume(cube), Error);
 }
 
 TEST(Polytope, LpBudgetIsReported) {

@@ -31,6 +31,15 @@ struct ConvexHull {
 /// straight to joggled input (simplicial facets, as 'QJ').
 ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume = false, bool joggle = false);
 
+/// The k-D volume of the hull of the columns of `points` as the sum of the simplices from their
+/// centroid over the facets of qhull's hull of the points joggled by `joggle` (relative, 'QJn'),
+/// each simplex taken at the original points. The facets of the joggled hull are simplices
+/// whose vertices lie on the true boundary to within the joggle, so the sum is the true volume
+/// to about joggle x k relative, where qhull's own volume of thousands of nearly coplanar 6-D
+/// points (merged facets, averaged hyperplanes) has been seen 1.5e-6 off. Throws Error as
+/// ComputeConvexHull.
+double SimplicialHullVolume(const MatrixXd& points, double joggle = 1e-11);
+
 /// A closed, outward-oriented triangle mesh of the hull of 3-D points. Flat point sets (rank 2)
 /// give the polygon triangulated as a fan, facing +normal of its plane. Throws Error for point
 /// sets of rank 0 or 1 (nothing to mesh); `rank_tolerance` is relative to the set's diameter.

@@ -39,7 +39,8 @@
 //      primal feasible); the support LPs of steps 2-4 from the last support LP's basis with the
 //      primal simplex (only the objective changes). A cut that round-off makes inconsistent (vertices
 //      nearly on it) is tried with those vertices counted as removed, then with margins of
-//      1e-5 tol either way; if all fail, the plane waits, and when the queue runs out P_out
+//      1e-5 tol either way (a vertex within 1e-6 tol, and at least 1e-11 of the radius, of a
+//      cut counts as on it); if all fail, the plane waits, and when the queue runs out P_out
 //      starts again from every plane (qhull's joggled dual hull; `rebuilds`: one for all the
 //      cuts that failed in that pass). There the coincident copies of a degenerate vertex are
 //      put at one point, the least-squares point of all their planes.
