@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 extern "C" {
@@ -116,16 +117,27 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
   CheckPoints(points);
   const int k = static_cast<int>(points.rows());
   if (!(joggle > 0.0)) throw Error("convex hull: joggle " + std::to_string(joggle) + " is not positive");
+  // In coordinates where the points' second moment is the identity (volume is affine
+  // invariant: divided by |det W| after): the joggle is relative to the largest coordinate, so
+  // on a set 300 times longer than thick a 1e-11 joggle had moved the sum by 9e-9 (2e-13 here).
+  const VectorXd mean = points.rowwise().mean();
+  const MatrixXd centred = points.colwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> moment(centred * centred.transpose() / static_cast<double>(points.cols()));
+  const VectorXd spread = moment.eigenvalues();
+  if (!(spread.minCoeff() > 1e-28 * spread.maxCoeff())) {
+    throw Error("convex hull: the points do not span " + std::to_string(k) + " dimensions");
+  }
+  const MatrixXd W = spread.cwiseSqrt().cwiseInverse().asDiagonal() * moment.eigenvectors().transpose();
+  const MatrixXd white = W * centred;
   char option[32];
   std::snprintf(option, sizeof(option), "QJ%.3g", joggle);
   ConvexHull hull;
   try {
-    hull = RunQhull(points, option, false);
+    hull = RunQhull(white, option, false);
   } catch (const QhullError& e) {
     throw Error("convex hull of " + std::to_string(points.cols()) + " points in " + std::to_string(k) +
                 "-D failed: " + e.message.substr(0, e.message.find('\n')));
   }
-  const VectorXd c = points.rowwise().mean();
   double factorial = 1.0;
   for (int i = 2; i <= k; ++i) factorial *= i;
   MatrixXd M(k, k);
@@ -135,10 +147,10 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
       throw Error("convex hull: a joggled facet has " + std::to_string(f.vertices.size()) +
                   " vertices, not " + std::to_string(k));
     }
-    for (int j = 0; j < k; ++j) M.col(j) = points.col(f.vertices[static_cast<size_t>(j)]) - c;
+    for (int j = 0; j < k; ++j) M.col(j) = white.col(f.vertices[static_cast<size_t>(j)]);
     volume += std::abs(M.determinant()) / factorial;
   }
-  return volume;
+  return volume / std::abs(W.determinant());
 }
 
 TriangleMesh3 HullMesh(const Matrix3Xd& points, double rank_tolerance) {

@@ -1,6 +1,8 @@
 // The velocity polytope TVMP and its volume TVMM (Problem 1; issue: polytope).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <cmath>
 #include <random>
@@ -488,6 +490,13 @@ TEST(SimplicialHullVolume, UnitCubeAndSimplexAndBadInput) {
   EXPECT_NEAR(SimplicialHullVolume(simplex), 64.0 / 720.0, 1e-14);
   EXPECT_THROW(SimplicialHullVolume(cube.leftCols(3)), Error);
   EXPECT_THROW(SimplicialHullVolume(cube, 0.0), Error);
+  MatrixXd flat = cube;
+  flat.row(2).setZero();  // 8 points in a plane
+  EXPECT_THROW(SimplicialHullVolume(flat), Error);
+  // Affine invariance: a box 1000 times longer than thick, turned.
+  const Eigen::Matrix3d stretch = Eigen::Vector3d(1000.0, 1.0, 0.5).asDiagonal();
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  EXPECT_NEAR(SimplicialHullVolume(turn * stretch * cube) / 500.0, 1.0, 1e-12);
   cube(0, 0) = std::nan("");
   EXPECT_THROW(SimplicialHullVolume(cube), Error);
 }
