@@ -89,11 +89,18 @@ void CheckPoints(const MatrixXd& points) {
   if (!points.allFinite()) throw Error("convex hull: a point has a NaN or infinite coordinate");
 }
 
+// The one-line Error for qhull's failure on `points`: the first line of its message.
+Error QhullFailure(const MatrixXd& points, const QhullError& e) {
+  std::string what = e.message;
+  while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
+  return Error("convex hull of " + std::to_string(points.cols()) + " points in " +
+               std::to_string(points.rows()) + "-D failed: " + what.substr(0, what.find('\n')));
+}
+
 }  // namespace
 
 ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
   CheckPoints(points);
-  const int k = static_cast<int>(points.rows());
   try {
     if (!joggle) return RunQhull(points, "", volume);
   } catch (const QhullError&) {
@@ -105,11 +112,7 @@ ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume, bool joggle) {
     hull.joggled = true;
     return hull;
   } catch (const QhullError& e) {
-    std::string what = e.message;
-    while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
-    const size_t nl = what.find('\n');
-    throw Error("convex hull of " + std::to_string(points.cols()) + " points in " +
-                std::to_string(k) + "-D failed: " + what.substr(0, nl));
+    throw QhullFailure(points, e);
   }
 }
 
@@ -135,8 +138,7 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
   try {
     hull = RunQhull(white, option, false);
   } catch (const QhullError& e) {
-    throw Error("convex hull of " + std::to_string(points.cols()) + " points in " + std::to_string(k) +
-                "-D failed: " + e.message.substr(0, e.message.find('\n')));
+    throw QhullFailure(points, e);
   }
   double factorial = 1.0;
   for (int i = 2; i <= k; ++i) factorial *= i;

@@ -242,8 +242,10 @@ SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd
 // of F's vertices) to G's plane and vol_0 = 1; a face is a set of planes. Cheap where qhull's
 // own volume of thousands of 6-D vertices lying by hundreds on each facet is not.
 //
-// The distance is taken from G's plane a . z = b: (b - a . c_F) / |P_F a|, with P_F the
-// projector onto F's directions (found from F's vertices), so a face needs nothing of its
+// The distance is taken from G's plane a . z = b: (a . c_G - a . c_F) / |P_F a|, with c_G the
+// mean of G's vertices (on the plane to round-off; the mean takes a vertex's offset from it out
+// to first order) and P_F the projector onto F's directions (found from F's vertices), so a
+// face needs nothing of its
 // facets but their volumes, and the memo keeps only those (it kept every face's centroid and
 // directions: 4.4 million doubles on 4 fingers, 16 sides, and a third of the time in page
 // faults). Where the plane is nearly parallel to F (|P_F a| < kTilt) the distance is taken from
@@ -258,16 +260,13 @@ class SimpleVolume {
   SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of,
                const std::vector<Plane>& planes)
       : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)),
-        normals_(k, static_cast<Eigen::Index>(planes.size())), offsets_(planes.size()) {
+        normals_(k, static_cast<Eigen::Index>(planes.size())) {
     double size = 0.0;
     for (size_t i = 0; i < z.size(); ++i) {
       vertices_.col(static_cast<Eigen::Index>(i)) = *z[i];
       size = std::max(size, z[i]->norm());
     }
-    for (size_t i = 0; i < planes.size(); ++i) {
-      normals_.col(static_cast<Eigen::Index>(i)) = planes[i].a;
-      offsets_[static_cast<Eigen::Index>(i)] = planes[i].b;
-    }
+    for (size_t i = 0; i < planes.size(); ++i) normals_.col(static_cast<Eigen::Index>(i)) = planes[i].a;
     flat2_ = 1e-24 * size * size;
   }
   double Volume() {
@@ -444,7 +443,6 @@ class SimpleVolume {
   MatrixXd vertices_;  // k x n
   std::vector<PlaneSet> planes_of_;
   MatrixXd normals_;   // k x planes
-  VectorXd offsets_;
   FaceTable memo_;
   std::vector<Scratch> scratch_;
 };

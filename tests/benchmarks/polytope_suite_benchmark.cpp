@@ -93,8 +93,10 @@ void BM_Suite(benchmark::State& state) {
       excess = std::max(excess, c.excess);
       shortfall = std::max(shortfall, c.shortfall);
       rel = std::max(rel, c.relative);
-      const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
-      if (r.affine_dimension >= 2) facet_gap = std::max(facet_gap, fs.gap);
+      // Segments (k = 1) are exact and have no tolerance to measure in.
+      const testing::FacetSupportCheck fs =
+          r.affine_dimension >= 2 ? testing::CheckFacetSupports(s, r) : testing::FacetSupportCheck();
+      facet_gap = std::max(facet_gap, fs.gap);
       double e = 0;
       if (r.affine_dimension >= 2) bound = std::max(bound, r.volume_error_bound);
       const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
@@ -108,7 +110,7 @@ void BM_Suite(benchmark::State& state) {
         exact = std::max(exact, e);
       }
       aspect = std::max(aspect, r.stats.rounding_aspect);
-      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || (r.affine_dimension >= 2 && fs.gap > 0.1) || e > 1e-9 || r.affine_dimension != expected ||
+      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || fs.gap > 0.1 || e > 1e-9 || r.affine_dimension != expected ||
           fi.worst_excess > 1e-4) {
         std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, %d rebuilds, aspect %8.1f, "
                     "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",

@@ -49,11 +49,9 @@ class SupportOracle {
       LpSolveOptions exact;
       exact.exact = true;
       o = lp_.Solve(exact);
-      ++exact_solves_;
     }
     return o.status == LpStatus::kOptimal ? o.objective : std::numeric_limits<double>::quiet_NaN();
   }
-  int exact_solves() const { return exact_solves_; }
   /// tol x |u| in z: the guarantee's unit along u (0 without a rounding).
   double Unit(const VectorXd& u) const {
     if (r_.rounding.size() == 0) return 0.0;
@@ -63,7 +61,6 @@ class SupportOracle {
  private:
   const PolytopeResult& r_;
   LiftedProgram lp_;
-  int exact_solves_ = 0;
 };
 
 /// Supports along `n` random unit twists: max over the reported vertices against the support LP.
@@ -90,10 +87,8 @@ inline SupportCheck CheckSupports(const GraspSystem& s, const PolytopeResult& r,
 }
 
 struct FacetSupportCheck {
-  /// Worst (true support - the facet's offset) / (tol x |normal in z|) over the reported facets:
-  /// positive where a facet cuts into S_ov. The outer approximation must keep it at round-off.
-  double cut_into = -std::numeric_limits<double>::infinity();
-  /// Worst |offset - true support| in the same unit: the facets touch S_ov.
+  /// Worst |true support - the facet's offset| / (tol x |normal in z|) over the reported facets:
+  /// the facets touch S_ov and do not cut into it, to round-off.
   double gap = 0.0;
   int failed_lps = 0;
 };
@@ -112,10 +107,20 @@ inline FacetSupportCheck CheckFacetSupports(const GraspSystem& s, const Polytope
       ++out.failed_lps;
       continue;
     }
-    out.cut_into = std::max(out.cut_into, (truth - bound) / unit);
     out.gap = std::max(out.gap, std::abs(truth - bound) / unit);
   }
   return out;
+}
+
+/// The reported vertices in the rounded coordinates z (columns, k x n): y = rounding_center +
+/// rounding z.
+inline MatrixXd VerticesInZ(const PolytopeResult& r) {
+  const Eigen::PartialPivLU<MatrixXd> lu(r.rounding);
+  MatrixXd z(r.affine_dimension, static_cast<Eigen::Index>(r.vertices.size()));
+  for (size_t i = 0; i < r.vertices.size(); ++i) {
+    z.col(static_cast<Eigen::Index>(i)) = lu.solve(r.basis * r.vertices[i] - r.rounding_center);
+  }
+  return z;
 }
 
 /// The reported facets in the rounded coordinates z (y = rounding_center + rounding z, z = 0 the
@@ -151,16 +156,14 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
   FacetIncidence out;
   const int k = r.affine_dimension;
   if (k < 2 || r.facets.empty() || !(r.tolerance > 0)) return out;
-  const Eigen::PartialPivLU<MatrixXd> lu(r.rounding);
-  std::vector<VectorXd> z;
-  for (const VectorXd& v : r.vertices) z.push_back(lu.solve(r.basis * v - r.rounding_center));
+  const MatrixXd z = VerticesInZ(r);
   const ZFacets zf = FacetsInZ(r);
   out.worst_excess = -std::numeric_limits<double>::infinity();
-  out.fewest_on_facet = static_cast<int>(z.size());
+  out.fewest_on_facet = static_cast<int>(z.cols());
   for (Eigen::Index i = 0; i < zf.a.rows(); ++i) {
     int on = 0;
-    for (const VectorXd& p : z) {
-      const double e = (zf.a.row(i).dot(p) - zf.b[i]) / r.tolerance;
+    for (Eigen::Index v = 0; v < z.cols(); ++v) {
+      const double e = (zf.a.row(i).dot(z.col(v)) - zf.b[i]) / r.tolerance;
       out.worst_excess = std::max(out.worst_excess, e);
       on += std::abs(e) <= 1e-4;
     }
@@ -217,12 +220,7 @@ inline double FacetVolume(const PolytopeResult& r) {
 inline double VertexHullVolume(const PolytopeResult& r) {
   const int k = r.affine_dimension;
   if (k < 2 || r.rounding.rows() != k) return std::nan("");
-  const MatrixXd L_inv = r.rounding.inverse();
-  MatrixXd V(k, static_cast<Eigen::Index>(r.vertices.size()));
-  for (size_t i = 0; i < r.vertices.size(); ++i) {
-    V.col(static_cast<Eigen::Index>(i)) = L_inv * (r.basis * r.vertices[i] - r.rounding_center);
-  }
-  return SimplicialHullVolume(V) * std::abs(r.rounding.determinant());
+  return SimplicialHullVolume(VerticesInZ(r)) * std::abs(r.rounding.determinant());
 }
 
 }  // namespace tvmmp::testing
