@@ -103,13 +103,35 @@ inline std::string ApproachJson(const geometry::Hand& hand, const std::vector<Ei
   return o;
 }
 
+// The fingertips the contact model uses (given in the hand file or inferred from a URDF's
+// geometry): finger, link, the sphere's centre in the link frame [m] and its radius [m], so that
+// others can rebuild the contacts.
+inline std::string FingertipsJson(const geometry::Hand& hand) {
+  std::string o = "[";
+  for (size_t f = 0; f < hand.fingers.size(); ++f) {
+    const geometry::Finger& fi = hand.fingers[f];
+    o += (f ? ", " : "") + std::string("{\"finger\": ") + JsonString(fi.name) + ", \"link\": " + JsonString(hand.links[fi.tip_link].name) +
+         ", \"centre\": " + JsonArray(fi.tip_point) + ", \"radius\": " + JsonNumber(fi.tip_radius) + "}";
+  }
+  return o + "]";
+}
+
+// A file named in a result, absolute and normalised, so that the result can be read from another
+// folder (simulate-grasp, a later analysis). Empty stays empty.
+inline std::string AbsoluteFile(const std::string& file) {
+  if (file.empty()) return file;
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::absolute(file, ec);
+  return ec ? file : p.lexically_normal().string();
+}
+
 inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand, const planner::ObjectModel& object,
                        const planner::Task& task, const std::vector<sim::SimReport>* simulations = nullptr) {
   std::ostringstream o;
   o << "{\"status\": " << JsonString(r.ok() ? "ok" : "no_grasp") << ", \"reason\": " << (r.ok() ? "null" : JsonString(r.reason))
-    << ", \"seed\": " << r.seed << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(hand.source)
-    << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(object.source) << ", \"object_scale\": " << JsonNumber(object.scale)
-    << ", \"object_mass\": " << JsonNumber(r.object_mass) << ", \"friction\": " << JsonNumber(r.friction) << ", \"task\": " << JsonString(task.name) << ", \"task_file\": " << JsonString(task.source)
+    << ", \"seed\": " << r.seed << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(AbsoluteFile(hand.source))
+    << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(AbsoluteFile(object.source)) << ", \"object_scale\": " << JsonNumber(object.scale)
+    << ", \"object_mass\": " << JsonNumber(r.object_mass) << ", \"friction\": " << JsonNumber(r.friction) << ", \"task\": " << JsonString(task.name) << ", \"task_file\": " << JsonString(AbsoluteFile(task.source))
     << ", \"table_height\": " << JsonNumber(r.table_height) << ", \"object_pose\": " << PoseJson(r.object_pose);
   o << ", \"friction_safety\": " << JsonNumber(r.friction_safety) << ", \"friction_margin\": ";
   if (r.ok()) {
@@ -131,7 +153,8 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
       << ", \"tvmmp\": " << JsonNumber(p.tvmmp) << "}";
   }
   o << "], \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null")
-    << ", \"contacts\": " << ContactsJson(r.contacts) << ApproachJson(hand, r.approach_path, r.approach_base);
+    << ", \"contacts\": " << ContactsJson(r.contacts) << ", \"fingertips\": " << FingertipsJson(hand)
+    << ApproachJson(hand, r.approach_path, r.approach_base);
   o << ", \"alternatives\": [";
   for (size_t i = 0; i < r.alternatives.size(); ++i) {
     const planner::PlanResult::Alternative& a = r.alternatives[i];

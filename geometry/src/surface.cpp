@@ -59,7 +59,10 @@ double TriangleDistance2(const TriangleMesh& mesh, int t, const Eigen::Vector3d&
 
 }  // namespace
 
-Surface::Surface(const TriangleMesh& mesh) : mesh_(mesh) {
+Surface::Surface(const TriangleMesh& mesh, double patch_radius) : mesh_(mesh), patch_radius_(patch_radius) {
+  if (!(patch_radius >= 0) || !std::isfinite(patch_radius)) {
+    throw Error("surface: contact patch radius " + std::to_string(patch_radius) + " must be finite and >= 0");
+  }
   const MeshProperties p = Analyze(mesh_);
   if (!p.oriented) {
     throw Error(std::string("surface: the mesh is ") +
@@ -91,40 +94,113 @@ Surface::Surface(const TriangleMesh& mesh) : mesh_(mesh) {
     }
   }
   vertex_normals_.colwise().normalize();
-  // Sharp edges: an edge's two triangles (the mesh is closed: every edge has two) with normals
-  // more than kSharpEdgeAngle apart.
-  {
-    std::map<std::pair<int, int>, int> first;
-    const double cos_sharp = std::cos(kSharpEdgeAngle);
-    for (int i = 0; i < nt; ++i) {
-      for (int k = 0; k < 3; ++k) {
-        const int a = mesh_.triangles[i][k], b = mesh_.triangles[i][(k + 1) % 3];
-        const std::pair<int, int> e(std::min(a, b), std::max(a, b));
-        const auto it = first.find(e);
-        if (it == first.end()) {
-          first.emplace(e, i);
-        } else if (face_normals_.col(it->second).dot(face_normals_.col(i)) < cos_sharp) {
-          sharp_edges_.push_back(e);
-        }
+  order_.resize(nt);
+  for (int i = 0; i < nt; ++i) order_[i] = i;
+  if (nt > 0) Build(0, nt);
+  FindSharpEdges();
+}
+
+template <typename Visit>
+void Surface::CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const {
+  if (nodes_.empty() || !(radius > 0)) return;
+  const double r2 = radius * radius;
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];  // a node's box holds its triangles, so their centroids
+    if ((p - p.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() > r2) continue;
+    if (n.count == 0) {
+      stack[top++] = n.first;
+      stack[top++] = n.second;
+      continue;
+    }
+    for (int i = n.first; i < n.first + n.count; ++i) {
+      const Eigen::Vector3i& t = mesh_.triangles[order_[i]];
+      const Eigen::Vector3d c = (mesh_.vertices.col(t[0]) + mesh_.vertices.col(t[1]) + mesh_.vertices.col(t[2])) / 3.0;
+      if ((c - p).squaredNorm() <= r2) visit(order_[i]);
+    }
+  }
+}
+
+double Surface::TriangleArea(int t) const { return cumulative_[t] - (t > 0 ? cumulative_[t - 1] : 0.0); }
+
+Eigen::Vector3d Surface::PatchNormal(const Eigen::Vector3d& p, int t, double radius) const {
+  Eigen::Vector3d sum = TriangleArea(t) * face_normals_.col(t);
+  CentroidsWithin(p, radius, [&](int i) {
+    if (i != t) sum += TriangleArea(i) * face_normals_.col(i);
+  });
+  const double norm = sum.norm();
+  return norm > 0 ? Eigen::Vector3d(sum / norm) : Eigen::Vector3d(face_normals_.col(t));
+}
+
+// An edge is sharp when its two triangles meet at more than kSharpEdgeAngle and so do the mean
+// normals of the two sides of it over the contact patch (the constructor's comment). A side is
+// told by the centroid's offset from the edge's midpoint along d1 - d2, where d_i is the
+// direction from the edge into triangle i within its plane: on a flat or a folded surface alike
+// that separates the triangles beyond one side of the edge from those beyond the other.
+void Surface::FindSharpEdges() {
+  const int nt = static_cast<int>(mesh_.triangles.size());
+  std::map<std::pair<int, int>, int> first;
+  const double cos_sharp = std::cos(kSharpEdgeAngle);
+  for (int i = 0; i < nt; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh_.triangles[i][k], b = mesh_.triangles[i][(k + 1) % 3];
+      const std::pair<int, int> e(std::min(a, b), std::max(a, b));
+      const auto it = first.find(e);
+      if (it == first.end()) {
+        first.emplace(e, i);
+      } else if (face_normals_.col(it->second).dot(face_normals_.col(i)) < cos_sharp &&
+                 SidesMeetSharply(e, it->second, i, cos_sharp)) {
+        sharp_edges_.push_back(e);
       }
     }
-    const Eigen::Vector3d lo = mesh_.vertices.rowwise().minCoeff(), hi = mesh_.vertices.rowwise().maxCoeff();
-    cell_ = std::max(2e-3, (hi - lo).norm() / 64.0);
-    for (size_t e = 0; e < sharp_edges_.size(); ++e) {
-      const Eigen::Vector3d a = mesh_.vertices.col(sharp_edges_[e].first), b = mesh_.vertices.col(sharp_edges_[e].second);
-      const Eigen::Vector3d l = a.cwiseMin(b) / cell_, h = a.cwiseMax(b) / cell_;
-      for (long long i = static_cast<long long>(std::floor(l.x())); i <= static_cast<long long>(std::floor(h.x())); ++i) {
-        for (long long j = static_cast<long long>(std::floor(l.y())); j <= static_cast<long long>(std::floor(h.y())); ++j) {
-          for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z())); ++k) {
-            edge_grid_[CellKey(i, j, k)].push_back(static_cast<int>(e));
-          }
+  }
+  const Eigen::Vector3d lo = mesh_.vertices.rowwise().minCoeff(), hi = mesh_.vertices.rowwise().maxCoeff();
+  cell_ = std::max(2e-3, (hi - lo).norm() / 64.0);
+  for (size_t e = 0; e < sharp_edges_.size(); ++e) {
+    const Eigen::Vector3d a = mesh_.vertices.col(sharp_edges_[e].first), b = mesh_.vertices.col(sharp_edges_[e].second);
+    const Eigen::Vector3d l = a.cwiseMin(b) / cell_, h = a.cwiseMax(b) / cell_;
+    for (long long i = static_cast<long long>(std::floor(l.x())); i <= static_cast<long long>(std::floor(h.x())); ++i) {
+      for (long long j = static_cast<long long>(std::floor(l.y())); j <= static_cast<long long>(std::floor(h.y())); ++j) {
+        for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z())); ++k) {
+          edge_grid_[CellKey(i, j, k)].push_back(static_cast<int>(e));
         }
       }
     }
   }
-  order_.resize(nt);
-  for (int i = 0; i < nt; ++i) order_[i] = i;
-  if (nt > 0) Build(0, nt);
+}
+
+bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, double cos_sharp) const {
+  if (!(patch_radius_ > 0)) return true;
+  const Eigen::Vector3d a = mesh_.vertices.col(e.first), b = mesh_.vertices.col(e.second);
+  const Eigen::Vector3d m = 0.5 * (a + b), u = (b - a).normalized();
+  auto into = [&](int t) {  // from the edge into triangle t, in its plane
+    const Eigen::Vector3i& tri = mesh_.triangles[t];
+    Eigen::Vector3d c = (mesh_.vertices.col(tri[0]) + mesh_.vertices.col(tri[1]) + mesh_.vertices.col(tri[2])) / 3.0 - m;
+    c -= c.dot(u) * u;
+    return c.normalized();
+  };
+  const Eigen::Vector3d side = into(t1) - into(t2);
+  if (side.norm() < 1.0) return true;  // a fold whose normals turn by over 120 degrees: sharp at any scale
+  Eigen::Vector3d n1 = TriangleArea(t1) * face_normals_.col(t1), n2 = TriangleArea(t2) * face_normals_.col(t2);
+  CentroidsWithin(m, patch_radius_, [&](int i) {
+    if (i == t1 || i == t2) return;
+    const Eigen::Vector3i& tri = mesh_.triangles[i];
+    const Eigen::Vector3d c = (mesh_.vertices.col(tri[0]) + mesh_.vertices.col(tri[1]) + mesh_.vertices.col(tri[2])) / 3.0;
+    const double s = (c - m).dot(side);
+    if (s > 0) n1 += TriangleArea(i) * face_normals_.col(i);
+    if (s < 0) n2 += TriangleArea(i) * face_normals_.col(i);
+  });
+  return n1.normalized().dot(n2.normalized()) < cos_sharp;
+}
+
+double Surface::AreaNearSharpEdges(double margin, int n, unsigned long long seed) const {
+  if (n <= 0 || sharp_edges_.empty() || !(margin > 0)) return 0.0;
+  std::mt19937_64 rng(seed);
+  int near = 0;
+  for (const SurfacePoint& sp : Sample(n, rng)) near += std::isfinite(SharpEdgeDistance(sp.position, margin)) ? 1 : 0;
+  return static_cast<double>(near) / n;
 }
 
 // Median split along the widest axis of the triangle centroids, leaves of up to 8 triangles.

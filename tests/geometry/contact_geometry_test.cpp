@@ -3,9 +3,12 @@
 // convex decomposition covering the solid.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <random>
 
+#include "tvmmp/error.h"
 #include "tvmmp/geometry/convex_decomposition.h"
 #include "tvmmp/geometry/mesh.h"
 #include "tvmmp/geometry/surface.h"
@@ -96,6 +99,97 @@ TEST(SharpEdges, TheBoxHasItsTwelveAndTheBallNone) {
   EXPECT_TRUE(std::isinf(box.SharpEdgeDistance(Eigen::Vector3d(0.0, 0.0, 0.02), 0.01)));
   const Surface ball(LoadMesh(kMeshes + "ball.obj"));
   EXPECT_TRUE(ball.sharp_edges().empty());
+}
+
+// A cube of side `side` centred at the origin, each face an n x n grid of squares split into
+// triangles, outward; the vertices inside a face (not on the cube's edges) moved along the face
+// normal by a uniform +-noise, as a scan's are: creases between neighbouring facets, straight
+// real edges.
+TriangleMesh NoisyCube(double side, int n, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::map<std::array<int, 3>, int> index;
+  TriangleMesh m;
+  std::vector<Eigen::Vector3d> v;
+  auto vertex = [&](std::array<int, 3> ijk) {
+    const auto it = index.find(ijk);
+    if (it != index.end()) return it->second;
+    Eigen::Vector3d p;
+    int on_boundary = 0;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = side * (static_cast<double>(ijk[k]) / n - 0.5);
+      on_boundary += ijk[k] == 0 || ijk[k] == n;
+    }
+    if (on_boundary == 1) {  // inside a face: noise along its normal
+      for (int k = 0; k < 3; ++k) {
+        if (ijk[k] == 0 || ijk[k] == n) p[k] += noise * u(rng);
+      }
+    }
+    v.push_back(p);
+    return index[ijk] = static_cast<int>(v.size()) - 1;
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int end = 0; end <= 1; ++end) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          std::array<int, 3> c[4];
+          const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
+          for (int k = 0; k < 4; ++k) {
+            c[k][axis] = end * n;
+            c[k][a] = i + di[k];
+            c[k][b] = j + dj[k];
+          }
+          int q[4];
+          for (int k = 0; k < 4; ++k) q[k] = vertex(c[k]);
+          // (a, b, axis) is right-handed: counter-clockwise in (a, b) faces +axis.
+          if (end == 1) {
+            m.triangles.emplace_back(q[0], q[1], q[2]);
+            m.triangles.emplace_back(q[0], q[2], q[3]);
+          } else {
+            m.triangles.emplace_back(q[0], q[2], q[1]);
+            m.triangles.emplace_back(q[0], q[3], q[2]);
+          }
+        }
+      }
+    }
+  }
+  m.vertices.resize(3, static_cast<int>(v.size()));
+  for (size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<int>(i)) = v[i];
+  return m;
+}
+
+// Sharp edges at the fingertip's scale: on a scan-like cube of 1 mm facets whose creases reach
+// past 20 degrees, the rule of the edge's two triangles alone flags creases all over the faces;
+// judged over the 3 mm contact patch, only the cube's real edges (and creases within a patch of
+// them) stay sharp, and every point of a real edge is on or next to a sharp edge.
+TEST(SharpEdges, ANoisyScanKeepsItsFacesAndItsRealEdges) {
+  const double side = 0.04, margin = 0.004;
+  const TriangleMesh cube = NoisyCube(side, 40, 0.00025, 7);
+  const Surface facets(cube, 0.0), patch(cube);
+  // The band within the margin of the 12 real edges: 1 - ((side - 2 margin) / side)^2 = 0.36.
+  const double band = 1.0 - std::pow((side - 2 * margin) / side, 2);
+  EXPECT_GT(facets.AreaNearSharpEdges(margin), 0.8) << "facet rule";  // the creases are everywhere
+  RecordProperty("facet_rule", std::to_string(facets.AreaNearSharpEdges(margin)));
+  RecordProperty("patch_rule", std::to_string(patch.AreaNearSharpEdges(margin)));
+  const double kept = patch.AreaNearSharpEdges(margin);
+  EXPECT_GT(kept, band - 0.02);
+  // Creases up to a patch from a real edge may join it (their patches straddle it): at most the
+  // band of margin + patch radius.
+  EXPECT_LT(kept, 1.0 - std::pow((side - 2 * (margin + kContactPatchRadius)) / side, 2));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int i = 0; i < 200; ++i) {  // points on the 4 vertical edges and the 4 top ones
+    const double t = side * u(rng);
+    const double sx = i % 2 ? 0.5 : -0.5, sy = (i / 2) % 2 ? 0.5 : -0.5;
+    const Eigen::Vector3d p = i % 8 < 4 ? Eigen::Vector3d(sx * side, sy * side, t) : Eigen::Vector3d(t, sy * side, 0.5 * side);
+    EXPECT_LT(patch.SharpEdgeDistance(p, 0.01), 1.5e-3) << p.transpose();
+  }
+  // The patch normal on a face is the face's within the noise's averaging.
+  const SphereContact sc = patch.Touch(Eigen::Vector3d(0.003, -0.004, 0.5 * side + 0.006), 0.005);
+  EXPECT_GT(patch.PatchNormal(sc.point, sc.triangle, kContactPatchRadius).dot(Eigen::Vector3d::UnitZ()), std::cos(0.05));
+  EXPECT_THROW(Surface(cube, -1.0), Error);
+  EXPECT_THROW(Surface(cube, std::nan("")), Error);
 }
 
 TEST(Surface, RaysWithinAndWinding) {

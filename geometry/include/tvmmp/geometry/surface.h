@@ -39,17 +39,32 @@ struct SphereContact {
   bool on_face = true;
 };
 
-/// Edges whose two faces meet at more than this angle between their normals are sharp: a
-/// touching sphere's normal turns by that much as it rolls over them. 20 degrees: the side
+/// Edges whose two sides meet at more than this angle between their normals are sharp: a
+/// touching fingertip's normal turns by that much as it rolls over them. 20 degrees: the side
 /// edges of a 64-sided cylinder (5.6) and of a finely tessellated sphere are not sharp, a box's
 /// edges (90) and a rim are.
 constexpr double kSharpEdgeAngle = 20.0 * 3.14159265358979323846 / 180.0;
+
+/// The radius of a fingertip's contact patch [m] at which edges are judged: a soft tip of radius
+/// 6-15 mm pressed 0.5 mm (the planner's penetration band) into a surface covers a disc of radius
+/// sqrt(2 r d) = 2.4-3.9 mm. A crease between two 1 mm facets of a scan is not felt at that
+/// scale; a box's edge or a can's rim is.
+constexpr double kContactPatchRadius = 0.003;
 
 class Surface {
  public:
   /// `mesh` must be closed and consistently oriented (Analyze()); an inward-oriented mesh is
   /// turned outward. Throws tvmmp::Error otherwise.
-  explicit Surface(const TriangleMesh& mesh);
+  ///
+  /// Sharp edges are judged at the scale of a contact patch of radius `patch_radius` [m]: an
+  /// edge whose two triangles meet at more than kSharpEdgeAngle is sharp when the area-weighted
+  /// mean normals of the surface on its two sides, over the triangles whose centroids lie within
+  /// `patch_radius` of the edge's midpoint (the edge's own two triangles always count), also
+  /// meet at more than kSharpEdgeAngle. On a mesh whose triangles are larger than the patch this
+  /// is the plain dihedral angle; on a scan, the noise of single facets averages out while a
+  /// real edge, whose two sides keep their directions across the patch, stays sharp. 0 judges
+  /// every edge by its two triangles alone.
+  explicit Surface(const TriangleMesh& mesh, double patch_radius = kContactPatchRadius);
 
   /// The physical contact of a sphere of `radius` centred at `centre`.
   SphereContact Touch(const Eigen::Vector3d& centre, double radius) const;
@@ -67,6 +82,16 @@ class Surface {
   bool Inside(const Eigen::Vector3d& p) const { return Winding(p) >= 1; }
   /// The sharp edges, as pairs of vertex indices.
   const std::vector<std::pair<int, int>>& sharp_edges() const { return sharp_edges_; }
+  /// The patch radius sharp edges were judged at [m].
+  double patch_radius() const { return patch_radius_; }
+  /// The area-weighted mean outward normal of the triangles whose centroids lie within `radius`
+  /// of `p`, and of triangle `t` (which always counts): the normal a contact patch of that
+  /// radius around a point of triangle t feels (unit).
+  Eigen::Vector3d PatchNormal(const Eigen::Vector3d& p, int t, double radius) const;
+  /// The fraction of the surface's area within `margin` of a sharp edge, estimated from `n`
+  /// area-weighted samples of a generator seeded with `seed` (what the sharp-edge margin leaves
+  /// out of reach).
+  double AreaNearSharpEdges(double margin, int n = 20000, unsigned long long seed = 1) const;
 
   /// `n` points, area-weighted, reproducible for a given generator state.
   std::vector<SurfacePoint> Sample(int n, std::mt19937_64& rng) const;
@@ -99,7 +124,14 @@ class Surface {
   int Build(int begin, int end);
   // Sharp edges, and a uniform grid of cells (side cell_) listing the edges crossing each.
   std::vector<std::pair<int, int>> sharp_edges_;
+  double patch_radius_ = kContactPatchRadius;
   double cell_ = 1.0;
+  void FindSharpEdges();
+  bool SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, double cos_sharp) const;
+  double TriangleArea(int t) const;
+  // Calls visit(t) for every triangle whose centroid is within `radius` of p.
+  template <typename Visit>
+  void CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const;
   std::unordered_map<long long, std::vector<int>> edge_grid_;
   long long CellKey(long long i, long long j, long long k) const;
   int Crossings(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
