@@ -140,7 +140,8 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   } else {
     o << "null";
   }
-  o << ", \"tvmmp\": " << (r.ok() ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok() ? JsonNumber(r.min_tvmmp) : "null");
+  o << ", \"tvmmp\": " << (r.ok() ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok() ? JsonNumber(r.min_tvmmp) : "null")
+    << ", \"ranked_by\": " << (r.ok() ? JsonString(r.ranked_by) : "null");
   o << ", \"profile\": [";
   for (size_t i = 0; i < r.profile.size(); ++i) {
     o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s) << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";

@@ -16,8 +16,14 @@ check "ball lift: the documented fields" python3 -c "
 import json; d = json.load(open('$tmp/r.json'))
 for k in ['status', 'seed', 'hand', 'object', 'task', 'tvmmp', 'min_tvmmp', 'profile', 'joint_angles', 'contacts',
           'approach_path', 'candidates', 'refinement', 'timings', 'trajectory', 'friction', 'friction_safety', 'friction_margin',
-          'task_file', 'hand_file', 'object_file', 'object_scale']:
+          'task_file', 'hand_file', 'object_file', 'object_scale', 'ranked_by', 'fingertips']:
     assert k in d, k
+import os
+assert d['ranked_by'] == 'min_tvmmp' and d['min_tvmmp'] > 0, d['ranked_by']
+# The files as absolute paths (the result reads from any folder), the fingertip spheres used.
+assert all(os.path.isabs(d[k]) and os.path.isfile(d[k]) for k in ['hand_file', 'object_file', 'task_file']), d['hand_file']
+assert [t['finger'] for t in d['fingertips']] == ['f1', 'f2', 'f3', 'f4'] and all(t['radius'] == 0.005 for t in d['fingertips'])
+assert d['fingertips'][0]['link'] == 'f1_link3' and d['fingertips'][0]['centre'] == [0.1, 0, 0]
 # The trajectory the planner followed: every waypoint's object and wrist pose, joints, TVMMP.
 t = d['trajectory']
 assert len(t) == 11 and [w['s'] for w in t] == [p['s'] for p in d['profile']]

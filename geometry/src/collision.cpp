@@ -300,28 +300,41 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
   // FCL's signed distance is 0 (or -1) for a mesh in collision (fcl issues #221, #491): the
   // penetration depth then comes from the contacts of a collision query, the deepest one.
   // (It returns a denormal, not 0, in some cases: anything below 1 nm is treated as touching.)
-  if (p.distance < 1e-9) {
-    w.collision_result.clear();
-    fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
-    if (w.collision_result.isCollision()) {
-      double depth = 0.0;
-      for (size_t i = 0; i < w.collision_result.numContacts(); ++i) {
-        // Sign conventions differ between FCL's narrow phases (sphere-triangle reports
-        // negative depths): the magnitude is the depth.
-        const fcl::Contactd& c = w.collision_result.getContact(i);
-        if (std::abs(c.penetration_depth) > depth) {
-          depth = std::abs(c.penetration_depth);
-          p.point_a = c.pos;
-          p.point_b = c.pos;
-        }
-      }
-      p.distance = -depth;
-    } else {
-      p.distance = std::max(p.distance, 0.0);
-    }
-  }
+  if (p.distance < 1e-9 && !Deepest(a, b, &p)) p.distance = std::max(p.distance, 0.0);
   p.state = Classify(p.distance, band);
   return p;
+}
+
+bool CollisionWorld::Deepest(int a, int b, Proximity* p) {
+  Impl& w = *impl_;
+  w.collision_result.clear();
+  fcl::collide(&w.Get(a), &w.Get(b), w.collision_request, w.collision_result);
+  if (!w.collision_result.isCollision()) return false;
+  double depth = 0.0;
+  for (size_t i = 0; i < w.collision_result.numContacts(); ++i) {
+    // Sign conventions differ between FCL's narrow phases (sphere-triangle reports negative
+    // depths): the magnitude is the depth.
+    const fcl::Contactd& c = w.collision_result.getContact(i);
+    if (std::abs(c.penetration_depth) > depth) {
+      depth = std::abs(c.penetration_depth);
+      p->point_a = c.pos;
+      p->point_b = c.pos;
+    }
+  }
+  p->distance = -depth;
+  return true;
+}
+
+double CollisionWorld::OverlapDistance(int a, int b) {
+  Impl& w = *impl_;
+  w.Get(a);
+  w.Get(b);
+  Eigen::Vector3d a0, a1, b0, b1;
+  double ra, rb;
+  const bool exact = !std::isnan(w.table[a]) || !std::isnan(w.table[b]) || (w.Round(a, &a0, &a1, &ra) && w.Round(b, &b0, &b1, &rb));
+  if (exact) return Query(a, b).distance;  // the table and round pairs: exact, no FCL query
+  Proximity p;
+  return Deepest(a, b, &p) ? p.distance : 0.0;
 }
 
 }  // namespace tvmmp::geometry

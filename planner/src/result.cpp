@@ -22,15 +22,8 @@ void FillGrasp(Evaluator& w, const Followed& g, PlanResult* r) {
   r->system = w.System(grasp.q, grasp.base, p.start, grasp.contacts, true);
   MeasureWorkspace ws;
   r->tvmmp = ws.Evaluate(r->system).tvmmp;
-  // The friction it needs: the most any waypoint needs.
-  r->required_friction = 0.0;
-  for (size_t k = 0; k < profile.size(); ++k) {
-    const ProfilePoint& wp = profile[k];
-    const double need = RequiredFriction(w.System(wp.q, wp.base, wp.object_pose, grasp.contacts, k == 0), 100.0 * p.mu_true,
-                                         1e-4 * p.mu_true, &ws);
-    r->required_friction = std::isnan(need) ? need : std::max(r->required_friction, need);
-    if (std::isnan(need)) break;
-  }
+  r->required_friction = RequiredFrictionAlong(w, grasp, profile, &ws);
+  r->ranked_by = SortKey(r->min_tvmmp) > 0 ? "min_tvmmp" : "required_friction";
   r->contacts.clear();
   for (const Contact& c : r->system.contacts) {
     PlannedContact pc;
@@ -42,6 +35,20 @@ void FillGrasp(Evaluator& w, const Followed& g, PlanResult* r) {
     pc.environment = c.environment;
     r->contacts.push_back(pc);
   }
+}
+
+double RequiredFrictionAlong(const Evaluator& w, const Candidate& grasp, const std::vector<ProfilePoint>& profile,
+                             MeasureWorkspace* ws) {
+  const GraspProblem& p = w.problem();
+  double most = 0.0;
+  for (size_t k = 0; k < profile.size(); ++k) {
+    const ProfilePoint& wp = profile[k];
+    const double need = RequiredFriction(w.System(wp.q, wp.base, wp.object_pose, grasp.contacts, k == 0), 100.0 * p.mu_true,
+                                         1e-4 * p.mu_true, ws);
+    if (std::isnan(need)) return need;
+    most = std::max(most, need);
+  }
+  return most;
 }
 
 PlanResult StartResult(const GraspProblem& p) {

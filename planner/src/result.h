@@ -14,6 +14,10 @@ namespace tvmmp::planner {
 PlanResult StartResult(const GraspProblem& p);
 // status kOk and the grasp's fields at the start pose.
 void FillGrasp(Evaluator& ev, const Followed& grasp, PlanResult* r);
+// The smallest mu with which `grasp` holds every REFS vertex within the torque limits at every
+// waypoint of `profile` (the most any waypoint needs; NaN: none up to 100 x the object's).
+double RequiredFrictionAlong(const Evaluator& ev, const Candidate& grasp, const std::vector<ProfilePoint>& profile,
+                             MeasureWorkspace* ws);
 // The first rejection along the trajectory of the best grasps, for the no-grasp reason.
 struct SelectionFailure {
   int profiled = 0, followed = 0;

@@ -42,6 +42,7 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
       } else {
         b.cover.push_back({Eigen::Vector3d::Zero(), b.bound});
       }
+      if (c.shape.type == geometry::LinkShape::Type::kMesh) b.vertices = c.shape.mesh.vertices;
       bodies_.push_back(b);
       const geometry::LinkShape& sh = c.shape;
       if (b.tip && (sh.type == geometry::LinkShape::Type::kCapsule || sh.type == geometry::LinkShape::Type::kCylinder)) {
@@ -126,26 +127,58 @@ double Scene::ObjectDistance(int link) {
   return d;
 }
 
-Verdict Scene::CheckFinger(int finger, bool touching, std::string* detail) {
+Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detail) {
   const double tol = band_.penetration_tol;
-  for (const Body& b : bodies_) {
-    if (b.finger != finger) continue;
+  depth->assign(bodies_.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const Body& b = bodies_[i];
+    if (f >= 0 && b.finger != f) continue;
     const std::string& name = hand_.links[b.link].name;
     if (world_.Query(b.id, table_, band_).distance < -tol) {
       if (detail) *detail = "link '" + name + "' goes through the table";
       return Rejection::kTablePenetration;
     }
-    if (world_.Collide(b.id, object_id_) && world_.Query(b.id, object_id_, band_).distance < -tol) {
+    if (!world_.Collide(b.id, object_id_)) continue;
+    (*depth)[i] = world_.OverlapDistance(b.id, object_id_);
+    if ((*depth)[i] < -tol) {
       if (detail) *detail = "link '" + name + "' penetrates the object";
       return Rejection::kObjectPenetration;
     }
   }
-  if (touching) {
-    const double d = ObjectDistance(hand_.fingers[finger].tip_link);
-    if (d > band_.gap_tol || d < -tol) {
-      if (detail) *detail = "finger '" + hand_.fingers[finger].name + "' tip is " + std::to_string(d) + " m from the object";
-      return Rejection::kContactOutOfBand;
+  return std::nullopt;
+}
+
+Verdict Scene::TipInBand(int f, const std::vector<double>& depth, std::string* detail) {
+  const int tip = hand_.fingers[f].tip_link;
+  const Eigen::Isometry3d to_object = object_pose_.inverse();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const Body& b = bodies_[i];
+    if (b.link != tip) continue;
+    if (!std::isnan(depth[i])) return std::nullopt;  // overlapping, not beyond the tolerance
+    // Not overlapping: the distance is >= 0, and at most any vertex's distance to the surface.
+    if (b.vertices.cols() > 0) {
+      const Eigen::Isometry3d shape = to_object * link_pose_[b.link] * b.origin;
+      const Eigen::Vector3d c = shape.translation();
+      if ((c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() - b.bound >= band_.gap_tol) continue;
+      for (Eigen::Index k = 0; k < b.vertices.cols(); ++k) {
+        const Eigen::Vector3d v = shape * b.vertices.col(k);
+        if ((v - v.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() < band_.gap_tol && object_.surface->Within(v, band_.gap_tol)) {
+          return std::nullopt;
+        }
+      }
     }
+    nearest = std::min(nearest, world_.Query(b.id, object_id_, band_).distance);
+    if (nearest <= band_.gap_tol) return std::nullopt;
+  }
+  if (detail) *detail = "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(nearest) + " m from the object";
+  return Rejection::kContactOutOfBand;
+}
+
+Verdict Scene::CheckFinger(int finger, bool touching, std::string* detail) {
+  if (const Verdict why = Penetration(finger, &depth_, detail)) return why;
+  if (touching) {
+    if (const Verdict why = TipInBand(finger, depth_, detail)) return why;
     for (const Body& b : bodies_) {
       if (b.finger != finger || b.tip) continue;
       const Verdict why = Clearance(b, detail);
@@ -157,28 +190,13 @@ Verdict Scene::CheckFinger(int finger, bool touching, std::string* detail) {
 }
 
 Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
-  auto fail = [&](Rejection reason, const std::string& what) -> Verdict {
-    if (detail) *detail = what;
-    return reason;
-  };
-  const double tol = band_.penetration_tol;
-  for (const Body& b : bodies_) {
-    const std::string& name = hand_.links[b.link].name;
-    if (world_.Query(b.id, table_, band_).distance < -tol) return fail(Rejection::kTablePenetration, "link '" + name + "' goes through the table");
-    if (!world_.Collide(b.id, object_id_)) continue;
-    const double d = world_.Query(b.id, object_id_, band_).distance;
-    if (d < -tol) return fail(Rejection::kObjectPenetration, "link '" + name + "' penetrates the object");
-  }
+  if (const Verdict why = Penetration(-1, &depth_, detail)) return why;
   // Every touching fingertip within the band (its closest body to the object).
   bool grasp = false;
   for (size_t f = 0; f < hand_.fingers.size(); ++f) {
     if (f >= touching.size() || !touching[f]) continue;
     grasp = true;
-    const int tip = hand_.fingers[f].tip_link;
-    const double d = ObjectDistance(tip);
-    if (d > band_.gap_tol || d < -tol) {
-      return fail(Rejection::kContactOutOfBand, "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(d) + " m from the object");
-    }
+    if (const Verdict why = TipInBand(static_cast<int>(f), depth_, detail)) return why;
   }
   const Verdict pairs = FingerPairs(-1, detail);
   if (pairs || !grasp) return pairs;

@@ -56,6 +56,9 @@ class Scene {
     // Spheres (centre in the shape's frame, radius) that together contain the shape: where none
     // comes near the object, the body keeps its clearance without an FCL distance query.
     std::vector<std::pair<Eigen::Vector3d, double>> cover;
+    // A mesh's vertices (shape frame): one of them within the gap of the surface proves a body
+    // that does not overlap the object is in the contact band, without an FCL distance query.
+    Eigen::Matrix3Xd vertices;
   };
   // Points on the axis of a capsule or cylinder tip link behind its rounded end (link frame),
   // with the shape's radius.
@@ -84,6 +87,15 @@ class Scene {
   // Bodies of different fingers that penetrate beyond the tolerance; only pairs with a body of
   // `finger` when finger >= 0.
   Verdict FingerPairs(int finger, std::string* detail);
+  // Penetration of finger f's bodies (every finger's when f < 0) into the table and the object
+  // beyond the tolerance; depth[i] gets body i's signed distance where it overlaps the object
+  // (NaN where it does not: its distance is then >= 0).
+  Verdict Penetration(int f, std::vector<double>* depth, std::string* detail);
+  // Whether finger f's tip link is in the contact band, after Penetration: some body of it
+  // overlapping the object (within the tolerance, or Penetration had failed) or, not
+  // overlapping, closer than the band's gap.
+  Verdict TipInBand(int f, const std::vector<double>& depth, std::string* detail);
+  std::vector<double> depth_;  // Penetration's, reused
 };
 
 }  // namespace tvmmp::planner

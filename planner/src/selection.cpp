@@ -1,7 +1,9 @@
 #include "selection.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <cstdlib>
 #include <memory>
 #include <set>
@@ -9,6 +11,7 @@
 
 #include "evaluator.h"
 #include "parallel.h"
+#include "result.h"
 
 namespace tvmmp::planner {
 
@@ -22,6 +25,10 @@ struct Batch {
   std::vector<Verdict> why;
   std::vector<std::string> detail;
   std::vector<char> skipped;
+  // The friction each followed grasp needs (RequiredFrictionAlong), only where no grasp of the
+  // batch has a minimum TVMMP above 0: the second objective then. NaN: not computed, or none
+  // holds.
+  std::vector<double> need;
   int num_skipped() const { return static_cast<int>(std::count(skipped.begin(), skipped.end(), 1)); }
 };
 Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads, const RunClock& clock) {
@@ -40,7 +47,29 @@ Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked,
         }
         b.why[k] = ev->Profile(*ranked[from + k], &b.profiles[k], &b.detail[k]);
       });
+  b.need.assign(n, std::numeric_limits<double>::quiet_NaN());
+  bool moves = false;  // some followed grasp can move the object along the RVDS
+  for (int k = 0; k < n; ++k) moves = moves || (!b.skipped[k] && !b.why[k] && SortKey(MinOf(b.profiles[k])) > 0);
+  if (moves) return b;
+  ParallelFor(
+      threads, n, [&]() { return std::make_unique<Evaluator>(p); },
+      [&](std::unique_ptr<Evaluator>& ev, int k) {
+        if (b.skipped[k] || b.why[k] || clock.OutOfTime()) return;
+        MeasureWorkspace ws;
+        b.need[k] = RequiredFrictionAlong(*ev, *ranked[from + k], b.profiles[k], &ws);
+      });
   return b;
+}
+
+// Ranks followed grasps: the larger minimum TVMMP first; among grasps whose minimum is 0, the
+// smaller required friction first (those with none computed or none holding last).
+bool Better(const Batch& b, int x, int y) {
+  const double kx = SortKey(MinOf(b.profiles[x])), ky = SortKey(MinOf(b.profiles[y]));
+  if (kx != ky) return kx > ky;
+  if (kx > 0) return false;
+  const double nx = b.need[x], ny = b.need[y];
+  if (std::isnan(ny)) return !std::isnan(nx);
+  return !std::isnan(nx) && nx < ny;
 }
 
 // The followed grasps of a batch, best minimum TVMMP first (ties keep the TVMMP order).
@@ -54,7 +83,7 @@ std::vector<int> Order(const Batch& b, PlanResult* r) {
       ++r->rejected[*b.why[k]];
     }
   }
-  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return SortKey(MinOf(b.profiles[x])) > SortKey(MinOf(b.profiles[y])); });
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return Better(b, x, y); });
   return order;
 }
 

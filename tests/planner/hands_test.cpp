@@ -34,6 +34,18 @@ TEST_P(ShippedHand, LiftsTheObjectAndItsInstanceReEvaluates) {
   const PlanResult r = PlanGrasp(hand, object, lift, o);
   ASSERT_TRUE(r.ok()) << c.hand << " " << c.object << ": " << r.reason;
   ASSERT_EQ(r.q.size(), hand.num_dofs());
+  // What ranked it: the minimum TVMMP, or where no grasp can move the object along the RVDS (the
+  // Barrett hand's fingers on a lift: its arm lifts), the friction the grasp needs.
+  if (r.min_tvmmp > 0) {
+    EXPECT_EQ(r.ranked_by, "min_tvmmp");
+  } else {
+    EXPECT_EQ(r.ranked_by, "required_friction");
+    EXPECT_GT(r.required_friction, 0.0);
+    EXPECT_LE(r.required_friction, r.friction / r.friction_safety);  // planned to hold with mu / k
+  }
+  if (c.hand == "barrett_bh8.yaml") {
+    EXPECT_EQ(r.ranked_by, "required_friction");
+  }
   test::TempDir dir;
   const std::string path = dir.File("grasp.yaml");
   SaveInstance(r.system, path);

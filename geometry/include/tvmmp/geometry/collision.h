@@ -69,12 +69,20 @@ class CollisionWorld {
   /// Signed distance between two bodies with witness points, classified against `band`.
   Proximity Query(int a, int b, const ContactBand& band = {});
   bool Collide(int a, int b);
+  /// The signed distance of two bodies that Collide() found overlapping, as Query() gives it
+  /// for an overlap (minus the deepest contact's depth of a collision query), without Query's
+  /// distance query first (FCL's distance of overlapping meshes is 0: it only says they
+  /// overlap, which Collide() said). 0 when the collision query finds no contact.
+  double OverlapDistance(int a, int b);
 
   int size() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  // The deepest contact of a collision query into *p (distance minus its depth); false when the
+  // query finds none.
+  bool Deepest(int a, int b, Proximity* p);
 };
 
 }  // namespace tvmmp::geometry

@@ -187,6 +187,12 @@ struct PlanResult {
   /// The smallest mu at which the grasp still holds every REFS vertex within the torque limits,
   /// over every waypoint of the trajectory (NaN: no mu up to 100 x friction holds it).
   double required_friction = 0.0;
+  /// What ranked the returned grasp among the others: "min_tvmmp" (the minimum TVMMP along the
+  /// trajectory, larger first), or "required_friction" when that minimum is 0 for every grasp
+  /// followed in its batch (the fingers cannot move the object along the RVDS at all, as the
+  /// Barrett hand's on a lift): then grasps are ranked by the friction they need to hold every
+  /// REFS vertex within the torque limits at every waypoint, smaller first.
+  std::string ranked_by;
   double table_height = 0.0;
   int sampled = 0, scored = 0;
   std::map<Rejection, int> rejected;  ///< by reason (ToString gives the keys)
