@@ -2,7 +2,10 @@
 // options: 1500 candidates, all cores, 60 refinement evaluations), end to end without the file
 // loading: time to the first valid grasp, candidates sampled per second, and the phases.
 //   plan_grasp_benchmark [--benchmark_repetitions=3]
-// A second case does the same for the Allegro hand lifting the box (free wrist).
+// A second case does the same for the Allegro hand lifting the box (free wrist), and three more
+// for real hands on YCB scans (16k triangles; the Allegro hand's tips are 1398-triangle meshes,
+// the Shadow hand's links all meshes): the apple with the Allegro hand, the sugar box with the
+// Shadow hand (bare URDF) and the soup can with the Barrett hand.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -17,7 +20,7 @@ using namespace tvmmp;
 const std::string kData = TVMMP_SOURCE_DIR;
 
 void Plan(benchmark::State& state, const std::string& hand_name, const std::string& object_name) {
-  const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/" + hand_name + ".yaml");
+  const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/" + hand_name);
   const planner::ObjectModel object =
       planner::LoadObject(kData + "/configs/objects/" + object_name + ".yaml", kData + "/configs/objects");
   const planner::Task task = planner::LoadTask(kData + "/configs/tasks/lift.yaml");
@@ -47,11 +50,17 @@ void Plan(benchmark::State& state, const std::string& hand_name, const std::stri
   state.counters["min_tvmmp"] = r.min_tvmmp;
 }
 
-void BM_PlanGraspDefault(benchmark::State& state) { Plan(state, "paper_hand", "ball"); }
-void BM_PlanGraspAllegroBox(benchmark::State& state) { Plan(state, "allegro_right", "box"); }
+void BM_PlanGraspDefault(benchmark::State& state) { Plan(state, "paper_hand.yaml", "ball"); }
+void BM_PlanGraspAllegroBox(benchmark::State& state) { Plan(state, "allegro_right.yaml", "box"); }
+void BM_PlanGraspAllegroYcbApple(benchmark::State& state) { Plan(state, "allegro_right.yaml", "ycb_apple"); }
+void BM_PlanGraspShadowYcbSugarBox(benchmark::State& state) { Plan(state, "shadow_hand/shadow_hand_right.urdf", "ycb_sugar_box"); }
+void BM_PlanGraspBarrettYcbSoupCan(benchmark::State& state) { Plan(state, "barrett_bh8.yaml", "ycb_tomato_soup_can"); }
 
 BENCHMARK(BM_PlanGraspDefault)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspAllegroBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PlanGraspAllegroYcbApple)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PlanGraspShadowYcbSugarBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PlanGraspBarrettYcbSoupCan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
