@@ -1,5 +1,6 @@
 // mesh-info: what the planner will see of an object mesh.
 //   mesh-info [--scale S] [--up y|z] [--json] FILE
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -46,12 +47,10 @@ int Run(const std::vector<std::string>& args) {
         if (a == "--json") return json = true;
         if (a == "--scale") {
           options.scale = apps::NumberIn("mesh-info", a, value(), 0.0, 1e9);
-        } else if (a == "--sharp-edge-margin") {
-          const std::string v = value();  // 0: no margin
-          margin = v == "0" ? 0.0 : apps::NumberIn("mesh-info", a, v, 0.0, 1.0);
-        } else if (a == "--contact-patch") {
-          const std::string v = value();  // 0: every edge judged by its two triangles alone
-          patch = v == "0" ? 0.0 : apps::NumberIn("mesh-info", a, v, 0.0, 1.0);
+        } else if (a == "--sharp-edge-margin") {  // [0, 1) m, as plan-grasp's [0, 0.05)
+          margin = std::max(0.0, apps::NumberIn("mesh-info", a, value(), -1e-12, 1.0));
+        } else if (a == "--contact-patch") {  // 0: every edge judged by its two triangles alone
+          patch = std::max(0.0, apps::NumberIn("mesh-info", a, value(), -1e-12, 1.0));
         } else if (a == "--up") {
           const std::string v = value();
           if (v != "y" && v != "z") throw Error("mesh-info: --up '" + v + "': expected y or z");

@@ -250,11 +250,9 @@ PairState Classify(double distance, const ContactBand& band) {
 }
 }  // namespace
 
-Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
+bool CollisionWorld::Exact(int a, int b, Proximity* out) {
   Impl& w = *impl_;
-  Proximity p;
-  w.Get(a);
-  w.Get(b);
+  Proximity& p = *out;
   if (!std::isnan(w.table[a]) || !std::isnan(w.table[b])) {
     const bool table_first = !std::isnan(w.table[a]);
     const int body = table_first ? b : a;
@@ -265,8 +263,7 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
     p.distance = low.z() - h;
     p.point_a = table_first ? on_table : low;
     p.point_b = table_first ? low : on_table;
-    p.state = Classify(p.distance, band);
-    return p;
+    return true;
   }
   // Spheres and capsules against each other: exact from their axis segments (FCL's GJK/EPA
   // through libccd is slow and approximate for deeply overlapping capsules).
@@ -281,9 +278,20 @@ Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
       p.distance = len - ra - rb;
       p.point_a = ca + ra * u;
       p.point_b = cb - rb * u;
-      p.state = Classify(p.distance, band);
-      return p;
+      return true;
     }
+  }
+  return false;
+}
+
+Proximity CollisionWorld::Query(int a, int b, const ContactBand& band) {
+  Impl& w = *impl_;
+  Proximity p;
+  w.Get(a);
+  w.Get(b);
+  if (Exact(a, b, &p)) {
+    p.state = Classify(p.distance, band);
+    return p;
   }
   w.distance_result.clear();
   fcl::distance(&w.Get(a), &w.Get(b), w.distance_request, w.distance_result);
@@ -326,14 +334,10 @@ bool CollisionWorld::Deepest(int a, int b, Proximity* p) {
 }
 
 double CollisionWorld::OverlapDistance(int a, int b) {
-  Impl& w = *impl_;
-  w.Get(a);
-  w.Get(b);
-  Eigen::Vector3d a0, a1, b0, b1;
-  double ra, rb;
-  const bool exact = !std::isnan(w.table[a]) || !std::isnan(w.table[b]) || (w.Round(a, &a0, &a1, &ra) && w.Round(b, &b0, &b1, &rb));
-  if (exact) return Query(a, b).distance;  // the table and round pairs: exact, no FCL query
+  impl_->Get(a);
+  impl_->Get(b);
   Proximity p;
+  if (Exact(a, b, &p)) return p.distance;  // the table and round pairs, no FCL query
   return Deepest(a, b, &p) ? p.distance : 0.0;
 }
 

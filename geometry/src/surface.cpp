@@ -100,27 +100,42 @@ Surface::Surface(const TriangleMesh& mesh, double patch_radius) : mesh_(mesh), p
   FindSharpEdges();
 }
 
-template <typename Visit>
-void Surface::CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const {
-  if (nodes_.empty() || !(radius > 0)) return;
-  const double r2 = radius * radius;
+Eigen::Vector3d Surface::Centroid(int t) const {
+  const Eigen::Vector3i& tri = mesh_.triangles[t];
+  return (mesh_.vertices.col(tri[0]) + mesh_.vertices.col(tri[1]) + mesh_.vertices.col(tri[2])) / 3.0;
+}
+
+template <typename Enter, typename Leaf>
+bool Surface::Descend(Enter&& enter, Leaf&& leaf) const {
+  if (nodes_.empty()) return false;
   int stack[128];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
-    const Node& n = nodes_[stack[--top]];  // a node's box holds its triangles, so their centroids
-    if ((p - p.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() > r2) continue;
+    const Node& n = nodes_[stack[--top]];
+    if (!enter(n)) continue;
     if (n.count == 0) {
       stack[top++] = n.first;
       stack[top++] = n.second;
       continue;
     }
     for (int i = n.first; i < n.first + n.count; ++i) {
-      const Eigen::Vector3i& t = mesh_.triangles[order_[i]];
-      const Eigen::Vector3d c = (mesh_.vertices.col(t[0]) + mesh_.vertices.col(t[1]) + mesh_.vertices.col(t[2])) / 3.0;
-      if ((c - p).squaredNorm() <= r2) visit(order_[i]);
+      if (leaf(order_[i])) return true;
     }
   }
+  return false;
+}
+
+template <typename Visit>
+void Surface::CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const {
+  if (!(radius > 0)) return;
+  const double r2 = radius * radius;
+  // A node's box holds its triangles, so their centroids.
+  Descend([&](const Node& n) { return (p - p.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() <= r2; },
+          [&](int t) {
+            if ((Centroid(t) - p).squaredNorm() <= r2) visit(t);
+            return false;
+          });
 }
 
 double Surface::TriangleArea(int t) const { return cumulative_[t] - (t > 0 ? cumulative_[t - 1] : 0.0); }
@@ -176,8 +191,7 @@ bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, dou
   const Eigen::Vector3d a = mesh_.vertices.col(e.first), b = mesh_.vertices.col(e.second);
   const Eigen::Vector3d m = 0.5 * (a + b), u = (b - a).normalized();
   auto into = [&](int t) {  // from the edge into triangle t, in its plane
-    const Eigen::Vector3i& tri = mesh_.triangles[t];
-    Eigen::Vector3d c = (mesh_.vertices.col(tri[0]) + mesh_.vertices.col(tri[1]) + mesh_.vertices.col(tri[2])) / 3.0 - m;
+    Eigen::Vector3d c = Centroid(t) - m;
     c -= c.dot(u) * u;
     return c.normalized();
   };
@@ -186,9 +200,7 @@ bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, dou
   Eigen::Vector3d n1 = TriangleArea(t1) * face_normals_.col(t1), n2 = TriangleArea(t2) * face_normals_.col(t2);
   CentroidsWithin(m, patch_radius_, [&](int i) {
     if (i == t1 || i == t2) return;
-    const Eigen::Vector3i& tri = mesh_.triangles[i];
-    const Eigen::Vector3d c = (mesh_.vertices.col(tri[0]) + mesh_.vertices.col(tri[1]) + mesh_.vertices.col(tri[2])) / 3.0;
-    const double s = (c - m).dot(side);
+    const double s = (Centroid(i) - m).dot(side);
     if (s > 0) n1 += TriangleArea(i) * face_normals_.col(i);
     if (s < 0) n2 += TriangleArea(i) * face_normals_.col(i);
   });
@@ -308,25 +320,13 @@ SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
 }
 
 bool Surface::Within(const Eigen::Vector3d& q, double distance) const {
-  if (nodes_.empty() || !(distance > 0)) return false;
+  if (!(distance > 0)) return false;
   const double d2 = distance * distance;
-  int stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if ((q - q.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() >= d2) continue;
-    if (n.count == 0) {
-      stack[top++] = n.first;
-      stack[top++] = n.second;
-      continue;
-    }
-    for (int i = n.first; i < n.first + n.count; ++i) {
-      Eigen::Vector3d w;
-      if (TriangleDistance2(mesh_, order_[i], q, &w) < d2) return true;
-    }
-  }
-  return false;
+  return Descend([&](const Node& n) { return (q - q.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() < d2; },
+                 [&](int t) {
+                   Eigen::Vector3d w;
+                   return TriangleDistance2(mesh_, t, q, &w) < d2;
+                 });
 }
 
 SurfacePoint Surface::ClosestBruteForce(const Eigen::Vector3d& q) const {
@@ -411,26 +411,14 @@ void Surface::RayHits(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
     }
     return true;
   };
-  int stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (!enters(n)) continue;
-    if (n.count == 0) {
-      stack[top++] = n.first;
-      stack[top++] = n.second;
-      continue;
+  Descend(enters, [&](int i) {
+    const Eigen::Vector3i& t = mesh_.triangles[i];
+    double d = 0.0;
+    if (RayCrossesTriangle(origin, dir, mesh_.vertices.col(t[0]), mesh_.vertices.col(t[1]), mesh_.vertices.col(t[2]), &d) && d < *max) {
+      hit(i, d);
     }
-    for (int i = n.first; i < n.first + n.count; ++i) {
-      const Eigen::Vector3i& t = mesh_.triangles[order_[i]];
-      double d = 0.0;
-      if (RayCrossesTriangle(origin, dir, mesh_.vertices.col(t[0]), mesh_.vertices.col(t[1]), mesh_.vertices.col(t[2]), &d) &&
-          d < *max) {
-        hit(order_[i], d);
-      }
-    }
-  }
+    return false;
+  });
 }
 
 int Surface::Crossings(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const {

@@ -75,13 +75,15 @@ void Scene::SetHand(const geometry::HandState& state) {
   link_pose_ = state.link_pose;
 }
 
+double Scene::BoxDistance(const Eigen::Vector3d& c) const { return (c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm(); }
+
 Verdict Scene::Clearance(const Body& b, std::string* detail) {
   if (clearance_ <= 0.0) return std::nullopt;
   // Cheap first: the body's bounding sphere against the object's bounding box, then its cover
   // of spheres against the surface.
   const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
   const Eigen::Vector3d c = shape.translation();
-  if ((c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() - b.bound >= clearance_) return std::nullopt;
+  if (BoxDistance(c) - b.bound >= clearance_) return std::nullopt;
   bool near = false;
   for (const auto& sphere : b.cover) {
     if (object_.surface->Within(shape * sphere.first, sphere.second + clearance_)) {
@@ -119,14 +121,6 @@ Verdict Scene::ShankClearance(int finger, std::string* detail) {
   return std::nullopt;
 }
 
-double Scene::ObjectDistance(int link) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const Body& b : bodies_) {
-    if (b.link == link) d = std::min(d, world_.Query(b.id, object_id_, band_).distance);
-  }
-  return d;
-}
-
 Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detail) {
   const double tol = band_.penetration_tol;
   depth->assign(bodies_.size(), std::numeric_limits<double>::quiet_NaN());
@@ -160,18 +154,18 @@ Verdict Scene::TipInBand(int f, const std::vector<double>& depth, std::string* d
     if (b.vertices.cols() > 0) {
       const Eigen::Isometry3d shape = to_object * link_pose_[b.link] * b.origin;
       const Eigen::Vector3d c = shape.translation();
-      if ((c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() - b.bound >= band_.gap_tol) continue;
+      if (BoxDistance(c) - b.bound >= band_.gap_tol) continue;  // farther than the gap
       for (Eigen::Index k = 0; k < b.vertices.cols(); ++k) {
-        const Eigen::Vector3d v = shape * b.vertices.col(k);
-        if ((v - v.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm() < band_.gap_tol && object_.surface->Within(v, band_.gap_tol)) {
-          return std::nullopt;
-        }
+        if (object_.surface->Within(shape * b.vertices.col(k), band_.gap_tol)) return std::nullopt;
       }
     }
     nearest = std::min(nearest, world_.Query(b.id, object_id_, band_).distance);
     if (nearest <= band_.gap_tol) return std::nullopt;
   }
-  if (detail) *detail = "finger '" + hand_.fingers[f].name + "' tip is " + std::to_string(nearest) + " m from the object";
+  if (detail) {
+    *detail = "finger '" + hand_.fingers[f].name + "' tip is " +
+              (std::isinf(nearest) ? "more than " + std::to_string(band_.gap_tol) : std::to_string(nearest)) + " m from the object";
+  }
   return Rejection::kContactOutOfBand;
 }
 

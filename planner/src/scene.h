@@ -42,8 +42,6 @@ class Scene {
   /// (no contact band: it is approaching) and the other fingers' bodies.
   Verdict CheckMoving(int finger, std::string* detail = nullptr);
 
-  /// Smallest signed distance of any body of `link` to the object [m] (+inf: no bodies).
-  double ObjectDistance(int link);
   /// Finger owning each link (-1: the palm or links shared by fingers).
   const std::vector<int>& link_finger() const { return link_finger_; }
 
@@ -75,6 +73,8 @@ class Scene {
   std::vector<Eigen::Isometry3d> link_pose_;
   std::vector<Shank> shanks_;
   Eigen::Vector3d object_lo_, object_hi_;  // the object's bounding box, object frame
+  // From c (object frame) to that box [m]: at most the distance to the object.
+  double BoxDistance(const Eigen::Vector3d& c) const;
 
   // The clearance of body b (or of finger f's shank); empty when kept.
   Verdict Clearance(const Body& b, std::string* detail);

@@ -20,8 +20,8 @@ import glob
 import json
 import os
 import statistics
-import subprocess
-import time
+
+from sim_study import run  # a command's result and its wall time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -34,12 +34,6 @@ HANDS = {
     "coupled_hand": "coupled_hand",
     "paper_hand_free": os.path.join(ROOT, "configs", "hands", "paper_hand_free.yaml"),
 }
-
-
-def run(cmd):
-    t = time.time()
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    return p, time.time() - t
 
 
 def objects(a):

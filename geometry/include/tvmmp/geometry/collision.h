@@ -83,6 +83,9 @@ class CollisionWorld {
   // The deepest contact of a collision query into *p (distance minus its depth); false when the
   // query finds none.
   bool Deepest(int a, int b, Proximity* p);
+  // The pairs whose distance is exact without FCL (a body and the table, two spheres or
+  // capsules), into *p without its state; false for any other pair.
+  bool Exact(int a, int b, Proximity* p);
 };
 
 }  // namespace tvmmp::geometry

@@ -82,8 +82,6 @@ class Surface {
   bool Inside(const Eigen::Vector3d& p) const { return Winding(p) >= 1; }
   /// The sharp edges, as pairs of vertex indices.
   const std::vector<std::pair<int, int>>& sharp_edges() const { return sharp_edges_; }
-  /// The patch radius sharp edges were judged at [m].
-  double patch_radius() const { return patch_radius_; }
   /// The area-weighted mean outward normal of the triangles whose centroids lie within `radius`
   /// of `p`, and of triangle `t` (which always counts): the normal a contact patch of that
   /// radius around a point of triangle t feels (unit).
@@ -129,6 +127,11 @@ class Surface {
   void FindSharpEdges();
   bool SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, double cos_sharp) const;
   double TriangleArea(int t) const;
+  Eigen::Vector3d Centroid(int t) const;
+  // Depth-first over the box tree: the nodes `enter(node)` accepts, and `leaf(t)` for each
+  // triangle t of the leaves reached, until a `leaf` returns true (then Descend returns true).
+  template <typename Enter, typename Leaf>
+  bool Descend(Enter&& enter, Leaf&& leaf) const;
   // Calls visit(t) for every triangle whose centroid is within `radius` of p.
   template <typename Visit>
   void CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const;
