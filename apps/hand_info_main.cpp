@@ -96,6 +96,7 @@ void HandPng(const geometry::Hand& hand, const geometry::PalmFrame& palm, const 
 int Run(const std::vector<std::string>& args) {
   bool json = false, help = false;
   std::string q_text, png;
+  bool q_given = false;
   const auto files = apps::ParseOptions(
       args, "hand-info", kUsage,
       [&](const std::string& a, const std::function<std::string()>& value) {
@@ -106,6 +107,7 @@ int Run(const std::vector<std::string>& args) {
         }
         if (a != "--q") return false;
         q_text = value();
+        q_given = true;
         return true;
       },
       &help);
@@ -113,7 +115,11 @@ int Run(const std::vector<std::string>& args) {
   if (files.size() != 1) throw Error("hand-info: expected one hand file (see hand-info --help)");
   const geometry::Hand hand = geometry::LoadHand(files[0]);
   Eigen::VectorXd q = hand.Clamp(Eigen::VectorXd::Zero(hand.num_dofs()));
-  if (!q_text.empty()) {
+  if (q_given) {
+    if (q_text.find_first_not_of(" \t") == std::string::npos) {
+      throw Error("hand-info: --q '" + q_text + "' is empty; give the hand's " + std::to_string(hand.num_dofs()) +
+                  " joint values, comma-separated (or leave --q out for the open pose)");
+    }
     std::vector<double> v;
     std::stringstream ss(q_text);
     for (std::string item; std::getline(ss, item, ',');) v.push_back(apps::NumberIn("hand-info", "--q", item, -1e3, 1e3));

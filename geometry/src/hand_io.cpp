@@ -44,8 +44,24 @@ Eigen::Isometry3d Pose(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
   return T;
 }
 
-// A collision mesh in link units; `scale` per axis (URDF's mesh scale).
+// Error "<what>: mesh scale [sx, sy, sz] ..." unless every component is finite and non-zero (a
+// zero flattens the mesh into a plane; a negative one mirrors it, which is allowed).
+void CheckMeshScale(const Eigen::Vector3d& scale, const std::string& what) {
+  static const char* const kAxis[] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(scale[a]) || std::abs(scale[a]) < 1e-9) {
+      std::ostringstream s;
+      s << what << ": mesh scale [" << scale[0] << ", " << scale[1] << ", " << scale[2] << "] is " << scale[a] << " along " << kAxis[a]
+        << (std::isfinite(scale[a]) ? " (a flat shape)" : "") << "; every component must be a finite, non-zero factor";
+      throw Error(s.str());
+    }
+  }
+}
+
+// A collision mesh in link units; `scale` per axis (URDF's mesh scale). A mirroring scale (an
+// odd number of negative factors) reverses the triangles so that they still face outwards.
 TriangleMesh LoadLinkMesh(const std::string& path, const Eigen::Vector3d& scale, const std::string& what) {
+  CheckMeshScale(scale, what);
   if (!fs::exists(path)) throw Error(what + ": mesh '" + path + "' does not exist");
   MeshLoadOptions o;
   o.min_size = 1e-9;
@@ -57,6 +73,9 @@ TriangleMesh LoadLinkMesh(const std::string& path, const Eigen::Vector3d& scale,
     throw Error(what + ": " + e.what());
   }
   m.vertices = scale.asDiagonal() * m.vertices;
+  if (scale.prod() < 0) {
+    for (Eigen::Vector3i& t : m.triangles) std::swap(t[1], t[2]);
+  }
   return m;
 }
 
@@ -155,6 +174,9 @@ Hand LoadUrdf(const std::string& path) {
     error = log.first_error;
   }
   if (!model) throw Error(path + ": not a valid URDF: " + (error.empty() ? "liburdfdom could not parse it" : error));
+  // liburdfdom logs some errors and still returns a model without the part it could not read
+  // (a collision whose mesh scale is "nan 1 1" is dropped): refused rather than planned without.
+  if (!error.empty()) throw Error(path + ": not a valid URDF: " + error);
   Hand hand;
   hand.name = model->getName();
   hand.source = path;
@@ -227,6 +249,7 @@ Hand LoadUrdf(const std::string& path) {
       lv.mesh_path = MeshPath(path, me->filename, what + " visual");
       if (!fs::exists(lv.mesh_path)) throw Error(what + " visual: mesh '" + lv.mesh_path + "' does not exist");
       lv.scale = V(me->scale);
+      CheckMeshScale(lv.scale, what + " visual");
       lv.origin = Pose(v->origin);
       hl.visual.push_back(lv);
     }

@@ -14,11 +14,11 @@ source "$src/tests/cli_lib.sh"
 corpus=$src/tests/fuzz/corpus
 
 # expect_refused NAME FILE COMMAND...: exit 2, one stderr line naming FILE's basename, no stdout,
-# nothing written to $tmp/out.*. A hang is a failure after 60 s.
+# nothing written to $tmp/out.*. A hang is a failure after $limit s (default 60).
 expect_refused() {
   local name=$1 file=$2; shift 2
   rm -f "$tmp"/out.*
-  timeout 60 "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  timeout "${limit:-60}" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
   local rc=$? base
   base=$(basename "$file")
   if [ $rc -eq 2 ] && [ "$(wc -l <"$tmp/stderr")" -eq 1 ] && grep -qF -- "$base" "$tmp/stderr" && [ ! -s "$tmp/stdout" ] &&
@@ -63,6 +63,21 @@ open(d + "/ply_deep.dae", "w").write('<?xml version="1.0"?><COLLADA version="1.4
                                      "<node>" * n + "</node>" * n + '</visual_scene></library_visual_scenes></COLLADA>')
 PY
 mv "$tmp/ply_deep.dae" "$tmp/mesh_deep.dae"
+# An alias bomb ("billion laughs": 10^9 scalars from nine levels of ten aliases) as a value in
+# every YAML format, each refused in well under the 5 s allowed here.
+mkdir -p "$tmp/bombs"
+python3 - "$tmp" <<'PY'
+import sys
+d = sys.argv[1]
+anchors = "b0: &b0 [" + ", ".join(["lol"] * 10) + "]\n"
+for i in range(1, 9):
+    anchors += "b%d: &b%d [" % (i, i) + ", ".join(["*b%d" % (i - 1)] * 10) + "]\n"
+for name, key in [("object_bomb.yaml", "mesh"), ("task_bomb.yaml", "steps"), ("manifest_bomb.yaml", "objects"), ("hand_bomb.yaml", "fingers"),
+                  ("actuator_bomb.yaml", "gear_ratio"), ("instance_bomb_refs.yaml", "refs"), ("instance_bomb_format.yaml", "format")]:
+    open(d + "/bombs/" + name, "w").write(anchors + key + ": *b8\n")
+PY
+for f in "$tmp"/bombs/*; do limit=5 run_case "$f"; done
+
 expect_refused "hand-info: elements nested 100000 deep" "$tmp/hand_deep.urdf" "$apps/hand-info" "$tmp/hand_deep.urdf"
 expect_refused "mesh-info: COLLADA nodes nested 20000 deep" "$tmp/mesh_deep.dae" "$apps/mesh-info" "$tmp/mesh_deep.dae"
 mkfifo "$tmp/mesh_fifo.obj"

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <typeinfo>
 #include <vector>
 
@@ -32,6 +34,7 @@
 #include "tvmmp/metric/polytope.h"
 #include "tvmmp/planner/object.h"
 #include "tvmmp/planner/task.h"
+#include "tvmmp/yaml_fields.h"
 
 namespace tvmmp {
 namespace {
@@ -216,6 +219,94 @@ class LoaderFuzz : public ::testing::Test {
 };
 
 const fs::path kSrc = TVMMP_SOURCE_DIR;
+
+// A "billion laughs" file made from `original`: nine levels of ten aliases each (10^9 scalars
+// expanded from a few hundred bytes), either as one flow value in place of the value of the
+// `which`-th "key: " (inline) or as top-level anchors with the last one used there.
+std::string AliasBomb(const std::string& original, std::size_t which, bool inline_anchors) {
+  const auto level = [](int i) {
+    std::string s = "&b" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) s += (k ? ", " : "") + (i == 0 ? std::string("lol") : "*b" + std::to_string(i - 1));
+    return s + "]";
+  };
+  std::vector<std::size_t> values;  // after a "key: " outside comments, not a list or map
+  bool comment = false;
+  for (std::size_t i = 0; i + 1 < original.size(); ++i) {
+    if (original[i] == '#') comment = true;
+    if (original[i] == '\n') comment = false;
+    if (!comment && original[i] == ':' && original[i + 1] == ' ' && i + 2 < original.size() && original[i + 2] != '[' && original[i + 2] != '{') {
+      values.push_back(i + 2);
+    }
+  }
+  const std::size_t a = values.at(which % values.size());
+  std::size_t b = a;
+  while (b < original.size() && original[b] != ',' && original[b] != '}' && original[b] != ']' && original[b] != '\n' && original[b] != '#') ++b;
+  std::string anchors, use;
+  if (inline_anchors) {
+    use = "[";
+    for (int i = 0; i < 9; ++i) use += level(i) + ", ";
+    use += "*b8]";
+  } else {
+    for (int i = 0; i < 9; ++i) anchors += "bomb" + std::to_string(i) + ": " + level(i) + "\n";
+    use = "*b8";
+  }
+  return anchors + original.substr(0, a) + use + original.substr(b);
+}
+
+// Every YAML format the project reads refuses an alias bomb quickly with one line naming the
+// file and the alias, in place of any of its values; and a file that uses aliases modestly still
+// loads.
+TEST(AliasBombs, RefusedByEveryYamlLoader) {
+  const fs::path dir = fs::temp_directory_path() / ("tvmmp_alias_bombs_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "configs" / "hands");
+  fs::create_directory_symlink(kSrc / "configs" / "actuators", dir / "configs" / "actuators");
+  fs::create_directory_symlink(kSrc / "meshes", dir / "meshes");
+  const std::vector<std::tuple<fs::path, std::function<void(const std::string&)>>> formats = {
+      {"configs/instances/planar_two_finger.yaml", [](const std::string& p) { (void)LoadInstance(p); }},
+      {"configs/hands/paper_hand.yaml", [](const std::string& p) { (void)geometry::LoadHand(p); }},
+      {"configs/tasks/lift.yaml", [](const std::string& p) { (void)planner::LoadTask(p); }},
+      {"configs/objects/box.yaml", [](const std::string& p) { (void)planner::LoadObject(p); }},
+      {"configs/actuators/re25_118752_g40.yaml", [](const std::string& p) { (void)geometry::LoadActuator(p); }},
+  };
+  int bombs = 0;
+  for (const auto& [original, load] : formats) {
+    const std::string text = Read(kSrc / original);
+    const fs::path path = dir / "configs" / "hands" / ("bomb_" + original.filename().string());
+    for (std::size_t which = 0; which < 40; which += 7) {
+      for (const bool inline_anchors : {true, false}) {
+        Write(path, AliasBomb(text, which, inline_anchors));
+        SCOPED_TRACE(original.string() + ", value " + std::to_string(which) + (inline_anchors ? ", inline" : ", top-level anchors"));
+        const auto start = std::chrono::steady_clock::now();
+        try {
+          load(path.string());
+          ADD_FAILURE() << "accepted an alias bomb";
+        } catch (const Error& e) {
+          const std::string what = e.what();
+          EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+          EXPECT_NE(what.find(path.filename().string()), std::string::npos) << what;
+          EXPECT_NE(what.find("alias '*b"), std::string::npos) << what;
+        }
+        // Generous for a sanitizer build; the unguarded loaders ran for minutes.
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+        ++bombs;
+      }
+    }
+  }
+  EXPECT_EQ(bombs, 60);
+  // Aliases used as YAML intends, a value written once and reused, are not bombs; the bound is
+  // on nodes added by expansion: 10^5 pass, 10^6 and more do not.
+  const YAML::Node reused = yaml::Parse("limits: &lim [-1.5, 1.5]\nj1: *lim\nj2: *lim\n");
+  EXPECT_EQ(reused["j2"].size(), 2u);
+  std::string wide = "a: &a [";
+  for (int k = 0; k < 1000; ++k) wide += (k ? ", " : "") + std::to_string(k);
+  wide += "]\nb: [";
+  for (int k = 0; k < 99; ++k) wide += (k ? ", " : "") + std::string("*a");
+  EXPECT_NO_THROW(yaml::Parse(wide + "]\n"));  // 99 x 1001 nodes added
+  for (int k = 0; k < 1000; ++k) wide += ", *a";
+  EXPECT_THROW(yaml::Parse(wide + "]\n"), Error);  // 1099 x 1001
+  fs::remove_all(dir);
+}
 
 TEST_F(LoaderFuzz, InstancesMeasuredOrRefused) {
   for (const char* name : {"planar_two_finger.yaml", "paper_case2_s.yaml"}) {

@@ -379,5 +379,39 @@ TEST(HandErrors, OneClearLineEach) {
   EXPECT_THROW(Hand().LinkIndex("x"), Error);
 }
 
+// A collision mesh scaled flat (a zero factor) or by a factor liburdfdom cannot read is refused
+// with the value; a mirroring scale is a real mesh, its triangles turned to face outwards.
+TEST(HandErrors, MeshScales) {
+  const std::string box = std::string(TVMMP_SOURCE_DIR) + "/meshes/box.obj";
+  const auto urdf = [&](const std::string& scale) {
+    return R"(<?xml version="1.0"?><robot name="r"><link name="a"/><link name="b"><collision><geometry><mesh filename=")" + box +
+           R"(" scale=")" + scale + R"("/></geometry></collision></link><joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+           <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  };
+  std::string e = ErrorOf(WriteTemp("flat_scale.urdf", urdf("0 1 1")));
+  EXPECT_NE(e.find("flat_scale.urdf: link 'b' collision: mesh scale [0, 1, 1] is 0 along x (a flat shape)"), std::string::npos) << e;
+  e = ErrorOf(WriteTemp("nan_scale.urdf", urdf("1 nan 1")));
+  EXPECT_NE(e.find("nan_scale.urdf: not a valid URDF: Mesh scale"), std::string::npos) << e;
+  EXPECT_NE(e.find("[nan]"), std::string::npos) << e;
+  e = ErrorOf(WriteTemp("flat_scale.yaml", "format: tvmmp-hand/1\nlinks: [{name: a}, {name: b, collision: [{mesh: {file: " + box +
+                                               ", scale: [1, 1, 0]}}]}]\njoints: [{name: j, type: revolute, parent: a, child: b, "
+                                               "axis: [0, 0, 1], lower: 0, upper: 1, effort: 1, velocity: 1}]\n"));
+  EXPECT_NE(e.find("mesh scale [1, 1, 0] is 0 along z"), std::string::npos) << e;
+  const Hand plain = LoadHand(WriteTemp("plain_scale.urdf", urdf("1 1 1")));
+  const Hand mirrored = LoadHand(WriteTemp("mirror_scale.urdf", urdf("-1 1 1")));
+  const TriangleMesh& p = plain.links[1].collision[0].shape.mesh;
+  const TriangleMesh& m = mirrored.links[1].collision[0].shape.mesh;
+  ASSERT_EQ(p.triangles.size(), m.triangles.size());
+  // The outward normals of the mirrored mesh are the plain mesh's, mirrored: the enclosed volume
+  // stays positive.
+  const auto volume = [](const TriangleMesh& t) {
+    double v = 0;
+    for (const Eigen::Vector3i& f : t.triangles) v += t.vertices.col(f[0]).dot(t.vertices.col(f[1]).cross(t.vertices.col(f[2]))) / 6;
+    return v;
+  };
+  EXPECT_GT(volume(p), 0);
+  EXPECT_NEAR(volume(m), volume(p), 1e-12);
+}
+
 }  // namespace
 }  // namespace tvmmp::geometry

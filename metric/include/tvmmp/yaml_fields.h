@@ -3,6 +3,7 @@
 // the project's loaders; needs yaml-cpp.
 #pragma once
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tvmmp/error.h"
 #include "tvmmp/metric/types.h"
@@ -40,8 +42,81 @@ inline void CheckUniqueKeys(const YAML::Node& n) {
   }
 }
 
+/// The most nodes that aliases may add to a file when expanded: far above any hand, task or
+/// instance the project reads (the largest shipped file has about 3,000 nodes), far below what a
+/// "billion laughs" file of a few hundred bytes expands to.
+inline constexpr unsigned long long kMaxAliasExpansion = 1000000;
+
+/// Counts the nodes of a YAML stream with every alias expanded, from the parser's events (no
+/// node is built), and throws at the first alias that takes the count of nodes added by aliases
+/// past kMaxAliasExpansion. yaml-cpp shares an aliased node rather than copying it, but every
+/// walk over the tree (the repeated-key check, the typed readers) visits it once per use.
+class AliasExpansionCounter : public YAML::EventHandler {
+ public:
+  explicit AliasExpansionCounter(const std::string& text) : text_(text) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t anchor) override { Leaf(anchor); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override { Leaf(anchor); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const unsigned long long size = anchor < sizes_.size() ? sizes_[anchor] : 1;
+    added_ += size;
+    count_ += size;
+    if (added_ > kMaxAliasExpansion) {
+      throw Error("line " + std::to_string(mark.line + 1) + ": alias '" + AliasAt(mark.pos) + "' expands the file past " +
+                  std::to_string(kMaxAliasExpansion) + " nodes (an alias bomb?); write the values out or use fewer aliases");
+    }
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override { Open(anchor); }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override { Open(anchor); }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  void Record(YAML::anchor_t anchor, unsigned long long size) {
+    if (anchor == YAML::NullAnchor) return;
+    if (sizes_.size() <= anchor) sizes_.resize(anchor + 1, 1);
+    sizes_[anchor] = size;
+  }
+  void Leaf(YAML::anchor_t anchor) {
+    ++count_;
+    Record(anchor, 1);
+  }
+  void Open(YAML::anchor_t anchor) {
+    open_.push_back({count_, anchor});
+    ++count_;
+  }
+  void Close() {
+    if (open_.empty()) return;
+    Record(open_.back().anchor, count_ - open_.back().start);
+    open_.pop_back();
+  }
+  /// "*name" as written at byte `pos` of the text (the alias token), or "*" if it is not there.
+  std::string AliasAt(int pos) const {
+    std::string name = "*";
+    for (std::size_t i = pos >= 0 ? static_cast<std::size_t>(pos) + 1 : text_.size(); i < text_.size() && name.size() < 40; ++i) {
+      const char c = text_[i];
+      if (c == ' ' || c == ',' || c == ']' || c == '}' || c == '\n' || c == '\r' || c == '\t') break;
+      name += c;
+    }
+    return name;
+  }
+
+  struct OpenCollection {
+    unsigned long long start;
+    YAML::anchor_t anchor;
+  };
+  const std::string& text_;
+  std::vector<unsigned long long> sizes_;
+  std::vector<OpenCollection> open_;
+  unsigned long long count_ = 0;
+  unsigned long long added_ = 0;
+};
+
 /// Parses YAML text: Error "line N: ..." for bytes that are not UTF-8, a tab in an
-/// indentation, a repeated key or malformed YAML.
+/// indentation, aliases that expand past kMaxAliasExpansion nodes, a repeated key or malformed
+/// YAML.
 inline YAML::Node Parse(const std::string& text) {
   if (const std::string bad = utf8::Describe(text); !bad.empty()) throw Error(bad + " (YAML files are UTF-8 text)");
   int line = 1;
@@ -58,6 +133,11 @@ inline YAML::Node Parse(const std::string& text) {
   }
   YAML::Node n;
   try {
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    AliasExpansionCounter counter(text);
+    while (parser.HandleNextDocument(counter)) {
+    }
     n = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
