@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "json_writer.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/mesh.h"
+#include "tvmmp/geometry/simplify.h"
 #include "tvmmp/geometry/surface.h"
 
 namespace {
@@ -69,11 +71,16 @@ int Run(const std::vector<std::string>& args) {
   // Sharp edges and the area near them need a closed, oriented mesh (a surface with an inside).
   int sharp_edges = -1;
   double near_sharp = 0.0;
+  std::optional<geometry::ClusteredMesh> copy;
   if (p.oriented && !mesh.triangles.empty()) {
     const geometry::Surface surface(mesh, patch);
     sharp_edges = static_cast<int>(surface.sharp_edges().size());
     near_sharp = surface.AreaNearSharpEdges(margin);
+    if (static_cast<int>(mesh.triangles.size()) > geometry::kCollisionCopyAbove) copy = geometry::CollisionCopy(mesh, surface);
   }
+  // What plan-grasp's collision queries use: the mesh, or a clustered copy of a dense one.
+  const int collision_triangles = copy ? static_cast<int>(copy->mesh.triangles.size()) : p.triangles;
+  const double collision_deviation = copy ? copy->deviation : 0.0;
   std::ostringstream o;
   if (json) {
     o << "{\"vertices\": " << p.vertices << ", \"triangles\": " << p.triangles
@@ -87,7 +94,8 @@ int Run(const std::vector<std::string>& args) {
       << ", \"source_meshes\": " << report.source_meshes
       << ", \"sharp_edges\": " << (sharp_edges >= 0 ? std::to_string(sharp_edges) : "null")
       << ", \"near_sharp_edge_area_fraction\": " << (sharp_edges >= 0 ? JsonNumber(near_sharp) : "null")
-      << ", \"sharp_edge_margin\": " << JsonNumber(margin) << ", \"contact_patch_radius\": " << JsonNumber(patch) << "}\n";
+      << ", \"sharp_edge_margin\": " << JsonNumber(margin) << ", \"contact_patch_radius\": " << JsonNumber(patch)
+      << ", \"collision_triangles\": " << collision_triangles << ", \"collision_deviation\": " << JsonNumber(collision_deviation) << "}\n";
   } else {
     auto vec = [](const Eigen::Vector3d& v) {
       char buf[96];
@@ -114,6 +122,14 @@ int Run(const std::vector<std::string>& args) {
       std::snprintf(buf, sizeof(buf), "%.1f %%", 100.0 * near_sharp);
       o << "  sharp edges         " << sharp_edges << " (judged over a " << 1e3 * patch << " mm contact patch); "
         << buf << " of the area within " << 1e3 * margin << " mm of one\n";
+    }
+    if (copy) {
+      std::snprintf(buf, sizeof(buf), "%.3g", 1e3 * copy->deviation);
+      o << "  collision copy      " << collision_triangles << " triangles (vertices clustered on a " << 1e3 * copy->cell << " mm grid, within "
+        << buf << " mm of the surface)\n";
+    } else if (p.triangles > geometry::kCollisionCopyAbove) {
+      o << "  collision copy      none within " << 1e3 * geometry::kCollisionCopyDeviation << " mm: collision queries use all " << p.triangles
+        << " triangles\n";
     }
   }
   std::cout << o.str() << std::flush;

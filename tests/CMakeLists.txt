@@ -30,7 +30,7 @@ target_include_directories(make_paper_instance PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(make_paper_instance PRIVATE tvmmp::metric_io tvmmp_warnings)
 
 add_executable(geometry_tests geometry/mesh_test.cpp geometry/surface_test.cpp geometry/collision_test.cpp
-  geometry/actuator_test.cpp geometry/hand_test.cpp geometry/grasp_builder_test.cpp geometry/shape_mesh_test.cpp
+  geometry/actuator_test.cpp geometry/hand_test.cpp geometry/grasp_builder_test.cpp geometry/shape_mesh_test.cpp geometry/simplify_test.cpp
   geometry/contact_geometry_test.cpp geometry/coupled_joints_test.cpp geometry/hand_inference_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(geometry_tests PRIVATE tvmmp::geometry tvmmp::metric_io GLPK::glpk GTest::gtest_main tvmmp_warnings)
@@ -71,6 +71,7 @@ target_compile_definitions(hands_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURC
 add_test(NAME hands_tests COMMAND hands_tests)
 add_test(NAME cli.plan_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_test.sh
          $<TARGET_FILE:plan-grasp> $<TARGET_FILE:tvmmp> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.dense_scan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_dense_scan_test.sh ${PROJECT_BINARY_DIR}/apps)
 add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_batch_test.sh
          $<TARGET_FILE:plan-grasp> ${PROJECT_SOURCE_DIR})
 # The README's Slurm job-array example on a one-node cluster started by the test (skipped,
@@ -109,7 +110,7 @@ add_test(NAME cli.simulate_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_si
 
 # End-to-end runs (the command-line tools, MuJoCo) are labelled "integration": .ci/run runs them
 # in the release build only; the sanitizer build runs every other test (the library's own).
-set_tests_properties(hands_tests cli.plan_grasp cli.plan_grasp_batch cli.slurm_batch sim_tests cli.simulate_grasp PROPERTIES LABELS integration)
+set_tests_properties(hands_tests cli.plan_grasp cli.dense_scan cli.plan_grasp_batch cli.slurm_batch sim_tests cli.simulate_grasp PROPERTIES LABELS integration)
 
 # The Python module (apps/python): pytest on Debian's python3, against the build tree's package
 # and tools. One ctest test per file.

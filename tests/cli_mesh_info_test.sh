@@ -10,7 +10,7 @@ source "$(dirname "$0")/cli_lib.sh"
 check "valid mesh exits 0" test $? -eq 0
 check "JSON keys in order" grep -q '^{"vertices": 8, "triangles": 12, "degenerate_dropped": 0, "area": [0-9.e-]*, "closed": true, "volume": [0-9.e-]*, "center_of_mass": \[.*\], "bbox_min": \[.*\], "bbox_max": \[.*\]' "$tmp/out"
 check "nothing on stderr" test ! -s "$tmp/err"
-check "the box's 12 sharp edges, judged over the 3 mm patch" grep -q '"sharp_edges": 12, "near_sharp_edge_area_fraction": 0.2[0-9]*, "sharp_edge_margin": 0.004[0-9]*, "contact_patch_radius": 0.003[0-9]*}' "$tmp/out"
+check "the box's 12 sharp edges, judged over the 3 mm patch" grep -q '"sharp_edges": 12, "near_sharp_edge_area_fraction": 0.2[0-9]*, "sharp_edge_margin": 0.004[0-9]*, "contact_patch_radius": 0.003[0-9]*, "collision_triangles": 12, "collision_deviation": 0}' "$tmp/out"
 "$mi" --json --sharp-edge-margin 0 "$src/meshes/box.obj" >"$tmp/out" 2>&1
 check "margin 0: no area near an edge" grep -q '"near_sharp_edge_area_fraction": 0,' "$tmp/out"
 "$mi" --contact-patch -1 "$src/meshes/box.obj" >"$tmp/out" 2>"$tmp/err"

@@ -33,7 +33,7 @@ std::string Num(double v) {
 // Every triangle of every mesh of the node tree, in world coordinates: an explicit stack, not
 // recursion (a file may nest its nodes thousands deep). Throws Error naming the face that
 // indexes a vertex its mesh does not have.
-void Collect(const std::string& path, const aiScene* scene, std::vector<Eigen::Vector3d>* points,
+void Collect(const std::string& path, const aiScene* scene, long long max_triangles, std::vector<Eigen::Vector3d>* points,
              std::vector<Eigen::Vector3i>* triangles, int* meshes) {
   std::vector<std::pair<const aiNode*, aiMatrix4x4>> todo = {{scene->mRootNode, aiMatrix4x4()}};
   while (!todo.empty()) {
@@ -45,6 +45,10 @@ void Collect(const std::string& path, const aiScene* scene, std::vector<Eigen::V
       const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
       if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
       ++*meshes;
+      if (static_cast<long long>(triangles->size()) + mesh->mNumFaces > max_triangles) {
+        throw Error(path + ": more than " + std::to_string(max_triangles) + " triangles, the most a mesh may have (planning takes about 330 MB per " +
+                    "million); simplify the scan first");
+      }
       const int base = static_cast<int>(points->size());
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D p = transform * mesh->mVertices[v];
@@ -248,7 +252,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
   }
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3i> raw;
-  Collect(path, scene, &points, &raw, &rep.source_meshes);
+  Collect(path, scene, o.max_triangles, &points, &raw, &rep.source_meshes);
   if (raw.empty()) throw Error(path + ": the file has no triangles");
   for (Eigen::Vector3d& p : points) {
     if (!p.allFinite()) throw Error(path + ": a vertex has a NaN or infinite coordinate");

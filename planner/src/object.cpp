@@ -1,6 +1,9 @@
 #include "tvmmp/planner/object.h"
 
+#include "tvmmp/geometry/simplify.h"
+
 #include <cmath>
+#include <sstream>
 #include <cstdio>
 #include <filesystem>
 
@@ -33,7 +36,21 @@ void Finish(ObjectModel* o, double scale) {
                 "a volume and outward normals)");
   }
   o->surface = std::make_shared<geometry::Surface>(o->mesh);
-  o->collision = std::make_shared<geometry::MeshModel>(o->mesh);
+  if (const std::optional<geometry::ClusteredMesh> copy = geometry::CollisionCopy(o->mesh, *o->surface)) {
+    o->collision_mesh = std::make_shared<const geometry::TriangleMesh>(copy->mesh);
+    o->collision = std::make_shared<geometry::MeshModel>(copy->mesh);
+    o->collision_triangles = static_cast<int>(copy->mesh.triangles.size());
+    o->collision_deviation = copy->deviation;
+    std::ostringstream s;
+    s << "object '" << o->name << "': " << o->mesh.triangles.size() << " triangles; collision queries use a copy of "
+      << copy->mesh.triangles.size() << " (vertices clustered on a " << copy->cell * 1e3 << " mm grid, within " << copy->deviation * 1e3
+      << " mm of the surface); contact points, normals and edges come from the full mesh";
+    o->notes.push_back(s.str());
+  } else {
+    o->collision = std::make_shared<geometry::MeshModel>(o->mesh);
+    o->collision_triangles = static_cast<int>(o->mesh.triangles.size());
+    o->collision_deviation = 0.0;
+  }
 }
 
 }  // namespace

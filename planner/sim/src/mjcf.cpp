@@ -79,15 +79,23 @@ std::string Faces(const std::vector<Eigen::Vector3i>& F) {
   return o;
 }
 
+// The vertices the simulator's hulls are built from: a dense scan's collision copy (within
+// 0.05 mm of it), else the mesh's own.
+const Eigen::Matrix3Xd& HullVertices(const planner::ObjectModel& object) {
+  return object.collision_mesh ? object.collision_mesh->vertices : object.mesh.vertices;
+}
+
 }  // namespace
 
 ObjectGeometry MakeObjectGeometry(const planner::ObjectModel& object, const ModelOptions& o) {
-  // Convex when the hull's volume is within convex_tolerance of the mesh's own.
+  // Convex when the hull's volume is within convex_tolerance of the mesh's own. A dense scan's
+  // collision copy stands in for its vertices (MuJoCo's hull of a million of them stalls it).
   ObjectGeometry g;
-  const ConvexHull hull = ComputeConvexHull(object.mesh.vertices, true);
+  const Eigen::Matrix3Xd& vertices = HullVertices(object);
+  const ConvexHull hull = ComputeConvexHull(vertices, true);
   g.convex = hull.volume <= object.properties.volume * (1.0 + o.convex_tolerance);
   if (g.convex) {
-    g.pieces = {object.mesh.vertices};
+    g.pieces = {vertices};
     return g;
   }
   geometry::ConvexDecompositionOptions d;
@@ -144,13 +152,15 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
   out.object_convex = og.convex;
   out.object_excess = og.excess;
   out.object_pieces = static_cast<int>(pieces.size());
-  if (out.object_convex) {
+  if (out.object_convex && object.collision_mesh) {
+    x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
+  } else if (out.object_convex) {
     x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(object.mesh.vertices) << "\" face=\""
       << Faces(object.mesh.triangles) << "\"/>\n";
   } else {
     for (size_t k = 0; k < pieces.size(); ++k)
       x << "    <mesh name=\"object:" << k << "\" vertex=\"" << Vertices(pieces[k]) << "\"/>\n";
-    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(object.mesh.vertices)
+    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(HullVertices(object))
       << "\"/>\n";
     out.notes.push_back("object '" + object.name + "' is not convex: simulated as " +
                         std::to_string(pieces.size()) + " convex pieces reaching at most " +

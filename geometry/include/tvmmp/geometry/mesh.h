@@ -26,6 +26,9 @@ struct MeshLoadOptions {
   /// Accepted bounding-box diagonal after scaling [m]: outside, the file is rejected with a
   /// hint to use `scale`.
   double min_size = 1e-4, max_size = 50.0;
+  /// The most triangles a file may bring (over all its meshes and instances): the planner needs
+  /// about 330 MB per million, so 5 million stays under 2 GB.
+  long long max_triangles = 5000000;
 };
 
 struct MeshLoadReport {
@@ -36,7 +39,8 @@ struct MeshLoadReport {
 
 /// Loads, merges (node transforms applied), triangulates, welds and cleans a mesh file. Throws
 /// tvmmp::Error with a one-line message naming the file: missing or unreadable file (assimp's
-/// message included), no triangles, NaN or infinite coordinates, absurd size.
+/// message included), no triangles, more than options.max_triangles, NaN or infinite
+/// coordinates, absurd size.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {},
                       MeshLoadReport* report = nullptr);
 
