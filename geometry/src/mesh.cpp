@@ -210,10 +210,13 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
     }
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw Error(path + ": cannot open the mesh file (missing or unreadable)");
-    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{1} << 30;
+    // assimp and the loader hold about 7 bytes per byte of OBJ (a 176 MB, 4-million-triangle
+    // OBJ peaks at 1.23 GB): 256 MiB keeps a load under 2 GB and holds 5 million triangles as
+    // OBJ or binary STL.
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t{256} << 20;
     const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
     if (!ec && bytes > kMaxBytes) {
-      throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the 1024 MiB a mesh may have (simplify it first)");
+      throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the " + std::to_string(kMaxBytes >> 20) + " MiB a mesh may have (simplify it first)");
     }
     // An XML mesh (COLLADA, X3D, ...): assimp parses its scene graph recursively, so the nesting
     // is bounded before it does (real files nest tens of levels).
