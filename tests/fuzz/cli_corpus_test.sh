@@ -75,6 +75,9 @@ for i in range(1, 9):
 for name, key in [("object_bomb.yaml", "mesh"), ("task_bomb.yaml", "steps"), ("manifest_bomb.yaml", "objects"), ("hand_bomb.yaml", "fingers"),
                   ("actuator_bomb.yaml", "gear_ratio"), ("instance_bomb_refs.yaml", "refs"), ("instance_bomb_format.yaml", "format")]:
     open(d + "/bombs/" + name, "w").write(anchors + key + ": *b8\n")
+# And lists nested 100,000 deep, flow and block style.
+open(d + "/bombs/task_deep_flow.yaml", "w").write("steps: " + "[" * 100000 + "]" * 100000 + "\n")
+open(d + "/bombs/object_deep_block.yaml", "w").write("".join(" " * i + "-\n" for i in range(20000)))
 PY
 for f in "$tmp"/bombs/*; do limit=5 run_case "$f"; done
 

@@ -3,6 +3,7 @@
 // the project's loaders; needs yaml-cpp.
 #pragma once
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
@@ -139,6 +140,9 @@ inline YAML::Node Parse(const std::string& text) {
     while (parser.HandleNextDocument(counter)) {
     }
     n = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw Error("line " + std::to_string(e.mark.line + 1) + ": lists or maps nested more than " + std::to_string(e.depth()) +
+                " deep (yaml-cpp's limit; the project's files nest a few levels)");
   } catch (const YAML::Exception& e) {
     throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
