@@ -1,13 +1,16 @@
 #include "tvmmp/geometry/mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -17,7 +20,6 @@
 
 #include "ray_triangle.h"
 #include "tvmmp/error.h"
-#include "tvmmp/metric/point_grid.h"
 #include "xml_depth.h"
 
 namespace tvmmp::geometry {
@@ -33,6 +35,57 @@ std::string Num(double v) {
 // Every triangle of every mesh of the node tree, in world coordinates: an explicit stack, not
 // recursion (a file may nest its nodes thousands deep). Throws Error naming the face that
 // indexes a vertex its mesh does not have.
+// PointGrid's rule (the first stored point within `radius`, cells of 4 radius, neighbours
+// looked at only near a wall) in three dimensions without its heap-allocated keys and points: a
+// million-triangle scan welds 4 million corners.
+class PointGrid3 {
+ public:
+  explicit PointGrid3(double radius) : radius_(radius), cell_(4.0 * radius) {}
+  int Find(const Eigen::Vector3d& y) const {
+    std::array<std::int64_t, 3> base{}, step{};
+    for (int i = 0; i < 3; ++i) {
+      const double u = y[i] / cell_, lo = std::floor(u), f = (u - lo) * cell_;
+      base[i] = static_cast<std::int64_t>(lo);
+      step[i] = f <= radius_ ? -1 : (cell_ - f <= radius_ ? 1 : 0);
+    }
+    for (int mask = 0; mask < 8; ++mask) {
+      std::array<std::int64_t, 3> key = base;
+      bool skip = false;
+      for (int i = 0; i < 3; ++i) {
+        if (mask >> i & 1) {
+          if (step[i] == 0) skip = true;
+          key[i] += step[i];
+        }
+      }
+      if (skip) continue;
+      const auto it = cells_.find(key);
+      if (it == cells_.end()) continue;
+      for (const auto& [index, p] : it->second) {
+        if ((p - y).norm() <= radius_) return index;
+      }
+    }
+    return -1;
+  }
+  void Insert(const Eigen::Vector3d& y, int index) {
+    const Eigen::Vector3d g = (y / cell_).array().floor();
+    cells_[{static_cast<std::int64_t>(g[0]), static_cast<std::int64_t>(g[1]), static_cast<std::int64_t>(g[2])}].emplace_back(index, y);
+  }
+
+ private:
+  struct KeyHash {
+    size_t operator()(const std::array<std::int64_t, 3>& key) const {
+      std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the cell coordinates
+      for (std::int64_t v : key) {
+        h ^= static_cast<std::uint64_t>(v);
+        h *= 1099511628211ULL;
+      }
+      return static_cast<size_t>(h);
+    }
+  };
+  double radius_, cell_;
+  std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::pair<int, Eigen::Vector3d>>, KeyHash> cells_;
+};
+
 void Collect(const std::string& path, const aiScene* scene, long long max_triangles, std::vector<Eigen::Vector3d>* points,
              std::vector<Eigen::Vector3i>* triangles, int* meshes) {
   std::vector<std::pair<const aiNode*, aiMatrix4x4>> todo = {{scene->mRootNode, aiMatrix4x4()}};
@@ -276,7 +329,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
   }
   // Weld by position: the first vertex within the tolerance keeps its place.
   const double h = std::max(o.weld_tolerance * diag, 1e-300);
-  PointGrid grid(h);
+  PointGrid3 grid(h);
   std::vector<int> remap(points.size());
   std::vector<Eigen::Vector3d> kept;
   for (size_t i = 0; i < points.size(); ++i) {
@@ -327,19 +380,27 @@ MeshProperties Analyze(const TriangleMesh& mesh) {
   }
   // Directed edge counts: closed when every undirected edge has two triangles, oriented when
   // they traverse it in opposite directions.
-  std::map<std::pair<int, int>, int> directed;
+  // (Sorted 64-bit keys: a std::map of a million-triangle scan's 4 million edges took seconds.)
+  const auto key = [](int a, int b) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 | static_cast<std::uint32_t>(b); };
+  std::vector<std::uint64_t> directed;
+  directed.reserve(3 * mesh.triangles.size());
   for (const Eigen::Vector3i& t : mesh.triangles) {
     const Eigen::Vector3d a = mesh.vertices.col(t[0]), b = mesh.vertices.col(t[1]),
                           c = mesh.vertices.col(t[2]);
     p.area += 0.5 * (b - a).cross(c - a).norm();
-    for (int e = 0; e < 3; ++e) ++directed[{t[e], t[(e + 1) % 3]}];
+    for (int e = 0; e < 3; ++e) directed.push_back(key(t[e], t[(e + 1) % 3]));
   }
+  std::sort(directed.begin(), directed.end());
   bool closed = true, oriented = true;
-  for (const auto& [edge, count] : directed) {
-    const auto back = directed.find({edge.second, edge.first});
-    const int reverse = back == directed.end() ? 0 : back->second;
+  for (std::size_t i = 0; i < directed.size() && (closed || oriented);) {
+    std::size_t j = i;
+    while (j < directed.size() && directed[j] == directed[i]) ++j;
+    const std::uint64_t e = directed[i];
+    const auto back = std::equal_range(directed.begin(), directed.end(), key(static_cast<int>(e & 0xffffffffu), static_cast<int>(e >> 32)));
+    const std::size_t count = j - i, reverse = static_cast<std::size_t>(back.second - back.first);
     if (count + reverse != 2) closed = false;
     if (count != 1) oriented = false;
+    i = j;
   }
   p.closed = closed;
   p.oriented = closed && oriented;
