@@ -17,13 +17,14 @@ namespace og = ompl::geometric;
 namespace {
 
 // One OMPL query in `si` (set up, with its validity checker) from `start` to `goal`: RRT-Connect
-// with seeded sampling and the options' iteration budget (`seconds` only as a safety cap), then
+// with seeded sampling and the options' iteration budget (`seconds` only as a safety cap, and
+// the run's time limit when `clock` is given), then
 // shortcut greedily: from each waypoint straight to the farthest later one the motion validator
 // accepts. The default budget: the approaches found take far fewer iterations, and a query that
 // fails uses all of them (300 instead of 1500: the default ball run's approach stage 8.1 s ->
 // 1.7 s with the same grasps on seeds 1-3).
 bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, int budget, double seconds,
-             std::uint64_t seed, og::PathGeometric* out) {
+             std::uint64_t seed, const RunClock* clock, og::PathGeometric* out) {
   if (!si->isValid(start) || !si->isValid(goal)) return false;
   // The straight motion first: it is what shortcutting would leave of any path it admits, and
   // one motion check instead of a tree (most reach checks of a finger closing on an object).
@@ -40,7 +41,8 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
   int iterations = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerTerminationCondition ptc([&] {
-    return ++iterations > budget || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds;
+    return ++iterations > budget || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds ||
+           (clock != nullptr && clock->OutOfTime());
   });
   if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
   const auto& g = *pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -58,7 +60,7 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
 
 }  // namespace
 
-ApproachPlanner::ApproachPlanner(const GraspProblem& p) : p_(p) {
+ApproachPlanner::ApproachPlanner(const GraspProblem& p, const RunClock* clock) : p_(p), clock_(clock) {
   if (p.free_hand) return;
   for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
     const std::vector<int>& dofs = p.hand.fingers[f].own_dofs;
@@ -98,7 +100,7 @@ bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::I
   }
   og::PathGeometric g(fs.si);
   if (!Connect(fs.si, start.get(), goal.get(), iterations > 0 ? iterations : p_.options.approach.iterations, p_.options.approach.time_cap,
-               Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)) ^ (salt == 0 ? 0 : Mix(salt)), &g)) {
+               Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)) ^ (salt == 0 ? 0 : Mix(salt)), clock_, &g)) {
     return false;
   }
   Eigen::VectorXd x = q;
@@ -141,7 +143,17 @@ bool ApproachPlanner::PlanFree(const Candidate& c, ApproachPath* out) {
   ToState(p_, start_base, p_.hand.open_pose, start.get());
   ToState(p_, c.base, c.q, goal.get());
   og::PathGeometric g(si);
-  if (!Connect(si, start.get(), goal.get(), p_.options.approach.free_iterations, 4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), &g)) {
+  // Before a tree: the open hand straight in to the grasp's wrist pose, then the fingers closing
+  // there (two motion checks; how a hand is usually brought to a grasp). A tree only if either
+  // motion collides.
+  ob::ScopedState<> via(si);
+  ToState(p_, c.base, p_.hand.open_pose, via.get());
+  if (si->isValid(start.get()) && si->isValid(via.get()) && si->isValid(goal.get()) && si->checkMotion(start.get(), via.get()) &&
+      si->checkMotion(via.get(), goal.get())) {
+    g = og::PathGeometric(si, start.get(), via.get());
+    g.append(goal.get());
+  } else if (!Connect(si, start.get(), goal.get(), p_.options.approach.free_iterations, 4 * p_.options.approach.time_cap,
+                      Mix(p_.options.seed + 31), clock_, &g)) {
     return false;
   }
   for (size_t i = 0; i < g.getStateCount(); ++i) {

@@ -14,6 +14,7 @@
 #include "candidate.h"
 #include "ompl_space.h"
 #include "problem.h"
+#include "run_clock.h"
 
 namespace tvmmp::planner {
 
@@ -24,7 +25,9 @@ struct ApproachPath {
 
 class ApproachPlanner {
  public:
-  explicit ApproachPlanner(const GraspProblem& p);
+  // `clock`: the run's clock; a query also stops when the run is out of time (nullptr: only at
+  // its iteration budget and time cap).
+  explicit ApproachPlanner(const GraspProblem& p, const RunClock* clock = nullptr);
   // The path to grasp `c`, or false; a fixed hand's finger that found no way in *failed_finger.
   bool Plan(const Candidate& c, ApproachPath* out, int* failed_finger = nullptr);
   // A fixed hand's finger f alone from the hand at q to its joints in goal_q (the rest of the
@@ -43,6 +46,7 @@ class ApproachPlanner {
   bool PlanFixed(const Candidate& c, ApproachPath* out, int* failed_finger);
   bool PlanFree(const Candidate& c, ApproachPath* out);
   const GraspProblem& p_;
+  const RunClock* clock_;
   std::vector<FingerSpace> fingers_;  // fixed hands: one joint space per finger
 };
 

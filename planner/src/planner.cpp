@@ -151,7 +151,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   Merge(improved, &ranked);
   clock.Lap("local_search");
 
-  ApproachPlanner approach(p);
+  ApproachPlanner approach(p, &clock);
   Selection sel = SelectGrasp(p, ranked, threads, &approach, &clock, &r);
   if (!sel.found) {
     NoGrasp(p, static_cast<int>(ranked.size()), sel.failure, &r);
