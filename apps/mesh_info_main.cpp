@@ -76,7 +76,7 @@ int Run(const std::vector<std::string>& args) {
     const geometry::Surface surface(mesh, patch);
     sharp_edges = static_cast<int>(surface.sharp_edges().size());
     near_sharp = surface.AreaNearSharpEdges(margin);
-    if (static_cast<int>(mesh.triangles.size()) > geometry::kCollisionCopyAbove) copy = geometry::CollisionCopy(mesh, surface);
+    copy = geometry::CollisionCopy(mesh, surface);  // none at or below kCollisionCopyAbove triangles
   }
   // What plan-grasp's collision queries use: the mesh, or a clustered copy of a dense one.
   const int collision_triangles = copy ? static_cast<int>(copy->mesh.triangles.size()) : p.triangles;

@@ -1,7 +1,6 @@
 #include "tvmmp/geometry/mesh.h"
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cstdint>
 #include <cmath>
@@ -10,7 +9,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -20,6 +18,7 @@
 
 #include "ray_triangle.h"
 #include "tvmmp/error.h"
+#include "tvmmp/metric/point_grid.h"
 #include "xml_depth.h"
 
 namespace tvmmp::geometry {
@@ -35,57 +34,6 @@ std::string Num(double v) {
 // Every triangle of every mesh of the node tree, in world coordinates: an explicit stack, not
 // recursion (a file may nest its nodes thousands deep). Throws Error naming the face that
 // indexes a vertex its mesh does not have.
-// PointGrid's rule (the first stored point within `radius`, cells of 4 radius, neighbours
-// looked at only near a wall) in three dimensions without its heap-allocated keys and points: a
-// million-triangle scan welds 4 million corners.
-class PointGrid3 {
- public:
-  explicit PointGrid3(double radius) : radius_(radius), cell_(4.0 * radius) {}
-  int Find(const Eigen::Vector3d& y) const {
-    std::array<std::int64_t, 3> base{}, step{};
-    for (int i = 0; i < 3; ++i) {
-      const double u = y[i] / cell_, lo = std::floor(u), f = (u - lo) * cell_;
-      base[i] = static_cast<std::int64_t>(lo);
-      step[i] = f <= radius_ ? -1 : (cell_ - f <= radius_ ? 1 : 0);
-    }
-    for (int mask = 0; mask < 8; ++mask) {
-      std::array<std::int64_t, 3> key = base;
-      bool skip = false;
-      for (int i = 0; i < 3; ++i) {
-        if (mask >> i & 1) {
-          if (step[i] == 0) skip = true;
-          key[i] += step[i];
-        }
-      }
-      if (skip) continue;
-      const auto it = cells_.find(key);
-      if (it == cells_.end()) continue;
-      for (const auto& [index, p] : it->second) {
-        if ((p - y).norm() <= radius_) return index;
-      }
-    }
-    return -1;
-  }
-  void Insert(const Eigen::Vector3d& y, int index) {
-    const Eigen::Vector3d g = (y / cell_).array().floor();
-    cells_[{static_cast<std::int64_t>(g[0]), static_cast<std::int64_t>(g[1]), static_cast<std::int64_t>(g[2])}].emplace_back(index, y);
-  }
-
- private:
-  struct KeyHash {
-    size_t operator()(const std::array<std::int64_t, 3>& key) const {
-      std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the cell coordinates
-      for (std::int64_t v : key) {
-        h ^= static_cast<std::uint64_t>(v);
-        h *= 1099511628211ULL;
-      }
-      return static_cast<size_t>(h);
-    }
-  };
-  double radius_, cell_;
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::pair<int, Eigen::Vector3d>>, KeyHash> cells_;
-};
-
 void Collect(const std::string& path, const aiScene* scene, long long max_triangles, std::vector<Eigen::Vector3d>* points,
              std::vector<Eigen::Vector3i>* triangles, int* meshes) {
   std::vector<std::pair<const aiNode*, aiMatrix4x4>> todo = {{scene->mRootNode, aiMatrix4x4()}};
@@ -99,7 +47,7 @@ void Collect(const std::string& path, const aiScene* scene, long long max_triang
       if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
       ++*meshes;
       if (static_cast<long long>(triangles->size()) + mesh->mNumFaces > max_triangles) {
-        throw Error(path + ": more than " + std::to_string(max_triangles) + " triangles, the most a mesh may have (planning takes about 330 MB per " +
+        throw Error(path + ": more than " + std::to_string(max_triangles) + " triangles, the most a mesh may have (planning takes about 300 MB per " +
                     "million); simplify the scan first");
       }
       const int base = static_cast<int>(points->size());

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tvmmp/error.h"
+#include "tvmmp/metric/point_grid.h"
 #include "closest_on_triangle.h"
 
 namespace tvmmp::geometry {
@@ -45,12 +46,6 @@ struct Quadric {
   }
 };
 
-struct CellHash {
-  std::size_t operator()(const std::array<long long, 3>& k) const {
-    return static_cast<std::size_t>(k[0] * 73856093LL ^ k[1] * 19349663LL ^ k[2] * 83492791LL);
-  }
-};
-
 struct TriangleHash {
   std::size_t operator()(const std::array<int, 3>& t) const {
     return static_cast<std::size_t>(t[0]) * 1000003u ^ static_cast<std::size_t>(t[1]) * 10007u ^ static_cast<std::size_t>(t[2]);
@@ -73,7 +68,7 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
     const Eigen::Vector3d g = ((p - lo) / cell).array().floor();
     return std::array<long long, 3>{static_cast<long long>(g[0]), static_cast<long long>(g[1]), static_cast<long long>(g[2])};
   };
-  std::unordered_map<std::array<long long, 3>, int, CellHash> index;
+  std::unordered_map<std::array<long long, 3>, int, CellKeyHash> index;
   std::vector<int> cluster(static_cast<std::size_t>(nv));
   std::vector<Quadric> quadrics;
   std::vector<std::array<long long, 3>> keys;

@@ -39,8 +39,6 @@ void Finish(ObjectModel* o, double scale) {
   if (const std::optional<geometry::ClusteredMesh> copy = geometry::CollisionCopy(o->mesh, *o->surface)) {
     o->collision_mesh = std::make_shared<const geometry::TriangleMesh>(copy->mesh);
     o->collision = std::make_shared<geometry::MeshModel>(copy->mesh);
-    o->collision_triangles = static_cast<int>(copy->mesh.triangles.size());
-    o->collision_deviation = copy->deviation;
     std::ostringstream s;
     s << "object '" << o->name << "': " << o->mesh.triangles.size() << " triangles; collision queries use a copy of "
       << copy->mesh.triangles.size() << " (vertices clustered on a " << copy->cell * 1e3 << " mm grid, within " << copy->deviation * 1e3
@@ -48,8 +46,6 @@ void Finish(ObjectModel* o, double scale) {
     o->notes.push_back(s.str());
   } else {
     o->collision = std::make_shared<geometry::MeshModel>(o->mesh);
-    o->collision_triangles = static_cast<int>(o->mesh.triangles.size());
-    o->collision_deviation = 0.0;
   }
 }
 

@@ -27,7 +27,7 @@ struct MeshLoadOptions {
   /// hint to use `scale`.
   double min_size = 1e-4, max_size = 50.0;
   /// The most triangles a file may bring (over all its meshes and instances): the planner needs
-  /// about 330 MB per million, so 5 million stays under 2 GB.
+  /// about 300 MB per million (4 million: 1.17 GB), so 5 million stays under 2 GB.
   long long max_triangles = 5000000;
 };
 
