@@ -84,7 +84,38 @@ inline std::string ContactsJson(const std::vector<planner::PlannedContact>& cont
     const planner::PlannedContact& c = contacts[i];
     o += std::string(i ? ", " : "") + "{\"finger\": " + (c.environment ? "null" : JsonString(c.finger)) +
          ", \"link\": " + (c.environment ? JsonString("table") : JsonString(c.link)) + ", \"position\": " + JsonArray(c.position) +
-         ", \"normal\": " + JsonArray(c.normal) + ", \"state\": " + JsonString(ToString(c.state)) + "}";
+         ", \"normal\": " + JsonArray(c.normal) + ", \"state\": " + JsonString(ToString(c.state)) +
+         ", \"holding_force\": " + JsonArray(c.holding_force) + "}";
+  }
+  return o + "]";
+}
+
+/// A pose a position-controlled hand is sent to: {"joint_angles": {name: rad}} and, for a free
+/// hand, "wrist_pose".
+inline std::string TargetJson(const geometry::Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& wrist) {
+  return "{\"joint_angles\": " + JointsJson(hand, q) +
+         (hand.mount == geometry::Mount::kFree ? ", \"wrist_pose\": " + PoseJson(wrist) : std::string()) + "}";
+}
+
+/// ", pregrasp: ..., grasp: ..., squeeze: ..." of a grasp (pregrasp: the approach's first
+/// waypoint; null without an approach).
+inline std::string TargetsJson(const geometry::Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
+                               const Eigen::VectorXd& squeeze, const std::vector<Eigen::VectorXd>& path,
+                               const std::vector<Eigen::Isometry3d>& wrist) {
+  const std::string pre = path.empty() ? "null" : TargetJson(hand, path.front(), wrist.empty() ? base : wrist.front());
+  return ", \"pregrasp\": " + pre + ", \"grasp\": " + TargetJson(hand, q, base) +
+         ", \"squeeze\": " + (squeeze.size() == q.size() ? TargetJson(hand, squeeze, base) : "null");
+}
+
+/// The trajectory's waypoints: object and wrist poses, joint angles, squeeze targets, TVMMP.
+inline std::string TrajectoryJson(const geometry::Hand& hand, const std::vector<planner::ProfilePoint>& profile) {
+  std::string o = "[";
+  for (size_t i = 0; i < profile.size(); ++i) {
+    const planner::ProfilePoint& p = profile[i];
+    o += std::string(i ? ", " : "") + "{\"s\": " + JsonNumber(p.s) + ", \"object_pose\": " + PoseJson(p.object_pose) +
+         ", \"wrist_pose\": " + PoseJson(p.base) + ", \"joint_angles\": " + JointsJson(hand, p.q) +
+         ", \"squeeze_joint_angles\": " + (p.squeeze.size() == p.q.size() ? JointsJson(hand, p.squeeze) : "null") +
+         ", \"tvmmp\": " + JsonNumber(p.tvmmp) + "}";
   }
   return o + "]";
 }
@@ -146,15 +177,14 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   for (size_t i = 0; i < r.profile.size(); ++i) {
     o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s) << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";
   }
-  o << "], \"trajectory\": [";
-  for (size_t i = 0; i < r.profile.size(); ++i) {
-    const planner::ProfilePoint& p = r.profile[i];
-    o << (i ? ", " : "") << "{\"s\": " << JsonNumber(p.s) << ", \"object_pose\": " << PoseJson(p.object_pose)
-      << ", \"wrist_pose\": " << PoseJson(p.base) << ", \"joint_angles\": " << JointsJson(hand, p.q)
-      << ", \"tvmmp\": " << JsonNumber(p.tvmmp) << "}";
+  o << "], \"trajectory\": " << TrajectoryJson(hand, r.profile);
+  o << ", \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null");
+  if (r.ok()) {
+    o << TargetsJson(hand, r.q, r.base, r.squeeze, r.approach_path, r.approach_base) << ", \"servo_stiffness\": " << JointsJson(hand, r.servo_stiffness);
+  } else {
+    o << ", \"pregrasp\": null, \"grasp\": null, \"squeeze\": null, \"servo_stiffness\": null";
   }
-  o << "], \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null")
-    << ", \"contacts\": " << ContactsJson(r.contacts) << ", \"fingertips\": " << FingertipsJson(hand)
+  o << ", \"contacts\": " << ContactsJson(r.contacts) << ", \"fingertips\": " << FingertipsJson(hand)
     << ApproachJson(hand, r.approach_path, r.approach_base);
   o << ", \"alternatives\": [";
   for (size_t i = 0; i < r.alternatives.size(); ++i) {
@@ -163,8 +193,9 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
     for (size_t k = 0; k < a.profile.size(); ++k) {
       o << (k ? ", " : "") << "{\"s\": " << JsonNumber(a.profile[k].s) << ", \"tvmmp\": " << JsonNumber(a.profile[k].tvmmp) << "}";
     }
-    o << "], \"joint_angles\": " << JointsJson(hand, a.q) << ", \"wrist_pose\": " << PoseJson(a.base) << ", \"contacts\": " << ContactsJson(a.contacts)
-      << ApproachJson(hand, a.approach_path, a.approach_base) << "}";
+    o << "], \"trajectory\": " << TrajectoryJson(hand, a.profile) << ", \"joint_angles\": " << JointsJson(hand, a.q)
+      << ", \"wrist_pose\": " << PoseJson(a.base) << TargetsJson(hand, a.q, a.base, a.squeeze, a.approach_path, a.approach_base)
+      << ", \"contacts\": " << ContactsJson(a.contacts) << ApproachJson(hand, a.approach_path, a.approach_base) << "}";
   }
   o << "]";
   o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";

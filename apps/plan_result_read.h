@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <string>
 
 #include "tvmmp/error.h"
@@ -57,6 +58,9 @@ inline Eigen::VectorXd ReadJoints(const YAML::Node& n, const geometry::Hand& han
   }
   return q;
 }
+
+// A field that is there and not null.
+inline bool Given(const YAML::Node& n) { return n && !n.IsNull(); }
 
 }  // namespace detail
 
@@ -132,7 +136,34 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
                    ? detail::ReadPose(traj[i]["wrist_pose"], f + ".wrist_pose")
                    : hand.base_pose;
       p.q = detail::ReadJoints(traj[i]["joint_angles"], hand, f + ".joint_angles");
+      if (detail::Given(traj[i]["squeeze_joint_angles"]))
+        p.squeeze = detail::ReadJoints(traj[i]["squeeze_joint_angles"], hand, f + ".squeeze_joint_angles");
       r.profile.push_back(p);
+    }
+    // What a position-controlled hand executes (results before these fields have none: the
+    // simulation then computes the squeeze targets itself).
+    if (detail::Given(j["squeeze"])) {
+      r.squeeze = detail::ReadJoints(detail::Need(j["squeeze"], "joint_angles", path), hand, "squeeze.joint_angles");
+    }
+    if (detail::Given(j["servo_stiffness"])) {
+      r.servo_stiffness = detail::ReadJoints(j["servo_stiffness"], hand, "servo_stiffness");
+      for (int i = 0; i < r.servo_stiffness.size(); ++i) {
+        if (!(r.servo_stiffness[i] > 0) || !std::isfinite(r.servo_stiffness[i]))
+          yaml::Fail("servo_stiffness." + hand.dof(i).name, "must be positive and finite");
+      }
+    }
+    if (detail::Given(j["approach_path"])) {
+      const YAML::Node a = j["approach_path"];
+      if (!a.IsSequence()) yaml::Fail("approach_path", "expected a list of joint vectors");
+      for (size_t i = 0; i < a.size(); ++i)
+        r.approach_path.push_back(yaml::Vector(a[i], "approach_path[" + std::to_string(i) + "]", hand.num_dofs()));
+      if (hand.mount == geometry::Mount::kFree && detail::Given(j["approach_wrist"])) {
+        const YAML::Node w = j["approach_wrist"];
+        if (!w.IsSequence() || w.size() != a.size())
+          yaml::Fail("approach_wrist", "expected one wrist pose per approach_path waypoint");
+        for (size_t i = 0; i < w.size(); ++i)
+          r.approach_base.push_back(detail::ReadPose(w[i], "approach_wrist[" + std::to_string(i) + "]"));
+      }
     }
   } catch (const Error& e) {
     if (std::string(e.what()).rfind(path, 0) == 0) throw;

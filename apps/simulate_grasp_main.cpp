@@ -37,9 +37,10 @@ const char* kUsage =
     "Modelling parameters (defaults and why: planner/sim/include/tvmmp/sim/simulate.h, mjcf.h):\n"
     "  --controller force|position   holding torques J^T f with an impedance servo (default), or "
     "a\n"
-    "                position servo aiming --squeeze [m] (default 0.005) inside the object\n"
+    "                plain position servo executing the plan's targets: pre-grasp, approach, grasp, "
+    "squeeze\n"
     "  --timestep S  [s] (default 0.001)   --contact-timeconst S  [s] (default 0.005)\n"
-    "  --servo-saturation X  [rad] error at which a servo reaches its torque limit (default 0.1)\n"
+    "  --servo-scale F  the servos' stiffness is F x the plan's servo_stiffness (default 1)\n"
     "  --noslip N    MuJoCo no-slip iterations (default 20)   --cone elliptic|pyramidal\n"
     "  --friction-scale F   simulate with F x the planned friction (F < 1: a lower real friction)\n"
     "Exit status: 0 with a report (passed or not), 2 on invalid input, 1 on an internal error.\n";
@@ -118,10 +119,8 @@ int Run(const std::vector<std::string>& args) {
           options.model.timestep = apps::NumberIn("simulate-grasp", a, value(), 0, 0.1);
         else if (a == "--contact-timeconst")
           options.model.contact_timeconst = apps::NumberIn("simulate-grasp", a, value(), 0, 1);
-        else if (a == "--servo-saturation")
-          options.servo_saturation = apps::NumberIn("simulate-grasp", a, value(), 0, 10);
-        else if (a == "--squeeze")
-          options.squeeze = apps::NumberIn("simulate-grasp", a, value(), -1e-12, 0.1);
+        else if (a == "--servo-scale")
+          options.servo_scale = apps::NumberIn("simulate-grasp", a, value(), 0, 100);
         else if (a == "--noslip")
           options.model.noslip_iterations =
               static_cast<int>(apps::IntegerIn("simulate-grasp", a, value(), 0, 1000));

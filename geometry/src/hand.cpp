@@ -60,6 +60,46 @@ Eigen::VectorXd Hand::Clamp(const Eigen::VectorXd& q) const {
   return q.cwiseMax(LowerLimits()).cwiseMin(UpperLimits());
 }
 
+double LargestTorque(const OperatingRange& range) {
+  double tau = 0.0;
+  for (int q = 0; q < 4; ++q) {
+    for (const Vector2d& v : range.polygon(static_cast<Quadrant>(q))) tau = std::max(tau, v.x());
+  }
+  return tau;
+}
+
+double TorqueLimit(const OperatingRange& range, bool positive, double qdot) {
+  const bool same = (qdot >= 0) == positive;
+  const Quadrant q =
+      positive ? (same ? Quadrant::kPP : Quadrant::kPM) : (same ? Quadrant::kMM : Quadrant::kMP);
+  const OperatingRange::Polygon& P = range.polygon(q);
+  const double w = std::abs(qdot);
+  double best = 0.0;
+  bool any = false;
+  for (size_t i = 0; i < P.size(); ++i) {
+    const Vector2d& a = P[i];
+    const Vector2d& b = P[(i + 1) % P.size()];
+    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+    if (w < lo || w > hi) continue;
+    const double t =
+        hi > lo ? a.x() + (b.x() - a.x()) * (w - a.y()) / (b.y() - a.y()) : std::max(a.x(), b.x());
+    best = std::max(best, t);
+    any = true;
+  }
+  return any ? best : 0.0;
+}
+
+double Hand::ServoStiffness(int i) const {
+  const HandJoint& j = dof(i);
+  return j.servo_stiffness > 0.0 ? j.servo_stiffness : LargestTorque(j.range) / kDefaultServoSaturation;
+}
+
+Eigen::VectorXd Hand::ServoStiffnesses() const {
+  Eigen::VectorXd k(num_dofs());
+  for (int i = 0; i < num_dofs(); ++i) k[i] = ServoStiffness(i);
+  return k;
+}
+
 std::vector<int> Hand::LinkFingers() const {
   std::vector<int> count(links.size(), 0), owner(links.size(), -1);
   for (size_t f = 0; f < fingers.size(); ++f) {

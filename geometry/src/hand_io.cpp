@@ -417,10 +417,33 @@ std::vector<Finger> YamlFingers(const YAML::Node& n, const Hand& hand) {
   return out;
 }
 
+// servo: joint name or glob -> {stiffness: N m/rad} or {saturation: rad} (the error at which the
+// servo reaches the joint's largest torque); later entries win.
+void YamlServo(const YAML::Node& n, Hand* hand) {
+  if (!n.IsMap()) Fail("servo", "expected a map joint-or-glob: {stiffness: N_m_per_rad} or {saturation: rad}");
+  for (const auto& kv : n) {
+    const std::string pattern = yaml::Key(kv.first, "servo"), field = "servo." + pattern;
+    if (!kv.second.IsMap()) Fail(field, "expected {stiffness: N_m_per_rad} or {saturation: rad}");
+    CheckKeys(kv.second, field, {"stiffness", "saturation"});
+    const bool by_stiffness = static_cast<bool>(kv.second["stiffness"]);
+    if (by_stiffness == static_cast<bool>(kv.second["saturation"])) Fail(field, "give one of stiffness and saturation");
+    const double value = by_stiffness ? Positive(kv.second["stiffness"], field + ".stiffness")
+                                      : Positive(kv.second["saturation"], field + ".saturation");
+    bool found = false;
+    for (HandJoint& j : hand->joints) {
+      if (j.type == JointType::kFixed || !j.mimic.empty()) continue;
+      if (fnmatch(pattern.c_str(), j.name.c_str(), 0) != 0) continue;
+      found = true;
+      j.servo_stiffness = by_stiffness ? value : LargestTorque(j.range) / value;
+    }
+    if (!found) Fail(field, "matches no actuated joint of the hand");
+  }
+}
+
 Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<std::string>* notes) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, links, joints (or urdf)");
   CheckKeys(root, "", {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf",
-                       "joint_actuators", "couplings", "open_pose", "table_height"});
+                       "joint_actuators", "couplings", "open_pose", "table_height", "servo"});
   if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
   const auto actuators = YamlActuators(root["actuators"], file);
   Hand hand;
@@ -552,6 +575,7 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
   if (root["table_height"]) hand.table_height = Number(root["table_height"], "table_height");
   if (root["open_pose"]) hand.open_pose = Vector(root["open_pose"], "open_pose", -1);
   for (HandJoint& j : hand.joints) AssignRange(&j, actuators, "hand '" + hand.name + "'", notes);
+  if (root["servo"]) YamlServo(root["servo"], &hand);
   return hand;
 }
 

@@ -201,7 +201,7 @@ Verdict Evaluator::Profile(const Candidate& c, std::vector<ProfilePoint>* profil
       if (detail) *detail = where() + "TVMMP " + ToString(*why);
       return AlongTrajectory(*why);
     }
-    profile->push_back({w.s, t, q, w.base, w.object});
+    profile->push_back({w.s, t, q, w.base, w.object, {}});
   }
   return std::nullopt;
 }

@@ -168,7 +168,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   for (const Selection::Alternative& a : sel.alternatives) {
     PlanResult x = StartResult(p);
     FillGrasp(ev, a.grasp, &x);
-    r.alternatives.push_back({x.tvmmp, x.min_tvmmp, x.q, x.base, x.contacts, x.profile, a.approach.q, a.approach.base});
+    r.alternatives.push_back({x.tvmmp, x.min_tvmmp, x.q, x.squeeze, x.base, x.contacts, x.profile, a.approach.q, a.approach.base});
   }
   r.timings = clock.Timings("result");
   return r;

@@ -5,6 +5,7 @@
 
 #include "tvmmp/metric/friction_margin.h"
 #include "tvmmp/metric/measure.h"
+#include "tvmmp/planner/servo.h"
 
 namespace tvmmp::planner {
 
@@ -34,6 +35,48 @@ void FillGrasp(Evaluator& w, const Followed& g, PlanResult* r) {
     pc.state = c.state;
     pc.environment = c.environment;
     r->contacts.push_back(pc);
+  }
+  SetSqueeze(p, grasp, r);
+}
+
+void SetSqueeze(const GraspProblem& p, const Candidate& grasp, PlanResult* r) {
+  const geometry::Hand& hand = p.hand;
+  // The fingertips that press (not D-points), where they touch at pose T.
+  auto at = [&](const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::Isometry3d& T,
+                std::vector<int>* fingers) {
+    std::vector<int> links;
+    std::vector<Eigen::Vector3d> points, normals;
+    std::vector<double> mu;
+    fingers->clear();
+    for (size_t f = 0; f < hand.fingers.size() && f < grasp.contacts.size(); ++f) {
+      const ContactState state = p.task.StateOf(hand.fingers[f].name);
+      if (state == ContactState::kD) continue;
+      fingers->push_back(static_cast<int>(f));
+      links.push_back(hand.fingers[f].tip_link);
+      points.push_back(T * grasp.contacts[f].point);
+      normals.push_back(-(T.linear() * grasp.contacts[f].outward));
+      mu.push_back(state == ContactState::kN ? 0.0 : p.mu_true);
+    }
+    const std::vector<HoldingContact> c = FingerContacts(hand, q, base, links, points, normals, mu);
+    return Squeeze(hand, q, base, c, T.translation(), T * p.object.properties.center_of_mass, p.mass, p.task.weight);
+  };
+  r->servo_stiffness = hand.ServoStiffnesses();
+  std::vector<int> fingers;
+  const SqueezeTarget start = at(r->q, r->base, r->object_pose, &fingers);
+  r->squeeze = start.q;
+  for (size_t k = 0; k < fingers.size(); ++k) {
+    for (PlannedContact& pc : r->contacts) {
+      if (!pc.environment && pc.finger == hand.fingers[fingers[k]].name) pc.holding_force = start.holding.forces[k];
+    }
+  }
+  for (const std::string& n : start.notes) r->notes.push_back("squeeze: " + n);
+  for (size_t k = 0; k < r->profile.size(); ++k) {
+    ProfilePoint& w = r->profile[k];
+    const SqueezeTarget t = k == 0 && w.q == r->q ? start : at(w.q, w.base, w.object_pose, &fingers);
+    w.squeeze = t.q;
+    if (k > 0 && !t.holding.ok && start.holding.ok) {
+      r->notes.push_back("squeeze: at waypoint " + std::to_string(k) + ", " + t.notes.front());
+    }
   }
 }
 

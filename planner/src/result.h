@@ -14,6 +14,9 @@ namespace tvmmp::planner {
 PlanResult StartResult(const GraspProblem& p);
 // status kOk and the grasp's fields at the start pose.
 void FillGrasp(Evaluator& ev, const Followed& grasp, PlanResult* r);
+// The squeeze targets (servo.h) of the grasp in *r at its start and at every waypoint, the
+// holding forces of its contacts and the servo stiffness they assume.
+void SetSqueeze(const GraspProblem& p, const Candidate& grasp, PlanResult* r);
 // The smallest mu with which `grasp` holds every REFS vertex within the torque limits at every
 // waypoint of `profile` (the most any waypoint needs; NaN: none up to 100 x the object's).
 double RequiredFrictionAlong(const Evaluator& ev, const Candidate& grasp, const std::vector<ProfilePoint>& profile,

@@ -122,7 +122,7 @@ std::vector<std::pair<std::string, SimOptions>> Variations() {
     o.model.timestep *= f;
     v.push_back({"timestep x" + std::to_string(f), o});
     o = SimOptions();
-    o.servo_saturation /= f;  // servo gains x f
+    o.servo_scale *= f;  // servo gains x f
     v.push_back({"servo gains x" + std::to_string(f), o});
     o = SimOptions();
     o.model.contact_timeconst *= f;

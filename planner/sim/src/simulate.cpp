@@ -15,7 +15,7 @@
 #include <set>
 
 #include "tvmmp/error.h"
-#include "tvmmp/metric/linear_program.h"
+#include "tvmmp/planner/servo.h"
 
 namespace tvmmp::sim {
 
@@ -146,15 +146,17 @@ class Simulation {
   mjModel* m() { return m_.get(); }
   mjData* d() { return d_.get(); }
 
-  // The planned start: joints, wrist, the object resting at its pose, everything at rest.
-  void SetStart() {
+  // The planned start: the hand at (q, base) (the grasp by default), the object resting at its
+  // pose, everything at rest.
+  void SetStart() { SetStart(plan_.q, plan_.base); }
+  void SetStart(const Eigen::VectorXd& q, const Eigen::Isometry3d& base) {
     mj_resetData(m_.get(), d_.get());
-    for (int i = 0; i < hand_.num_dofs(); ++i) d_->qpos[qadr_[i]] = plan_.q[i];
-    for (const Coupled& c : coupled_) d_->qpos[c.qadr] = c.multiplier * plan_.q[c.dof] + c.offset;
+    for (int i = 0; i < hand_.num_dofs(); ++i) d_->qpos[qadr_[i]] = q[i];
+    for (const Coupled& c : coupled_) d_->qpos[c.qadr] = c.multiplier * q[c.dof] + c.offset;
     SetPose(object_qadr_, plan_.object_pose);
     if (mocap_ >= 0) {
-      SetMocap(plan_.base);
-      SetPose(wrist_qadr_, plan_.base);
+      SetMocap(base);
+      SetPose(wrist_qadr_, base);
     }
     mj_forward(m_.get(), d_.get());
   }
@@ -204,7 +206,9 @@ class Simulation {
     kp_.resize(hand_.num_dofs());
     kd_.resize(hand_.num_dofs());
     for (int i = 0; i < hand_.num_dofs(); ++i) {
-      kp_[i] = tau_max_[i] / o_.servo_saturation;
+      // The stiffness the plan's squeeze targets assume (the hand's when the plan gives none).
+      const double k = plan_.servo_stiffness.size() == hand_.num_dofs() ? plan_.servo_stiffness[i] : hand_.ServoStiffness(i);
+      kp_[i] = o_.servo_scale * k;
       const double inertia = M[static_cast<size_t>(vadr_[i]) * m_->nv + vadr_[i]];
       kd_[i] = 2.0 * o_.servo_damping_ratio * std::sqrt(kp_[i] * inertia);
     }
@@ -214,11 +218,13 @@ class Simulation {
   // torques tau_ff.
   void Step(const Eigen::VectorXd& q_ref, const Eigen::VectorXd& qdot_ref,
             const Eigen::VectorXd& tau_ff) {
-    const Eigen::VectorXd bias = o_.gravity_compensation ? Bias() : Eigen::VectorXd();
+    // A plain position servo has no gravity compensation: its targets include K^-1 g.
+    const bool compensate = o_.gravity_compensation && o_.controller == Controller::kForce;
+    const Eigen::VectorXd bias = compensate ? Bias() : Eigen::VectorXd();
     for (int i = 0; i < hand_.num_dofs(); ++i) {
       const double q = d_->qpos[qadr_[i]], v = d_->qvel[vadr_[i]];
       double tau = kp_[i] * (q_ref[i] - q) + kd_[i] * (qdot_ref[i] - v) + tau_ff[i];
-      if (o_.gravity_compensation) tau += bias[i];
+      if (compensate) tau += bias[i];
       const OperatingRange& r = hand_.dof(i).range;
       tau = std::clamp(tau, -TorqueLimit(r, false, v), TorqueLimit(r, true, v));
       d_->ctrl[act_[i]] = tau;
@@ -408,84 +414,30 @@ std::vector<TipContact> TipContacts(const Hand& hand, const planner::ObjectModel
   return out;
 }
 
-// Holding torques (kForce): the contact forces f_i on the object that balance its weight
-// `weight` (a wrench about p_O), deepest inside their friction pyramids (8 sides inscribed in
-// the cone of `mu`): maximise s with every pyramid face at least s [N] away and s of normal
-// force, every joint's sum J^T f + g within budget x its torque limit. The torques J^T f, or
-// zeros when no such forces exist (*ok = false).
+// Holding torques (kForce): J^T f of the contact forces f_i on the object that balance its
+// weight `weight` (a wrench about p_O) deepest inside their friction pyramids (8 sides inscribed
+// in the cone of `mu`), with every joint's J^T f + g within budget x its torque limit
+// (planner::SolveHoldingForces); zeros when no such forces exist (*ok = false).
 Eigen::VectorXd HoldingTorques(const Hand& hand, const Eigen::VectorXd& q,
                                const Eigen::Isometry3d& base,
                                const std::vector<TipContact>& contacts, const Eigen::Vector3d& p_O,
                                const Eigen::Matrix<double, 6, 1>& weight, double mu,
                                const std::vector<double>& tau_max, const Eigen::VectorXd& g,
                                double budget, bool* ok) {
-  const int n = hand.num_dofs(), F = static_cast<int>(contacts.size()), sides = 8;
-  *ok = false;
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
-  if (F == 0) return tau;
-  const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
-  std::vector<Eigen::MatrixXd> J;
-  for (const TipContact& c : contacts)
-    J.push_back(geometry::PointJacobian(hand, s, hand.fingers[c.finger].tip_link, c.point));
-  const int cols = 3 * F + 1, margin = 3 * F;  // f_1..f_F, s
-  const int rows = 6 + F * (sides + 1) + n;
-  LinearProgram lp;
-  lp.Reset(rows, cols);
-  std::vector<int> ri, ci;
-  std::vector<double> v;
-  auto add = [&](int r, int c, double x) {
-    if (x != 0.0) {
-      ri.push_back(r);
-      ci.push_back(c);
-      v.push_back(x);
-    }
-  };
-  const double mu_in = mu * std::cos(M_PI / sides);
-  for (int i = 0; i < F; ++i) {
-    const Eigen::Vector3d& nrm = contacts[i].normal;
-    const Eigen::Vector3d r = contacts[i].point - p_O;
-    for (int k = 0; k < 3; ++k) {
-      add(k, 3 * i + k, 1.0);  // sum f = -f_weight
-      const Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
-      const Eigen::Vector3d m = r.cross(e);  // moment of a unit force along e
-      for (int a = 0; a < 3; ++a) add(3 + a, 3 * i + k, m[a]);
-    }
-    const Eigen::Vector3d a =
-        std::abs(nrm.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d t1 = (a - a.dot(nrm) * nrm).normalized(), t2 = nrm.cross(t1);
-    for (int k = 0; k < sides; ++k) {
-      const double th = 2 * M_PI * k / sides;
-      const Eigen::Vector3d row = std::cos(th) * t1 + std::sin(th) * t2 - mu_in * nrm;
-      const int rr = 6 + i * (sides + 1) + k;
-      for (int c = 0; c < 3; ++c) add(rr, 3 * i + c, row[c]);
-      add(rr, margin, 1.0);
-      lp.SetRowBounds(rr, -INFINITY, 0.0);
-    }
-    const int rn = 6 + i * (sides + 1) + sides;
-    for (int c = 0; c < 3; ++c) add(rn, 3 * i + c, -nrm[c]);
-    add(rn, margin, 1.0);
-    lp.SetRowBounds(rn, -INFINITY, 0.0);
-    for (int j = 0; j < n; ++j) {
-      for (int c = 0; c < 3; ++c) add(6 + F * (sides + 1) + j, 3 * i + c, J[i](c, j));
-    }
+  std::vector<int> links;
+  std::vector<Eigen::Vector3d> points, normals;
+  for (const TipContact& c : contacts) {
+    links.push_back(hand.fingers[c.finger].tip_link);
+    points.push_back(c.point);
+    normals.push_back(c.normal);
   }
-  for (int k = 0; k < 6; ++k) lp.SetRowBounds(k, -weight[k], -weight[k]);
-  for (int j = 0; j < n; ++j) {
-    const double lim = budget * tau_max[j];
-    lp.SetRowBounds(6 + F * (sides + 1) + j, -lim - g[j], lim - g[j]);
-  }
-  for (int c = 0; c < 3 * F; ++c) lp.SetColBounds(c, -INFINITY, INFINITY);
-  lp.SetColBounds(margin, 0.0, 1e3);
-  lp.SetObjective(margin, 1.0);
-  lp.SetMaximize(true);
-  lp.LoadMatrix(ri, ci, v);
-  if (lp.Solve().status != LpStatus::kOptimal) return tau;
-  for (int i = 0; i < F; ++i) {
-    const Eigen::Vector3d f(lp.col_value(3 * i), lp.col_value(3 * i + 1), lp.col_value(3 * i + 2));
-    tau += J[i].transpose() * f;
-  }
-  *ok = true;
-  return tau;
+  const Eigen::VectorXd lim =
+      budget * Eigen::Map<const Eigen::VectorXd>(tau_max.data(), static_cast<Eigen::Index>(tau_max.size()));
+  const planner::HoldingForces h = planner::SolveHoldingForces(
+      planner::FingerContacts(hand, q, base, links, points, normals, std::vector<double>(links.size(), mu)), p_O,
+      weight, g, -lim, lim);
+  *ok = h.ok;
+  return h.ok ? Eigen::VectorXd(h.torque - g) : Eigen::VectorXd(Eigen::VectorXd::Zero(hand.num_dofs()));
 }
 
 // The servo reference at a waypoint: the joints moved so that every touching fingertip would
@@ -510,30 +462,46 @@ Eigen::VectorXd Squeezed(const Hand& hand, const Eigen::VectorXd& q, const Eigen
   return hand.Clamp(q + dq);
 }
 
+// A fixed hand's approach moves its fingers one after the other (approach.h); executed so, the
+// first finger to arrive would push the resting object alone (the ball rolls away). The fingers
+// are moved together instead, each along its own planned sub-path (the waypoints where its own
+// joints change, by joint-space length), all arriving at once: `samples` + 1 waypoints.
+std::vector<Eigen::VectorXd> Together(const Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples) {
+  if (path.size() < 2) return path;
+  std::vector<Eigen::VectorXd> out(samples + 1, path.front());
+  for (const geometry::Finger& fi : hand.fingers) {
+    const std::vector<int>& dofs = fi.own_dofs;
+    auto own = [&](const Eigen::VectorXd& q) {
+      Eigen::VectorXd v(dofs.size());
+      for (size_t k = 0; k < dofs.size(); ++k) v[static_cast<Eigen::Index>(k)] = q[dofs[k]];
+      return v;
+    };
+    std::vector<Eigen::VectorXd> sub = {own(path.front())};
+    std::vector<double> length = {0.0};
+    for (size_t k = 1; k < path.size(); ++k) {
+      const Eigen::VectorXd v = own(path[k]);
+      const double step = (v - sub.back()).norm();
+      if (step == 0.0) continue;
+      sub.push_back(v);
+      length.push_back(length.back() + step);
+    }
+    for (int i = 0; i <= samples; ++i) {
+      const double at = length.back() * i / samples;
+      size_t k = 0;
+      while (k + 2 < sub.size() && at > length[k + 1]) ++k;
+      const double span = k + 1 < sub.size() ? length[k + 1] - length[k] : 0.0;
+      const Eigen::VectorXd v =
+          span > 0 ? Eigen::VectorXd(sub[k] + std::clamp((at - length[k]) / span, 0.0, 1.0) * (sub[k + 1] - sub[k])) : sub[k];
+      for (size_t d = 0; d < dofs.size(); ++d) out[i][dofs[d]] = v[static_cast<Eigen::Index>(d)];
+    }
+  }
+  out.back() = path.back();
+  return out;
+}
+
 }  // namespace
 
 const char* ToString(Controller c) { return c == Controller::kForce ? "force" : "position"; }
-
-double TorqueLimit(const OperatingRange& range, bool positive, double qdot) {
-  const bool same = (qdot >= 0) == positive;
-  const Quadrant q =
-      positive ? (same ? Quadrant::kPP : Quadrant::kPM) : (same ? Quadrant::kMM : Quadrant::kMP);
-  const OperatingRange::Polygon& P = range.polygon(q);
-  const double w = std::abs(qdot);
-  double best = 0.0;
-  bool any = false;
-  for (size_t i = 0; i < P.size(); ++i) {
-    const Vector2d& a = P[i];
-    const Vector2d& b = P[(i + 1) % P.size()];
-    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
-    if (w < lo || w > hi) continue;
-    const double t =
-        hi > lo ? a.x() + (b.x() - a.x()) * (w - a.y()) / (b.y() - a.y()) : std::max(a.x(), b.x());
-    best = std::max(best, t);
-    any = true;
-  }
-  return any ? best : 0.0;
-}
 
 SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
                         const planner::Task& task, const PlanResult& plan, const SimOptions& o) {
@@ -546,17 +514,19 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   };
   positive(o.model.timestep, "timestep");
   positive(o.model.contact_timeconst, "contact time constant");
-  positive(o.servo_saturation, "servo saturation");
+  positive(o.servo_scale, "servo stiffness scale");
+  positive(o.approach_speed, "approach speed");
+  positive(o.approach_turn_rate, "approach turn rate");
+  positive(o.approach_joint_speed, "approach joint speed");
   positive(o.friction_scale, "friction scale");
   positive(o.max_displacement, "max displacement");
   positive(o.max_rotation, "max rotation");
   positive(o.max_tracking_error, "max tracking error");
   if (!(o.force_budget > 0 && o.force_budget <= 1))
     throw Error("simulation: force budget must be in (0, 1]");
-  if (o.squeeze < 0 || o.close_time <= 0 || o.settle_time < 0 || o.hold_time <= 0 ||
-      o.disturbance_time <= 0 || o.end_time < 0 || o.min_task_time <= 0 ||
-      !(o.speed_fraction > 0)) {
-    throw Error("simulation: the phase durations and squeeze must be positive");
+  if (o.close_time <= 0 || o.settle_time < 0 || o.hold_time <= 0 || o.disturbance_time <= 0 ||
+      o.end_time < 0 || o.min_task_time <= 0 || !(o.speed_fraction > 0)) {
+    throw Error("simulation: the phase durations must be positive");
   }
   if (!plan.ok()) throw Error("simulation: the plan has no grasp (" + plan.reason + ")");
   if (plan.q.size() != hand.num_dofs()) {
@@ -569,8 +539,18 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
                 " waypoints, task '" + task.name + "' has " + std::to_string(task.steps + 1));
   }
   for (const planner::ProfilePoint& w : plan.profile) {
-    if (w.q.size() != hand.num_dofs())
+    if (w.q.size() != hand.num_dofs() || (w.squeeze.size() > 0 && w.squeeze.size() != hand.num_dofs()))
       throw Error("simulation: a trajectory waypoint has the wrong number of joint values");
+  }
+  for (const Eigen::VectorXd* v : {&plan.squeeze, &plan.servo_stiffness}) {
+    if (v->size() > 0 && v->size() != hand.num_dofs())
+      throw Error("simulation: the plan's squeeze targets or servo stiffness have the wrong number of joints");
+  }
+  if (plan.servo_stiffness.size() > 0 && !(plan.servo_stiffness.array() > 0).all())
+    throw Error("simulation: the plan's servo stiffness must be positive");
+  for (const Eigen::VectorXd& a : plan.approach_path) {
+    if (a.size() != hand.num_dofs())
+      throw Error("simulation: an approach waypoint has the wrong number of joint values");
   }
   Simulation sim(hand, object, plan, o);
   SimReport rep;
@@ -600,7 +580,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   // holding torques, from the fingertips that touch the object at the start.
   const bool force = o.controller == Controller::kForce;
   std::vector<planner::ProfilePoint> wp = plan.profile;
-  if (wp.empty()) wp.push_back({0.0, plan.tvmmp, plan.q, plan.base, plan.object_pose});
+  if (wp.empty()) wp.push_back({0.0, plan.tvmmp, plan.q, plan.base, plan.object_pose, plan.squeeze});
   wp.front().q = plan.q;
   wp.front().base = plan.base;
   wp.front().object_pose = plan.object_pose;
@@ -610,18 +590,43 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     touching.push_back(c.finger);
   const Eigen::Vector3d com_local = object.properties.center_of_mass;
   std::vector<Eigen::VectorXd> refq, hold;
-  bool held = true;
+  bool held = true, computed_targets = false;
   for (const planner::ProfilePoint& p : wp) {
     std::vector<TipContact> c;
     for (TipContact k : TipContacts(hand, object, p.q, p.base, p.object_pose, 1e9)) {
       if (std::find(touching.begin(), touching.end(), k.finger) == touching.end()) continue;
-      // The reference closes MuJoCo's gap and presses a little (kForce: 0.2 mm, for the holding
-      // torques to act through a contact) or `squeeze` (kPosition) further.
+      // kForce: the reference closes MuJoCo's gap and presses 0.2 mm further, for the holding
+      // torques to act through a contact.
       const double open = std::isfinite(mj_gap[k.finger]) ? std::max(0.0, mj_gap[k.finger]) : 0.0;
-      k.depth = open + (force ? 2e-4 : o.squeeze);
+      k.depth = open + 2e-4;
       c.push_back(k);
     }
-    if (force) {
+    if (!force) {
+      // kPosition: the plan's squeeze targets; for a plan without them, the same targets from
+      // the fingertips touching at the start.
+      const size_t at = refq.size();
+      const Eigen::VectorXd& planned = at == 0 ? plan.squeeze : wp[at].squeeze;
+      if (planned.size() == n) {
+        refq.push_back(planned);
+      } else {
+        std::vector<int> links;
+        std::vector<Eigen::Vector3d> points, normals;
+        for (const TipContact& k : c) {
+          links.push_back(hand.fingers[k.finger].tip_link);
+          points.push_back(k.point);
+          normals.push_back(k.normal);
+        }
+        const std::vector<planner::HoldingContact> hc = planner::FingerContacts(
+            hand, p.q, p.base, links, points, normals, std::vector<double>(links.size(), plan.friction));
+        refq.push_back(planner::Squeeze(hand, p.q, p.base, hc, p.object_pose.translation(),
+                                        p.object_pose * com_local, plan.object_mass, task.weight)
+                           .q);
+        computed_targets = true;
+      }
+      hold.push_back(zero);
+      continue;
+    }
+    {
       Eigen::Matrix<double, 6, 1> weight = Eigen::Matrix<double, 6, 1>::Zero();
       weight[2] = -plan.object_mass * geometry::kGravity;
       weight.tail<3>() = (p.object_pose.linear() * com_local).cross(weight.head<3>());
@@ -636,11 +641,11 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
                              plan.friction, sim.tau_max(), g0, 1.0, &ok);
       hold.push_back(tau);
       held = held && ok;
-    } else {
-      hold.push_back(zero);
     }
     refq.push_back(Squeezed(hand, p.q, p.base, c));
   }
+  if (computed_targets)
+    rep.notes.push_back("the plan has no squeeze targets (an older result): computed from the fingertips touching at the start");
   if (force && !held)
     rep.notes.push_back(
         "the controller found no contact forces that hold the object within the torque limits");
@@ -701,7 +706,53 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     if (rep.reason.empty()) rep.reason = ph.name + ": " + ph.why;
   };
 
-  // ---- grasp: close onto the resting object and settle
+  // ---- approach (kPosition, a plan with an approach path): from the pre-grasp along the
+  // planned path to the grasp, the object resting on the table; it must not be pushed away
+  const bool free_hand = hand.mount == geometry::Mount::kFree;
+  if (!force && !plan.approach_path.empty()) {
+    const std::vector<Eigen::VectorXd> path = free_hand ? plan.approach_path : Together(hand, plan.approach_path, 20);
+    auto wrist = [&](size_t k) {
+      return free_hand && k < plan.approach_base.size() ? plan.approach_base[k] : plan.base;
+    };
+    std::vector<double> times = {0.0};
+    for (size_t k = 1; k < path.size(); ++k) {
+      double seg = 0.05;
+      for (int i = 0; i < n; ++i) {
+        const double vmax = std::min(o.approach_joint_speed, o.speed_fraction * sim.speed_max()[i]);
+        if (vmax > 0) seg = std::max(seg, std::abs(path[k][i] - path[k - 1][i]) / vmax);
+      }
+      const Eigen::Isometry3d a = wrist(k - 1), b = wrist(k);
+      seg = std::max(seg, (b.translation() - a.translation()).norm() / o.approach_speed);
+      seg = std::max(seg, Angle(a.linear(), b.linear()) / o.approach_turn_rate);
+      times.push_back(times.back() + seg);
+    }
+    sim.SetStart(path.front(), wrist(0));
+    const double total = times.back();
+    if (!run(
+            "approach", total + o.settle_time, true,
+            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
+                Eigen::Isometry3d*) {
+              *tau = zero;
+              if (path.size() == 1) {
+                *q = path.front();
+                *qd = zero;
+                return;
+              }
+              size_t k = 0;
+              while (k + 2 < times.size() && t >= times[k + 1]) ++k;
+              const double span = times[k + 1] - times[k];
+              const double u = std::clamp((t - times[k]) / span, 0.0, 1.0);
+              *q = path[k] + u * (path[k + 1] - path[k]);
+              *qd = t < total ? Eigen::VectorXd((path[k + 1] - path[k]) / span) : zero;
+              if (free_hand) sim.SetMocap(Lerp(wrist(k), wrist(k + 1), u));
+            },
+            o.max_displacement, false)) {
+      fail(rep.phases.back());
+    }
+  }
+
+  // ---- grasp: close onto the resting object and settle (kPosition: from the grasp to the
+  // squeeze targets)
   run(
       "grasp", o.close_time + o.settle_time, true,
       [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
@@ -770,7 +821,6 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
       times.push_back(times.back() + seg);
     }
     const double total = times.back();
-    const bool free_hand = hand.mount == geometry::Mount::kFree;
     const bool ok = run(
         "task", total + o.end_time, true,
         [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,

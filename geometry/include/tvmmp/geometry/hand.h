@@ -71,7 +71,22 @@ struct HandJoint {
   std::string actuator;       ///< actuator name; empty: the box range of effort and velocity
   OperatingRange range;       ///< the joint's torque-velocity operating range
   std::string range_source;   ///< where the range came from, for reports
+  /// [N m/rad or N/m] The stiffness of the joint's position servo, tau = K (q_target - q): the
+  /// squeeze targets of a grasp (q_squeeze = q + K^-1 tau_hold) assume it. 0: not given, then
+  /// Hand::ServoStiffness's default.
+  double servo_stiffness = 0.0;
 };
+
+/// [rad or m] The default position servo: its torque reaches the largest torque of the joint's
+/// operating range at this error (K = tau_max / 0.1 rad), a stiff servo that saturates gently,
+/// as a geared motor under position control.
+inline constexpr double kDefaultServoSaturation = 0.1;
+
+/// The largest |torque| of an operating range over its four quadrants [N m or N].
+double LargestTorque(const OperatingRange& range);
+/// The largest torque [N m] a joint's range allows at speed |qdot| in the quadrant of (sign
+/// of the torque, sign of qdot): 0 beyond the range's speed. `positive`: the torque's sign.
+double TorqueLimit(const OperatingRange& range, bool positive, double qdot);
 
 /// A finger: the chain from the root to its tip link, and a tip point on that link.
 struct Finger {
@@ -119,6 +134,11 @@ class Hand {
   /// the hand has no fingers.
   int PalmLink() const;
   const HandJoint& dof(int i) const { return joints[dof_joint[i]]; }
+  /// The position servo stiffness of dof i [N m/rad or N/m]: the hand file's `servo` entry, else
+  /// LargestTorque(range) / kDefaultServoSaturation.
+  double ServoStiffness(int i) const;
+  /// ServoStiffness of every dof, in q order.
+  Eigen::VectorXd ServoStiffnesses() const;
   /// Index of a link, or -1.
   int FindLink(const std::string& link_name) const;
   /// Index of a link; throws Error "hand '<name>' has no link '<link>' (links: ...)".

@@ -152,6 +152,9 @@ struct PlannedContact {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< world, unit, into the object
   ContactState state = ContactState::kF;
   bool environment = false;  ///< a table D-point
+  /// [N] on the object, world: the force the squeeze targets press with (servo.h); zero for the
+  /// table and for D-points.
+  Eigen::Vector3d holding_force = Eigen::Vector3d::Zero();
 };
 
 /// One waypoint of the trajectory the planner followed: where the object is, where the hand is,
@@ -162,6 +165,9 @@ struct ProfilePoint {
   Eigen::VectorXd q;   ///< joint angles [rad or m, the hand's q order]
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();         ///< the hand's base (wrist) pose
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();  ///< the object's planned pose
+  /// Position servo targets here [rad or m]: q + K^-1 (J^T f + g), pressing the fingertips with
+  /// the forces f that hold the object (servo.h, PlanResult::servo_stiffness).
+  Eigen::VectorXd squeeze;
 };
 
 struct PlanResult {
@@ -178,6 +184,12 @@ struct PlanResult {
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< the hand's base (wrist) pose
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();
   std::vector<PlannedContact> contacts;  ///< fingers, then table D-points; start pose
+  /// What a position-controlled hand executes: the pre-grasp (the approach path's first
+  /// waypoint), the grasp (q, base), then `squeeze`: servo targets [rad or m] that press the
+  /// fingertips with the forces holding the object's weight deepest inside the friction
+  /// pyramids within half the torque limits (servo.h), for servos of stiffness
+  /// `servo_stiffness` [N m/rad or N/m, per q entry]. Every waypoint has its own (ProfilePoint).
+  Eigen::VectorXd squeeze, servo_stiffness;
   std::vector<Eigen::VectorXd> approach_path;        ///< joint waypoints, open pose to grasp
   std::vector<Eigen::Isometry3d> approach_base;      ///< wrist poses along it (free hands)
   GraspSystem system;           ///< the start-pose grasp, as scored
@@ -211,7 +223,7 @@ struct PlanResult {
   /// refined; refinement is for the returned grasp).
   struct Alternative {
     double tvmmp = 0.0, min_tvmmp = 0.0;
-    Eigen::VectorXd q;
+    Eigen::VectorXd q, squeeze;
     Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
     std::vector<PlannedContact> contacts;
     std::vector<ProfilePoint> profile;

@@ -3,22 +3,34 @@
 //
 // The scene is built by BuildMjcf (mjcf.h) from the same hand, object and table the planner
 // used. Each dof is driven by a joint servo
-//     tau = kp (q_ref - q) + kd (qdot_ref - qdot) + (gravity and Coriolis of the hand's links)
-//           + tau_hold,
+//     tau = kp (q_ref - q) + kd (qdot_ref - qdot) [+ gravity and Coriolis of the hand's links]
+//           [+ tau_hold],
 // clipped at every step to the torques its operating range allows at the joint's present
-// speed (so a joint cannot exceed its speed, nor push harder than its motor). What makes the
-// fingers press, by the controller chosen:
-//   kForce (default): q_ref is the planned joint vector, and tau_hold = sum J_i^T f_i presses
-//     the fingertips that touch at the start with the contact forces f_i that hold the object
-//     against its weight deepest inside their friction pyramids (8 sides, inscribed in MuJoCo's
-//     elliptic cone), within `force_budget` of every joint's torque limit: the grasp the metric
-//     scored, executed by an impedance controller;
-//   kPosition: no tau_hold; q_ref is the planned joint vector moved so that every fingertip
-//     would sit `squeeze` inside the object along its contact normal (a plain position servo).
+// speed (so a joint cannot exceed its speed, nor push harder than its motor); kp is the
+// stiffness the plan's squeeze targets assume (PlanResult::servo_stiffness, by default the
+// joint's largest torque at 0.1 rad) times `servo_scale`. What makes the fingers press, by the
+// controller chosen:
+//   kForce (default): q_ref is the planned joint vector, the servo compensates the links'
+//     gravity, and tau_hold = sum J_i^T f_i presses the fingertips that touch at the start with
+//     the contact forces f_i that hold the object against its weight deepest inside their
+//     friction pyramids (8 sides, inscribed in MuJoCo's elliptic cone), within `force_budget`
+//     of every joint's torque limit: the grasp the metric scored, executed by an impedance
+//     controller;
+//   kPosition: a plain position servo (no feedforward, no gravity compensation) executing the
+//     plan's targets: the pre-grasp, along the approach path to the grasp, then the squeeze
+//     targets q + K^-1 (J^T f + g) (tvmmp/planner/servo.h) and every waypoint's own along the
+//     task. A plan without them (an older result) gets the same targets computed here.
 //
 // The phases, each from the state the grasp phase leaves:
+//   approach     kPosition only, when the plan has an approach path: the hand from the
+//                pre-grasp along the path (joints within approach_joint_speed, the wrist within
+//                approach_speed and approach_turn_rate) to the grasp (a fixed hand's fingers,
+//                planned one after the other, move together along their own paths and arrive
+//                at once, so that none pushes the object alone), the object
+//                resting on the table; it must stay within max_displacement;
 //   grasp        the hand at the planned joint angles (and wrist), the object resting on the
-//                table at its planned pose; the servos close over close_time and settle;
+//                table at its planned pose; the servos close over close_time (kPosition: to
+//                the squeeze targets) and settle;
 //   hold         the table is removed (it no longer touches the object) for hold_time: the
 //                object must stay within max_displacement and max_rotation of where it was;
 //   disturbance  for every REFS vertex w_k that is not the weight alone: the table removed,
@@ -54,17 +66,16 @@ struct SimOptions {
   /// kForce: the fraction of each joint's torque limit the holding forces may use (the rest
   /// is left to the servo's corrections and the task's motion).
   double force_budget = 0.5;
-  /// [rad or m] The servo error at which a joint's torque reaches the largest torque of its
-  /// range: kp = tau_max / servo_saturation. 0.1 rad: a stiff servo that still saturates
-  /// gently, as a geared motor under position control.
-  double servo_saturation = 0.1;
+  /// The servos' stiffness is this times the one the plan's targets assume (below 1: a softer
+  /// servo than planned for; the targets then press less than planned).
+  double servo_scale = 1.0;
   /// kd = 2 zeta sqrt(kp M_ii), M_ii the joint's own inertia (links and rotor) at the grasp.
   double servo_damping_ratio = 1.0;
-  /// [m] kPosition: how far inside the object the servo targets put each fingertip, along its
-  /// normal.
-  double squeeze = 0.005;
-  /// The servo adds the torques holding the hand's own links against gravity (g_f).
+  /// kForce: the servo adds the torques holding the hand's own links against gravity (g_f).
   bool gravity_compensation = true;
+  /// kPosition's approach: the wrist's top speed [m/s] and turn rate [rad/s], and the joints'
+  /// top speed [rad/s or m/s] (at most speed_fraction of their own).
+  double approach_speed = 0.2, approach_turn_rate = 1.0, approach_joint_speed = 1.0;
   /// [s] Phase durations.
   double close_time = 0.3, settle_time = 0.3, hold_time = 2.0, disturbance_time = 1.0,
          end_time = 0.5;
@@ -86,7 +97,7 @@ struct SimOptions {
 };
 
 struct PhaseResult {
-  std::string name;  ///< "grasp", "hold", "disturbance <k>", "task"
+  std::string name;  ///< "approach", "grasp", "hold", "disturbance <k>", "task"
   bool passed = false;
   double displacement = 0.0;  ///< [m] the object's largest distance from the phase's reference
   double rotation = 0.0;      ///< [rad] its largest rotation from it
@@ -133,8 +144,6 @@ SimReport SimulateGrasp(const geometry::Hand& hand, const planner::ObjectModel& 
                         const planner::Task& task, const planner::PlanResult& plan,
                         const SimOptions& options = {});
 
-/// The largest torque [N m] a joint's range allows at speed |qdot| in the quadrant of (sign
-/// of the torque, sign of qdot): 0 beyond the range's speed. `positive`: the torque's sign.
-double TorqueLimit(const OperatingRange& range, bool positive, double qdot);
+using geometry::TorqueLimit;
 
 }  // namespace tvmmp::sim
