@@ -154,7 +154,7 @@ int Run(const std::vector<std::string>& args) {
       o << (i ? ", " : "") << "{\"name\": " << JsonString(j.name) << ", \"type\": " << JsonString(geometry::ToString(j.type))
         << ", \"lower\": " << JsonNumber(j.lower) << ", \"upper\": " << JsonNumber(j.upper)
         << ", \"range\": " << JsonString(j.range_source) << ", \"q\": " << JsonNumber(q[i])
-        << ", \"gravity_torque\": " << JsonNumber(g[i]) << "}";
+        << ", \"gravity_torque\": " << JsonNumber(g[i]) << ", \"servo_stiffness\": " << JsonNumber(hand.ServoStiffness(i)) << "}";
     }
     o << "], \"fingers\": [";
     for (size_t f = 0; f < hand.fingers.size(); ++f) {
@@ -185,7 +185,8 @@ int Run(const std::vector<std::string>& args) {
     for (int i = 0; i < hand.num_dofs(); ++i) {
       const auto& j = hand.dof(i);
       o << "joint    " << j.name << "  " << geometry::ToString(j.type) << " [" << j.lower << ", " << j.upper << "]  q "
-        << q[i] << "  g_f " << g[i] << "  range " << Polygon(j.range) << "  (" << j.range_source << ")\n";
+        << q[i] << "  g_f " << g[i] << "  range " << Polygon(j.range) << "  (" << j.range_source << ")  servo K "
+        << hand.ServoStiffness(i) << "\n";
     }
     for (const auto* j : coupled) {
       o << "coupled  " << j->name << "  q = " << j->multiplier << " q_" << hand.dof(j->dof).name << (j->offset < 0 ? " - " : " + ")

@@ -16,8 +16,18 @@ check "ball lift: the documented fields" python3 -c "
 import json; d = json.load(open('$tmp/r.json'))
 for k in ['status', 'seed', 'hand', 'object', 'task', 'tvmmp', 'min_tvmmp', 'profile', 'joint_angles', 'contacts',
           'approach_path', 'candidates', 'refinement', 'timings', 'trajectory', 'friction', 'friction_safety', 'friction_margin',
-          'task_file', 'hand_file', 'object_file', 'object_scale', 'ranked_by', 'fingertips']:
+          'task_file', 'hand_file', 'object_file', 'object_scale', 'ranked_by', 'fingertips', 'pregrasp', 'grasp', 'squeeze',
+          'servo_stiffness']:
     assert k in d, k
+# What a position-controlled hand executes: pre-grasp (the approach's start), grasp, squeeze
+# targets for servos of the stated stiffness, and every waypoint's own squeeze targets.
+names = list(d['joint_angles'])
+assert d['grasp']['joint_angles'] == d['joint_angles'] and 'wrist_pose' not in d['grasp'], d['grasp']
+assert list(d['squeeze']['joint_angles']) == names and d['squeeze']['joint_angles'] != d['joint_angles']
+assert [d['pregrasp']['joint_angles'][n] for n in names] == d['approach_path'][0]
+assert list(d['servo_stiffness']) == names and all(abs(k - 10.52) < 1e-9 for k in d['servo_stiffness'].values())
+assert all(list(w['squeeze_joint_angles']) == names for w in d['trajectory'])
+assert all(len(c['holding_force']) == 3 for c in d['contacts'])
 import os
 assert d['ranked_by'] == 'min_tvmmp' and d['min_tvmmp'] > 0, d['ranked_by']
 # The files as absolute paths (the result reads from any folder), the fingertip spheres used.

@@ -28,6 +28,22 @@ x = open('$tmp/m.xml').read(); assert x.startswith('<mujoco') and 'joint:f1_j1' 
 "
 "$sg" "$tmp/r.json" --controller position --timestep 0.0005 --json >"$tmp/out" 2>"$tmp/err"
 check "the position controller and another time step also run" bash -c "test $? -eq 0 && grep -q '\"phases\"' '$tmp/out'"
+"$sg" "$tmp/r.json" --controller position --servo-scale 0.5 --json >"$tmp/out" 2>"$tmp/err"
+check "the position servo, half as stiff, executes the plan's targets from the pre-grasp and passes" python3 -c "
+import json; d = json.loads(open('$tmp/out').read())
+assert d['passed'] and [p['name'] for p in d['phases']] == ['approach', 'grasp', 'hold', 'task'], d
+"
+# A result from before the squeeze targets: the simulation computes them and says so.
+python3 -c "
+import json; d = json.load(open('$tmp/r.json'))
+for k in ['squeeze', 'servo_stiffness', 'pregrasp', 'grasp']: del d[k]
+for w in d['trajectory']: del w['squeeze_joint_angles']
+json.dump(d, open('$tmp/old.json', 'w'))"
+"$sg" "$tmp/old.json" --controller position --json >"$tmp/out" 2>"$tmp/err"
+check "a result without squeeze targets: computed, with a note" python3 -c "
+import json; d = json.loads(open('$tmp/out').read())
+assert any('no squeeze targets' in n for n in d['notes']), d['notes']
+"
 # The same result pretty-printed with tabs (valid JSON; YAML would refuse tab indentation).
 python3 -c "import json; json.dump(json.load(open('$tmp/r.json')), open('$tmp/tabs.json', 'w'), indent='\t')"
 "$sg" "$tmp/tabs.json" --json >"$tmp/out" 2>"$tmp/err"
@@ -58,6 +74,13 @@ json.dump(d, open('$tmp/j.json', 'w'))"
 check "a result missing a joint: exit 2, one line naming it" bash -c "test $? -eq 2 && grep -q 'f2_j3' '$tmp/err'" && check "  ... and nothing written" nothing
 "$sg" "$tmp/r.json" --controller magic --png "$tmp/e.png" >"$tmp/out" 2>"$tmp/err"
 check "unknown controller: exit 2, one line" bash -c "test $? -eq 2 && grep -q 'magic' '$tmp/err'" && check "  ... and nothing written" nothing
+python3 -c "
+import json; d = json.load(open('$tmp/r.json')); d['servo_stiffness']['f1_j2'] = -3
+json.dump(d, open('$tmp/k.json', 'w'))"
+"$sg" "$tmp/k.json" --controller position --png "$tmp/e.png" >"$tmp/out" 2>"$tmp/err"
+check "a negative servo stiffness: exit 2, one line naming the joint" bash -c "test $? -eq 2 && grep -q 'servo_stiffness.f1_j2' '$tmp/err'" && check "  ... and nothing written" nothing
+"$sg" "$tmp/r.json" --servo-scale 0 --png "$tmp/e.png" >"$tmp/out" 2>"$tmp/err"
+check "--servo-scale 0: exit 2, one line" bash -c "test $? -eq 2 && grep -q 'servo-scale' '$tmp/err'" && check "  ... and nothing written" nothing
 "$sg" "$tmp/r.json" --timestep 0 --png "$tmp/e.png" >"$tmp/out" 2>"$tmp/err"
 check "zero time step: exit 2, one line" bash -c "test $? -eq 2 && grep -q 'timestep' '$tmp/err'" && check "  ... and nothing written" nothing
 exit $fail

@@ -154,7 +154,10 @@ bool HandValidityChecker::isValid(const ob::State* s) const {
   detail_.clear();
   switch (mode_) {
     case Mode::kGrasp: last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), true), &detail_); break;
-    case Mode::kFree: last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), false), &detail_); break;
+    case Mode::kFree:
+      last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), false), &detail_);
+      if (!last_) last_ = scene_->Clear(-1, &detail_);
+      break;
     case Mode::kFinger: last_ = scene_->CheckMoving(finger_, &detail_); break;
   }
   return !last_;

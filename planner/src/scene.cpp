@@ -77,16 +77,17 @@ void Scene::SetHand(const geometry::HandState& state) {
 
 double Scene::BoxDistance(const Eigen::Vector3d& c) const { return (c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm(); }
 
-Verdict Scene::Clearance(const Body& b, std::string* detail) {
-  if (clearance_ <= 0.0) return std::nullopt;
+Verdict Scene::Clearance(const Body& b, std::string* detail, double clearance) {
+  if (clearance < 0.0) clearance = clearance_;
+  if (clearance <= 0.0) return std::nullopt;
   // Cheap first: the body's bounding sphere against the object's bounding box, then its cover
   // of spheres against the surface.
   const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
   const Eigen::Vector3d c = shape.translation();
-  if (BoxDistance(c) - b.bound >= clearance_) return std::nullopt;
+  if (BoxDistance(c) - b.bound >= clearance) return std::nullopt;
   bool near = false;
   for (const auto& sphere : b.cover) {
-    if (object_.surface->Within(shape * sphere.first, sphere.second + clearance_)) {
+    if (object_.surface->Within(shape * sphere.first, sphere.second + clearance)) {
       near = true;
       break;
     }
@@ -95,8 +96,8 @@ Verdict Scene::Clearance(const Body& b, std::string* detail) {
   // collides surfaces, does not see that).
   if (!near && !object_.surface->Inside(shape * b.cover.front().first)) return std::nullopt;
   const double d = world_.Query(b.id, object_id_, band_).distance;
-  if (d >= clearance_) return std::nullopt;
-  if (detail) *detail = "link '" + hand_.links[b.link].name + "' is " + std::to_string(d) + " m from the object (clearance " + std::to_string(clearance_) + " m)";
+  if (d >= clearance) return std::nullopt;
+  if (detail) *detail = "link '" + hand_.links[b.link].name + "' is " + std::to_string(d) + " m from the object (clearance " + std::to_string(clearance) + " m)";
   return Rejection::kLinkClearance;
 }
 
@@ -210,8 +211,17 @@ Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
 }
 
 Verdict Scene::CheckMoving(int finger, std::string* detail) {
-  const Verdict why = CheckFinger(finger, false, detail);
-  return why ? why : FingerPairs(finger, detail);
+  Verdict why = CheckFinger(finger, false, detail);
+  if (!why) why = FingerPairs(finger, detail);
+  return why ? why : Clear(finger, detail);
+}
+
+Verdict Scene::Clear(int finger, std::string* detail) {
+  for (const Body& b : bodies_) {
+    if (b.tip || (finger >= 0 && b.finger != finger)) continue;
+    if (const Verdict why = Clearance(b, detail, band_.penetration_tol)) return why;
+  }
+  return std::nullopt;
 }
 
 Verdict Scene::FingerPairs(int finger, std::string* detail) {

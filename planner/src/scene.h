@@ -39,8 +39,13 @@ class Scene {
   Verdict CheckFinger(int finger, bool touching, std::string* detail = nullptr);
 
   /// One finger moving among the others at rest: its bodies against the table, the object
-  /// (no contact band: it is approaching) and the other fingers' bodies.
+  /// (no contact band: it is approaching) and the other fingers' bodies; every body of it but
+  /// the tip clear of the object (Clear).
   Verdict CheckMoving(int finger, std::string* detail = nullptr);
+  /// Every body of `finger` (-1: of the hand) but the fingertips clear of the object by the
+  /// penetration tolerance (0.5 mm): an approach that grazed the object with them would push it
+  /// (a resting ball rolls away) before the fingertips hold it.
+  Verdict Clear(int finger, std::string* detail = nullptr);
 
   /// Finger owning each link (-1: the palm or links shared by fingers).
   const std::vector<int>& link_finger() const { return link_finger_; }
@@ -77,7 +82,8 @@ class Scene {
   double BoxDistance(const Eigen::Vector3d& c) const;
 
   // The clearance of body b (or of finger f's shank); empty when kept.
-  Verdict Clearance(const Body& b, std::string* detail);
+  // The body at least `clearance` [m] from the object (< 0: the link clearance).
+  Verdict Clearance(const Body& b, std::string* detail, double clearance = -1.0);
   Verdict ShankClearance(int finger, std::string* detail);
   geometry::CollisionWorld world_;
   int object_id_ = -1, table_ = -1;

@@ -2,8 +2,11 @@
 """Simulation study: do planned grasps hold in MuJoCo?
 
 Plans {ball, box, cylinder, mug} x {lift, hold} x seeds with the paper's hand and the Allegro
-hand, without and with --simulate, and replays every grasp found with simulate-grasp (the force
-controller, the position controller, and the force controller at 80 % of the planned friction). Prints one line per run and a table of pass rates; writes every result to --out.
+hand, without and with --simulate, and replays every grasp found with simulate-grasp: the force
+controller, the position controller executing the plan's pre-grasp, grasp and squeeze targets
+(with the servo stiffness the targets assume, and halved and doubled), and the force controller
+at 80 % of the planned friction. Prints one line per run and a table of pass rates; writes every
+result to --out.
 
     tests/benchmarks/sim_study.py --build build --out /tmp/sim_study [--seeds 1,2,3,4,5]
         [--hands paper_hand,allegro_right] [--objects ball,box,cylinder,mug] [--tasks lift,hold]
@@ -40,7 +43,10 @@ def main():
     plan = os.path.join(a.build, "apps", "plan-grasp")
     simulate = os.path.join(a.build, "apps", "simulate-grasp")
     os.makedirs(a.out, exist_ok=True)
-    variants = [("force", []), ("position", ["--controller", "position"]), ("force, mu x0.8", ["--friction-scale", "0.8"])]
+    variants = [("force", []), ("position", ["--controller", "position"]),
+                ("position, K x0.5", ["--controller", "position", "--servo-scale", "0.5"]),
+                ("position, K x2", ["--controller", "position", "--servo-scale", "2"]),
+                ("force, mu x0.8", ["--friction-scale", "0.8"])]
     modes = [("plan", [])] + ([] if a.no_simulate_runs else [("plan --simulate", ["--simulate"])])
     table = {}  # (mode, hand) -> counts
     sim_seconds = []

@@ -413,5 +413,42 @@ TEST(HandErrors, MeshScales) {
   EXPECT_NEAR(volume(m), volume(p), 1e-12);
 }
 
+
+// The position servo's stiffness: the default (largest torque at 0.1 rad), per glob by stiffness
+// or by saturation (later entries win), and a line naming the entry for each mistake.
+TEST(HandServo, StiffnessFromTheHandFile) {
+  const std::string urdf = WriteTemp("two.urdf", R"(<?xml version="1.0"?><robot name="two"><link name="a"/>
+      <link name="b"/><link name="c"/>
+      <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="2" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.1 0 0"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="0.5" velocity="1"/></joint></robot>)");
+  const Hand bare = LoadHand(urdf);
+  EXPECT_DOUBLE_EQ(bare.ServoStiffness(0), 2.0 / kDefaultServoSaturation);
+  EXPECT_DOUBLE_EQ(bare.ServoStiffness(1), 0.5 / kDefaultServoSaturation);
+  auto wrap = [&](const std::string& name, const std::string& servo) {
+    return WriteTemp(name, "format: tvmmp-hand/1\nurdf: " + urdf + "\nfingers: [{name: f, link: c, point: [0.05, 0, 0]}]\n" + servo);
+  };
+  const Hand h = LoadHand(wrap("servo.yaml", "servo: {\"*\": {saturation: 0.05}, j2: {stiffness: 3.5}}\n"));
+  EXPECT_DOUBLE_EQ(h.ServoStiffness(0), 2.0 / 0.05);
+  EXPECT_DOUBLE_EQ(h.ServoStiffness(1), 3.5);
+  EXPECT_EQ(h.ServoStiffnesses().size(), 2);
+  struct Bad {
+    std::string servo, says;
+  };
+  for (const Bad& b : std::vector<Bad>{{"servo: {j1: {stiffness: -1}}", "servo.j1.stiffness: -1 must be positive"},
+                                       {"servo: {j1: {stiffness: .nan}}", "servo.j1.stiffness"},
+                                       {"servo: {j1: {stiffness: 1, saturation: 0.1}}", "give one of stiffness and saturation"},
+                                       {"servo: {j1: {}}", "give one of stiffness and saturation"},
+                                       {"servo: {k*: {stiffness: 1}}", "servo.k*: matches no actuated joint"},
+                                       {"servo: {j1: {gain: 1}}", "gain"},
+                                       {"servo: [1, 2]", "servo: expected a map"}}) {
+    const std::string e = ErrorOf(wrap("bad_servo.yaml", b.servo + "\n"));
+    EXPECT_NE(e.find(b.says), std::string::npos) << b.servo << ": " << e;
+    EXPECT_NE(e.find("bad_servo.yaml"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
 }  // namespace
 }  // namespace tvmmp::geometry

@@ -13,6 +13,7 @@
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/metric/measure.h"
 #include "tvmmp/planner/planner.h"
+#include "tvmmp/planner/servo.h"
 
 namespace tvmmp::planner {
 namespace {
@@ -247,6 +248,92 @@ TEST_F(BallLift, EvaluatingThePlannedGraspGivesItsResult) {
   EXPECT_FALSE(off.reason.empty());
   EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q.head(3), r.base, points), Error);
   EXPECT_THROW(EvaluateGrasp(*hand_, *ball_, *lift_, r.q, r.base, {points[0]}), Error);
+}
+
+// The squeeze targets, checked from outside: a servo of the reported stiffness at the grasp
+// pushes with K (q_squeeze - q) = sum J_i^T f_i + g, where the reported holding forces f_i
+// balance the weight, lie inside their friction cones and press into the object.
+TEST_F(BallLift, SqueezeTargetsPressWithForcesThatHoldTheWeight) {
+  const PlanResult& r = *result_;
+  ASSERT_TRUE(r.ok()) << r.reason;
+  const int n = hand_->num_dofs();
+  ASSERT_EQ(r.squeeze.size(), n);
+  ASSERT_EQ(r.servo_stiffness.size(), n);
+  EXPECT_TRUE((r.servo_stiffness.array() > 0).all());
+  const geometry::HandState s = geometry::ForwardKinematics(*hand_, r.q, r.base);
+  Eigen::VectorXd tau = geometry::GravityTorque(*hand_, s);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d com = r.object_pose * ball_->properties.center_of_mass;
+  int pressing = 0;
+  for (const PlannedContact& c : r.contacts) {
+    if (c.environment) {
+      EXPECT_EQ(c.holding_force.norm(), 0.0) << "the table is gone in the hold";
+      continue;
+    }
+    const int link = hand_->LinkIndex(c.link);
+    tau += geometry::PointJacobian(*hand_, s, link, c.position).transpose() * c.holding_force;
+    force += c.holding_force;
+    moment += (c.position - com).cross(c.holding_force);
+    const double fn = c.holding_force.dot(c.normal);
+    const double ft = (c.holding_force - fn * c.normal).norm();
+    EXPECT_GE(fn, 0.0) << c.finger;
+    EXPECT_LE(ft, r.friction * fn + 1e-9) << c.finger;
+    pressing += fn > 1e-3;
+  }
+  EXPECT_GE(pressing, 2);
+  const double weight = r.object_mass * geometry::kGravity;
+  EXPECT_NEAR(force.x(), 0.0, 1e-6);
+  EXPECT_NEAR(force.y(), 0.0, 1e-6);
+  EXPECT_NEAR(force.z(), weight, 1e-6);
+  EXPECT_LT(moment.norm(), 1e-6);
+  const Eigen::VectorXd pushed = r.servo_stiffness.cwiseProduct(r.squeeze - r.q);
+  EXPECT_LT((pushed - tau).cwiseAbs().maxCoeff(), 1e-6) << "K (q_squeeze - q) is the holding torque";
+  for (int j = 0; j < n; ++j) EXPECT_LE(std::abs(tau[j]), geometry::LargestTorque(hand_->dof(j).range) + 1e-9);
+  for (const ProfilePoint& w : r.profile) EXPECT_EQ(w.squeeze.size(), n) << "every waypoint has its targets";
+  EXPECT_EQ(r.profile.front().squeeze, r.squeeze);
+  ASSERT_FALSE(r.approach_path.empty()) << "the pre-grasp is the approach's start";
+  EXPECT_EQ(r.approach_path.back(), r.q);
+}
+
+// The holding LP on its own: two opposed frictional fingers hold a weight between them; one
+// frictionless finger from the side cannot; a torque bound that leaves no room is infeasible.
+TEST(HoldingForces, OpposedFingersHoldAndOneSideFingerCannot) {
+  auto finger = [](const Eigen::Vector3d& p, const Eigen::Vector3d& n, double mu) {
+    HoldingContact c;
+    c.point = p;
+    c.normal = n;
+    c.mu = mu;
+    c.jacobian = Eigen::MatrixXd::Identity(3, 3);  // a Cartesian finger
+    return c;
+  };
+  Eigen::Matrix<double, 6, 1> load = Eigen::Matrix<double, 6, 1>::Zero();
+  load[2] = -1.0;  // 1 N down at the origin
+  const std::vector<HoldingContact> pair = {finger({-0.05, 0, 0}, {1, 0, 0}, 0.5),
+                                            finger({0.05, 0, 0}, {-1, 0, 0}, 0.5)};
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(6), big = Eigen::VectorXd::Constant(6, 10.0);
+  std::vector<HoldingContact> two = pair;
+  two[0].jacobian = Eigen::MatrixXd::Zero(3, 6);
+  two[0].jacobian.leftCols(3).setIdentity();
+  two[1].jacobian = Eigen::MatrixXd::Zero(3, 6);
+  two[1].jacobian.rightCols(3).setIdentity();
+  const HoldingForces h = SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -big, big);
+  ASSERT_TRUE(h.ok);
+  EXPECT_NEAR((h.forces[0] + h.forces[1]).z(), 1.0, 1e-9);
+  for (int i = 0; i < 2; ++i) {
+    const double fn = h.forces[i].dot(two[i].normal);
+    EXPECT_GT(fn, 0.0);
+    EXPECT_LT((h.forces[i] - fn * two[i].normal).norm(), 0.5 * fn);
+    EXPECT_LE(h.torque.cwiseAbs().maxCoeff(), 10.0 + 1e-9);
+  }
+  EXPECT_GT(h.margin, 0.0);
+  // Squeezing harder is allowed up to the torque bound: the margin grows with it.
+  const HoldingForces weak = SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -big / 4, big / 4);
+  ASSERT_TRUE(weak.ok);
+  EXPECT_LT(weak.margin, h.margin);
+  const std::vector<HoldingContact> side = {finger({-0.05, 0, 0}, {1, 0, 0}, 0.0)};
+  EXPECT_FALSE(SolveHoldingForces(side, Eigen::Vector3d::Zero(), load, Eigen::VectorXd::Zero(3), -big.head(3), big.head(3)).ok);
+  const Eigen::VectorXd tiny = Eigen::VectorXd::Constant(6, 0.1);
+  EXPECT_FALSE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tiny, tiny).ok) << "0.1 N cannot lift 1 N at mu 0.5";
 }
 
 TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {

@@ -23,7 +23,8 @@ def as_json_values(node):
     if isinstance(node, dict):
         if set(node) == {"position", "quaternion_xyzw", "matrix"}:
             node = {"position": node["position"], "quaternion_xyzw": node["quaternion_xyzw"]}
-        return {k: as_json_values(v) for k, v in node.items() if not (k == "q" and "joint_angles" in node)}
+        return {k: as_json_values(v) for k, v in node.items()
+                if not (k == "q" and "joint_angles" in node) and not (k == "squeeze_q" and "squeeze_joint_angles" in node)}
     if isinstance(node, np.ndarray):
         return node.tolist()
     if isinstance(node, list):
@@ -40,6 +41,11 @@ def test_plan_grasp_equals_the_cli_for_the_default_run(tmp_path):
     assert isinstance(py["q"], np.ndarray) and py["q"].shape == (16,)
     assert py["wrist_pose"]["matrix"].shape == (4, 4)
     assert py["approach_path"].shape[1] == 16
+    # What a position-controlled hand executes, as arrays in the hand's order.
+    assert np.array_equal(py["pregrasp"]["q"], py["approach_path"][0]) and np.array_equal(py["grasp"]["q"], py["q"])
+    k = np.array(list(py["servo_stiffness"].values()))
+    tau = k * (py["squeeze"]["q"] - py["q"])
+    assert np.abs(tau).max() > 0.01 and all(w["squeeze_q"].shape == (16,) for w in py["trajectory"])
     assert as_json_values(without_timings(py)) == cli
     # The planned grasp, evaluated: the same minimum TVMMP along the lift.
     contacts = np.array([c["position"] for c in py["contacts"] if c["finger"] is not None])

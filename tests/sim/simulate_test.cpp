@@ -143,6 +143,31 @@ TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
   }
 }
 
+// A plain position servo executing the plan's targets: from the pre-grasp along the approach,
+// the squeeze, the lift; with the stiffness the targets assume, and halved and doubled.
+TEST_F(BallLiftSim, APositionServoExecutingTheSqueezeTargetsLiftsTheBall) {
+  ASSERT_TRUE(plan_->ok()) << plan_->reason;
+  ASSERT_EQ(plan_->squeeze.size(), hand_->num_dofs());
+  for (double scale : {0.5, 1.0, 2.0}) {
+    SimOptions o;
+    o.controller = Controller::kPosition;
+    o.servo_scale = scale;
+    const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, *plan_, o);
+    EXPECT_TRUE(r.passed) << "stiffness x" << scale << ": " << r.reason << "\n" << Phases(r);
+    ASSERT_FALSE(r.phases.empty());
+    EXPECT_EQ(r.phases.front().name, "approach");
+    EXPECT_EQ(r.fingers_in_contact.size(), hand_->fingers.size()) << scale;
+  }
+  // Targets that do not press (the grasp itself) leave nothing to hold the ball with.
+  planner::PlanResult slack = *plan_;
+  slack.squeeze = slack.q;
+  for (planner::ProfilePoint& w : slack.profile) w.squeeze = w.q;
+  SimOptions o;
+  o.controller = Controller::kPosition;
+  const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, slack, o);
+  EXPECT_FALSE(r.passed) << Phases(r);
+}
+
 // Without the fingers that can push it up, the ball falls (the simulation sees a failed grasp).
 TEST_F(BallLiftSim, OpeningTheSupportingFingersDropsTheBall) {
   ASSERT_TRUE(plan_->ok()) << plan_->reason;

@@ -96,7 +96,8 @@ _POSE_KEYS = ("object_pose", "wrist_pose")
 def _arrays(node, hand_dofs=None):
     """The planner's JSON with NumPy arrays: poses get 'position' (3,), 'quaternion_xyzw' (4,)
     and 'matrix' (4, 4); every 'joint_angles' {name: value} gets a sibling 'q' (M,) in the
-    hand's order; number lists become arrays."""
+    hand's order (a waypoint's 'squeeze_joint_angles' a sibling 'squeeze_q'); number lists
+    become arrays."""
     if isinstance(node, dict):
         out = {}
         for k, v in node.items():
@@ -105,6 +106,9 @@ def _arrays(node, hand_dofs=None):
             elif k == "joint_angles" and isinstance(v, dict):
                 out[k] = v
                 out["q"] = _np.array(list(v.values()), dtype=float)
+            elif k == "squeeze_joint_angles" and isinstance(v, dict):
+                out[k] = v
+                out["squeeze_q"] = _np.array(list(v.values()), dtype=float)
             elif k == "approach_wrist" and isinstance(v, list):
                 out[k] = [_pose(p) for p in v]
             else:
@@ -138,7 +142,10 @@ def plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=Non
     as Python objects: "status" ("ok" or "no_grasp", with "reason"), "tvmmp" and "min_tvmmp"
     [m/s or rad/s], "profile", "trajectory", "joint_angles" ({name: rad}) with "q" (M,) beside it,
     "wrist_pose"/"object_pose" ({"position" (3,) m, "quaternion_xyzw" (4,), "matrix" (4, 4)}),
-    "contacts" (position, normal in the world), "approach_path" (n, M), "alternatives",
+    "contacts" (position, normal in the world, holding_force [N]), "approach_path" (n, M),
+    "pregrasp", "grasp" and "squeeze" (each {"joint_angles", "q", "wrist_pose" for a free hand}:
+    what a position-controlled hand executes; every trajectory waypoint has its "squeeze_q"),
+    "servo_stiffness" ({name: N m/rad}, what the squeeze targets assume), "alternatives",
     "candidates", "refinement", "timings" [s], "notes".
 
     object, task, hand: a name from data_dir/configs/{objects,tasks,hands} or a file path (an
