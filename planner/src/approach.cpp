@@ -1,6 +1,7 @@
 #include "approach.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 
 #include <ompl/base/ProblemDefinition.h>
@@ -59,6 +60,8 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
 }
 
 }  // namespace
+
+ApproachPlanner::~ApproachPlanner() = default;
 
 ApproachPlanner::ApproachPlanner(const GraspProblem& p, const RunClock* clock) : p_(p), clock_(clock) {
   if (p.free_hand) return;
@@ -122,7 +125,64 @@ bool ApproachPlanner::PlanFixed(const Candidate& c, ApproachPath* out, int* fail
     }
     for (int d : p_.hand.fingers[f].own_dofs) q[d] = c.q[d];
   }
+  std::vector<Eigen::VectorXd> together = Together(p_.hand, out->q, kTogetherWaypoints);
+  if (TogetherIsFree(c.base, together)) out->q = std::move(together);
   out->base.assign(out->q.size(), c.base);
+  return true;
+}
+
+std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples) {
+  if (path.size() < 2) return path;
+  std::vector<Eigen::VectorXd> out(samples + 1, path.front());
+  for (const geometry::Finger& fi : hand.fingers) {
+    const std::vector<int>& dofs = fi.own_dofs;
+    auto own = [&](const Eigen::VectorXd& q) {
+      Eigen::VectorXd v(dofs.size());
+      for (size_t k = 0; k < dofs.size(); ++k) v[static_cast<Eigen::Index>(k)] = q[dofs[k]];
+      return v;
+    };
+    // The finger's own sub-path (the waypoints where its joints change) by joint-space length.
+    std::vector<Eigen::VectorXd> sub = {own(path.front())};
+    std::vector<double> length = {0.0};
+    for (size_t k = 1; k < path.size(); ++k) {
+      const Eigen::VectorXd v = own(path[k]);
+      const double step = (v - sub.back()).norm();
+      if (step == 0.0) continue;
+      sub.push_back(v);
+      length.push_back(length.back() + step);
+    }
+    for (int i = 0; i <= samples; ++i) {
+      const double at = length.back() * i / samples;
+      size_t k = 0;
+      while (k + 2 < sub.size() && at > length[k + 1]) ++k;
+      const double span = k + 1 < sub.size() ? length[k + 1] - length[k] : 0.0;
+      const Eigen::VectorXd v =
+          span > 0 ? Eigen::VectorXd(sub[k] + std::clamp((at - length[k]) / span, 0.0, 1.0) * (sub[k + 1] - sub[k])) : sub[k];
+      for (size_t d = 0; d < dofs.size(); ++d) out[i][dofs[d]] = v[static_cast<Eigen::Index>(d)];
+    }
+  }
+  out.back() = path.back();
+  return out;
+}
+
+bool ApproachPlanner::TogetherIsFree(const Eigen::Isometry3d& base, const std::vector<Eigen::VectorXd>& path) {
+  if (!together_scene_) {
+    together_scene_ = std::make_unique<Scene>(p_.hand, p_.object, p_.table_height, p_.options.contact.band,
+                                              p_.options.contact.link_clearance);
+    together_scene_->SetObject(p_.start);
+  }
+  const double step = 0.01;  // [rad or m] the largest joint move between two checked states
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    const Eigen::VectorXd d = path[k + 1] - path[k];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / step)));
+    for (int i = 1; i <= n; ++i) {
+      if (k + 2 == path.size() && i == n) return true;  // the grasp itself, checked as such
+      together_scene_->SetHand(geometry::ForwardKinematics(p_.hand, path[k] + (static_cast<double>(i) / n) * d, base));
+      for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
+        if (together_scene_->CheckMoving(static_cast<int>(f))) return false;
+      }
+    }
+  }
   return true;
 }
 

@@ -1,7 +1,10 @@
 // The approach from the open pose to a grasp, collision-free, by OMPL's RRT-Connect with seeded
 // sampling and an iteration budget, then greedy shortcutting. A fixed hand's fingers share no
-// joint, so they move one after the other, each planned in its own joint space with the others
-// still (the earlier ones already at the grasp). A free hand comes in from backed off along the
+// joint, so they are planned one after the other, each in its own joint space with the others
+// still (the earlier ones already at the grasp); the path returned then moves them together
+// along their own paths, all arriving at once (Together), when that is collision-free too: a
+// finger arriving alone would push the resting object (a ball rolls away) before the others
+// hold it. A free hand comes in from backed off along the
 // line from the object to the wrist, planned in SE(3) x joints. Validity is a
 // HandValidityChecker (it owns its scene).
 #pragma once
@@ -12,6 +15,7 @@
 #include <ompl/base/SpaceInformation.h>
 
 #include "candidate.h"
+#include "scene.h"
 #include "ompl_space.h"
 #include "problem.h"
 #include "run_clock.h"
@@ -23,11 +27,18 @@ struct ApproachPath {
   std::vector<Eigen::Isometry3d> base;  // the wrist along them
 };
 
+// The waypoints of a fixed hand's path `path` (fingers one after the other) with the fingers
+// moving together: `samples` + 1 waypoints, finger f at the same fraction of its own sub-path's
+// joint-space length at each, from path.front() to path.back().
+std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples);
+inline constexpr int kTogetherWaypoints = 20;
+
 class ApproachPlanner {
  public:
   // `clock`: the run's clock; a query also stops when the run is out of time (nullptr: only at
   // its iteration budget and time cap).
   explicit ApproachPlanner(const GraspProblem& p, const RunClock* clock = nullptr);
+  ~ApproachPlanner();
   // The path to grasp `c`, or false; a fixed hand's finger that found no way in *failed_finger.
   bool Plan(const Candidate& c, ApproachPath* out, int* failed_finger = nullptr);
   // A fixed hand's finger f alone from the hand at q to its joints in goal_q (the rest of the
@@ -45,9 +56,13 @@ class ApproachPlanner {
   };
   bool PlanFixed(const Candidate& c, ApproachPath* out, int* failed_finger);
   bool PlanFree(const Candidate& c, ApproachPath* out);
+  // Every state of `path` (a fixed hand at `base`, interpolated at 0.01 rad) but the last passes
+  // each finger's CheckMoving.
+  bool TogetherIsFree(const Eigen::Isometry3d& base, const std::vector<Eigen::VectorXd>& path);
   const GraspProblem& p_;
   const RunClock* clock_;
   std::vector<FingerSpace> fingers_;  // fixed hands: one joint space per finger
+  std::unique_ptr<Scene> together_scene_;
 };
 
 }  // namespace tvmmp::planner

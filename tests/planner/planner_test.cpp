@@ -293,6 +293,19 @@ TEST_F(BallLift, SqueezeTargetsPressWithForcesThatHoldTheWeight) {
   EXPECT_EQ(r.profile.front().squeeze, r.squeeze);
   ASSERT_FALSE(r.approach_path.empty()) << "the pre-grasp is the approach's start";
   EXPECT_EQ(r.approach_path.back(), r.q);
+  // The fingers come in together (each along its own planned path), so that none pushes the
+  // resting ball alone: some step of the approach moves several fingers.
+  int together = 0;
+  for (size_t k = 0; k + 1 < r.approach_path.size(); ++k) {
+    int moving = 0;
+    for (const geometry::Finger& f : hand_->fingers) {
+      bool moved = false;
+      for (int d : f.own_dofs) moved = moved || r.approach_path[k + 1][d] != r.approach_path[k][d];
+      moving += moved;
+    }
+    together += moving >= 2;
+  }
+  EXPECT_GT(together, 0);
 }
 
 // The holding LP on its own: two opposed frictional fingers hold a weight between them; one

@@ -462,43 +462,6 @@ Eigen::VectorXd Squeezed(const Hand& hand, const Eigen::VectorXd& q, const Eigen
   return hand.Clamp(q + dq);
 }
 
-// A fixed hand's approach moves its fingers one after the other (approach.h); executed so, the
-// first finger to arrive would push the resting object alone (the ball rolls away). The fingers
-// are moved together instead, each along its own planned sub-path (the waypoints where its own
-// joints change, by joint-space length), all arriving at once: `samples` + 1 waypoints.
-std::vector<Eigen::VectorXd> Together(const Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples) {
-  if (path.size() < 2) return path;
-  std::vector<Eigen::VectorXd> out(samples + 1, path.front());
-  for (const geometry::Finger& fi : hand.fingers) {
-    const std::vector<int>& dofs = fi.own_dofs;
-    auto own = [&](const Eigen::VectorXd& q) {
-      Eigen::VectorXd v(dofs.size());
-      for (size_t k = 0; k < dofs.size(); ++k) v[static_cast<Eigen::Index>(k)] = q[dofs[k]];
-      return v;
-    };
-    std::vector<Eigen::VectorXd> sub = {own(path.front())};
-    std::vector<double> length = {0.0};
-    for (size_t k = 1; k < path.size(); ++k) {
-      const Eigen::VectorXd v = own(path[k]);
-      const double step = (v - sub.back()).norm();
-      if (step == 0.0) continue;
-      sub.push_back(v);
-      length.push_back(length.back() + step);
-    }
-    for (int i = 0; i <= samples; ++i) {
-      const double at = length.back() * i / samples;
-      size_t k = 0;
-      while (k + 2 < sub.size() && at > length[k + 1]) ++k;
-      const double span = k + 1 < sub.size() ? length[k + 1] - length[k] : 0.0;
-      const Eigen::VectorXd v =
-          span > 0 ? Eigen::VectorXd(sub[k] + std::clamp((at - length[k]) / span, 0.0, 1.0) * (sub[k + 1] - sub[k])) : sub[k];
-      for (size_t d = 0; d < dofs.size(); ++d) out[i][dofs[d]] = v[static_cast<Eigen::Index>(d)];
-    }
-  }
-  out.back() = path.back();
-  return out;
-}
-
 }  // namespace
 
 const char* ToString(Controller c) { return c == Controller::kForce ? "force" : "position"; }
@@ -710,7 +673,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   // planned path to the grasp, the object resting on the table; it must not be pushed away
   const bool free_hand = hand.mount == geometry::Mount::kFree;
   if (!force && !plan.approach_path.empty()) {
-    const std::vector<Eigen::VectorXd> path = free_hand ? plan.approach_path : Together(hand, plan.approach_path, 20);
+    const std::vector<Eigen::VectorXd>& path = plan.approach_path;
     auto wrist = [&](size_t k) {
       return free_hand && k < plan.approach_base.size() ? plan.approach_base[k] : plan.base;
     };

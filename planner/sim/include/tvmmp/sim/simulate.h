@@ -24,9 +24,7 @@
 // The phases, each from the state the grasp phase leaves:
 //   approach     kPosition only, when the plan has an approach path: the hand from the
 //                pre-grasp along the path (joints within approach_joint_speed, the wrist within
-//                approach_speed and approach_turn_rate) to the grasp (a fixed hand's fingers,
-//                planned one after the other, move together along their own paths and arrive
-//                at once, so that none pushes the object alone), the object
+//                approach_speed and approach_turn_rate) to the grasp, the object
 //                resting on the table; it must stay within max_displacement;
 //   grasp        the hand at the planned joint angles (and wrist), the object resting on the
 //                table at its planned pose; the servos close over close_time (kPosition: to
