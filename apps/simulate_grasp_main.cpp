@@ -41,6 +41,7 @@ const char* kUsage =
     "squeeze\n"
     "  --timestep S  [s] (default 0.001)   --contact-timeconst S  [s] (default 0.005)\n"
     "  --servo-scale F  the servos' stiffness is F x the plan's servo_stiffness (default 1)\n"
+    "  --no-approach    position: start at the grasp, not at the pre-grasp\n"
     "  --noslip N    MuJoCo no-slip iterations (default 20)   --cone elliptic|pyramidal\n"
     "  --friction-scale F   simulate with F x the planned friction (F < 1: a lower real friction)\n"
     "Exit status: 0 with a report (passed or not), 2 on invalid input, 1 on an internal error.\n";
@@ -119,6 +120,8 @@ int Run(const std::vector<std::string>& args) {
           options.model.timestep = apps::NumberIn("simulate-grasp", a, value(), 0, 0.1);
         else if (a == "--contact-timeconst")
           options.model.contact_timeconst = apps::NumberIn("simulate-grasp", a, value(), 0, 1);
+        else if (a == "--no-approach")
+          options.approach = false;
         else if (a == "--servo-scale")
           options.servo_scale = apps::NumberIn("simulate-grasp", a, value(), 0, 100);
         else if (a == "--noslip")

@@ -125,41 +125,86 @@ bool ApproachPlanner::PlanFixed(const Candidate& c, ApproachPath* out, int* fail
     }
     for (int d : p_.hand.fingers[f].own_dofs) q[d] = c.q[d];
   }
-  std::vector<Eigen::VectorXd> together = Together(p_.hand, out->q, kTogetherWaypoints);
-  if (TogetherIsFree(c.base, together)) out->q = std::move(together);
+  // The fingers together from the open pose, else one after the other most of their way and
+  // together for the rest.
+  for (double from : {0.0, 0.5, 0.8, 0.95}) {
+    std::vector<Eigen::VectorXd> together = Together(p_.hand, out->q, from, kTogetherWaypoints);
+    if (!TogetherIsFree(c.base, together)) continue;
+    out->q = std::move(together);
+    break;
+  }
   out->base.assign(out->q.size(), c.base);
   return true;
 }
 
-std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples) {
-  if (path.size() < 2) return path;
-  std::vector<Eigen::VectorXd> out(samples + 1, path.front());
-  for (const geometry::Finger& fi : hand.fingers) {
-    const std::vector<int>& dofs = fi.own_dofs;
-    auto own = [&](const Eigen::VectorXd& q) {
-      Eigen::VectorXd v(dofs.size());
-      for (size_t k = 0; k < dofs.size(); ++k) v[static_cast<Eigen::Index>(k)] = q[dofs[k]];
-      return v;
-    };
-    // The finger's own sub-path (the waypoints where its joints change) by joint-space length.
-    std::vector<Eigen::VectorXd> sub = {own(path.front())};
-    std::vector<double> length = {0.0};
+namespace {
+
+// A finger's own sub-path in a fixed hand's path (the waypoints where its joints change), by
+// joint-space length: its joints at a fraction u of the length.
+class SubPath {
+ public:
+  SubPath(const std::vector<int>& dofs, const std::vector<Eigen::VectorXd>& path) : dofs_(dofs) {
+    points_.push_back(Own(path.front()));
+    length_.push_back(0.0);
     for (size_t k = 1; k < path.size(); ++k) {
-      const Eigen::VectorXd v = own(path[k]);
-      const double step = (v - sub.back()).norm();
+      const Eigen::VectorXd v = Own(path[k]);
+      const double step = (v - points_.back()).norm();
       if (step == 0.0) continue;
-      sub.push_back(v);
-      length.push_back(length.back() + step);
+      points_.push_back(v);
+      length_.push_back(length_.back() + step);
     }
-    for (int i = 0; i <= samples; ++i) {
-      const double at = length.back() * i / samples;
-      size_t k = 0;
-      while (k + 2 < sub.size() && at > length[k + 1]) ++k;
-      const double span = k + 1 < sub.size() ? length[k + 1] - length[k] : 0.0;
-      const Eigen::VectorXd v =
-          span > 0 ? Eigen::VectorXd(sub[k] + std::clamp((at - length[k]) / span, 0.0, 1.0) * (sub[k + 1] - sub[k])) : sub[k];
-      for (size_t d = 0; d < dofs.size(); ++d) out[i][dofs[d]] = v[static_cast<Eigen::Index>(d)];
+  }
+  // q with the finger's joints at fraction u of its sub-path.
+  void Set(double u, Eigen::VectorXd* q) const {
+    const double at = length_.back() * u;
+    size_t k = 0;
+    while (k + 2 < points_.size() && at > length_[k + 1]) ++k;
+    const double span = k + 1 < points_.size() ? length_[k + 1] - length_[k] : 0.0;
+    const Eigen::VectorXd v =
+        span > 0 ? Eigen::VectorXd(points_[k] + std::clamp((at - length_[k]) / span, 0.0, 1.0) * (points_[k + 1] - points_[k]))
+                 : points_[k];
+    for (size_t d = 0; d < dofs_.size(); ++d) (*q)[dofs_[d]] = v[static_cast<Eigen::Index>(d)];
+  }
+  // The fractions of the sub-path's inner waypoints.
+  std::vector<double> Corners() const {
+    std::vector<double> u;
+    for (size_t k = 1; k + 1 < length_.size(); ++k) u.push_back(length_[k] / length_.back());
+    return u;
+  }
+
+ private:
+  Eigen::VectorXd Own(const Eigen::VectorXd& q) const {
+    Eigen::VectorXd v(dofs_.size());
+    for (size_t k = 0; k < dofs_.size(); ++k) v[static_cast<Eigen::Index>(k)] = q[dofs_[k]];
+    return v;
+  }
+  std::vector<int> dofs_;
+  std::vector<Eigen::VectorXd> points_;
+  std::vector<double> length_;
+};
+
+}  // namespace
+
+std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, double from,
+                                      int samples) {
+  if (path.size() < 2) return path;
+  std::vector<SubPath> sub;
+  for (const geometry::Finger& fi : hand.fingers) sub.emplace_back(fi.own_dofs, path);
+  std::vector<Eigen::VectorXd> out = {path.front()};
+  Eigen::VectorXd q = path.front();
+  for (const SubPath& s : sub) {  // one after the other, each to `from` along its own path
+    if (from <= 0.0) break;
+    for (double u : s.Corners()) {
+      if (u >= from) break;
+      s.Set(u, &q);
+      out.push_back(q);
     }
+    s.Set(from, &q);
+    out.push_back(q);
+  }
+  for (int i = 1; i <= samples; ++i) {  // then together
+    for (const SubPath& s : sub) s.Set(from + (1.0 - from) * i / samples, &q);
+    out.push_back(q);
   }
   out.back() = path.back();
   return out;
@@ -171,10 +216,13 @@ bool ApproachPlanner::TogetherIsFree(const Eigen::Isometry3d& base, const std::v
                                               p_.options.contact.link_clearance);
     together_scene_->SetObject(p_.start);
   }
-  const double step = 0.01;  // [rad or m] the largest joint move between two checked states
+  // The largest joint move between two checked states [rad or m]: as fine as the fingers' own
+  // motion checks (OMPL's resolution times the finger space's extent).
+  double step = INFINITY;
+  for (const FingerSpace& fs : fingers_) step = std::min(step, p_.options.approach.check_resolution * fs.si->getMaximumExtent());
   for (size_t k = 0; k + 1 < path.size(); ++k) {
     const Eigen::VectorXd d = path[k + 1] - path[k];
-    const int n = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / step)));
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
     for (int i = 1; i <= n; ++i) {
       if (k + 2 == path.size() && i == n) return true;  // the grasp itself, checked as such
       together_scene_->SetHand(geometry::ForwardKinematics(p_.hand, path[k] + (static_cast<double>(i) / n) * d, base));

@@ -2,9 +2,9 @@
 // sampling and an iteration budget, then greedy shortcutting. A fixed hand's fingers share no
 // joint, so they are planned one after the other, each in its own joint space with the others
 // still (the earlier ones already at the grasp); the path returned then moves them together
-// along their own paths, all arriving at once (Together), when that is collision-free too: a
-// finger arriving alone would push the resting object (a ball rolls away) before the others
-// hold it. A free hand comes in from backed off along the
+// along their own paths, all arriving at once (Together), when that is collision-free too (else
+// together over the last 50, 20 or 5 % of each finger's path): a finger arriving alone would
+// push the resting object (a ball rolls away) before the others hold it. A free hand comes in from backed off along the
 // line from the object to the wrist, planned in SE(3) x joints. Validity is a
 // HandValidityChecker (it owns its scene).
 #pragma once
@@ -27,10 +27,12 @@ struct ApproachPath {
   std::vector<Eigen::Isometry3d> base;  // the wrist along them
 };
 
-// The waypoints of a fixed hand's path `path` (fingers one after the other) with the fingers
-// moving together: `samples` + 1 waypoints, finger f at the same fraction of its own sub-path's
-// joint-space length at each, from path.front() to path.back().
-std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, int samples);
+// A fixed hand's path `path` (fingers one after the other) re-timed so that the fingers arrive
+// together: each finger in turn moves along its own sub-path to the fraction `from` of its
+// joint-space length, then all move together for the rest (`samples` steps, every finger at
+// the same fraction of its own sub-path at each), ending at path.back().
+std::vector<Eigen::VectorXd> Together(const geometry::Hand& hand, const std::vector<Eigen::VectorXd>& path, double from,
+                                      int samples);
 inline constexpr int kTogetherWaypoints = 20;
 
 class ApproachPlanner {
@@ -56,8 +58,8 @@ class ApproachPlanner {
   };
   bool PlanFixed(const Candidate& c, ApproachPath* out, int* failed_finger);
   bool PlanFree(const Candidate& c, ApproachPath* out);
-  // Every state of `path` (a fixed hand at `base`, interpolated at 0.01 rad) but the last passes
-  // each finger's CheckMoving.
+  // Every state of `path` (a fixed hand at `base`, interpolated as finely as the fingers' own
+  // motion checks) but the last passes each finger's CheckMoving.
   bool TogetherIsFree(const Eigen::Isometry3d& base, const std::vector<Eigen::VectorXd>& path);
   const GraspProblem& p_;
   const RunClock* clock_;

@@ -3,14 +3,14 @@
 
 Plans {ball, box, cylinder, mug} x {lift, hold} x seeds with the paper's hand and the Allegro
 hand, without and with --simulate, and replays every grasp found with simulate-grasp: the force
-controller, the position controller executing the plan's pre-grasp, grasp and squeeze targets
-(with the servo stiffness the targets assume, and halved and doubled), and the force controller
-at 80 % of the planned friction. Prints one line per run and a table of pass rates; writes every
+controller, the position controller executing the plan's pre-grasp, approach, grasp and squeeze
+targets, the same from the grasp (with the servo stiffness the targets assume, and halved and
+doubled), and with --friction-variant the force controller at 80 % of the planned friction. Prints one line per run and a table of pass rates; writes every
 result to --out.
 
     tests/benchmarks/sim_study.py --build build --out /tmp/sim_study [--seeds 1,2,3,4,5]
         [--hands paper_hand,allegro_right] [--objects ball,box,cylinder,mug] [--tasks lift,hold]
-        [--no-simulate-runs] [--extra "--friction-safety 1.25"]
+        [--no-simulate-runs] [--friction-variant] [--extra "--friction-safety 1.25"]
 
 Standard library only. About 90 minutes for the full grid on 2 cores.
 """
@@ -38,15 +38,18 @@ def main():
     ap.add_argument("--tasks", default="lift,hold")
     ap.add_argument("--extra", default="", help="more plan-grasp options")
     ap.add_argument("--no-simulate-runs", action="store_true", help="skip the plan-grasp --simulate runs")
+    ap.add_argument("--friction-variant", action="store_true", help="also the force controller at 80 %% of the friction")
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     plan = os.path.join(a.build, "apps", "plan-grasp")
     simulate = os.path.join(a.build, "apps", "simulate-grasp")
     os.makedirs(a.out, exist_ok=True)
     variants = [("force", []), ("position", ["--controller", "position"]),
-                ("position, K x0.5", ["--controller", "position", "--servo-scale", "0.5"]),
-                ("position, K x2", ["--controller", "position", "--servo-scale", "2"]),
-                ("force, mu x0.8", ["--friction-scale", "0.8"])]
+                ("position from the grasp", ["--controller", "position", "--no-approach"]),
+                ("from the grasp, K x0.5", ["--controller", "position", "--no-approach", "--servo-scale", "0.5"]),
+                ("from the grasp, K x2", ["--controller", "position", "--no-approach", "--servo-scale", "2"])]
+    if a.friction_variant:
+        variants.append(("force, mu x0.8", ["--friction-scale", "0.8"]))
     modes = [("plan", [])] + ([] if a.no_simulate_runs else [("plan --simulate", ["--simulate"])])
     table = {}  # (mode, hand) -> counts
     sim_seconds = []

@@ -672,7 +672,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   // ---- approach (kPosition, a plan with an approach path): from the pre-grasp along the
   // planned path to the grasp, the object resting on the table; it must not be pushed away
   const bool free_hand = hand.mount == geometry::Mount::kFree;
-  if (!force && !plan.approach_path.empty()) {
+  if (!force && o.approach && !plan.approach_path.empty()) {
     const std::vector<Eigen::VectorXd>& path = plan.approach_path;
     auto wrist = [&](size_t k) {
       return free_hand && k < plan.approach_base.size() ? plan.approach_base[k] : plan.base;

@@ -22,7 +22,7 @@
 //     task. A plan without them (an older result) gets the same targets computed here.
 //
 // The phases, each from the state the grasp phase leaves:
-//   approach     kPosition only, when the plan has an approach path: the hand from the
+//   approach     kPosition only (and `approach`), when the plan has an approach path: the hand from the
 //                pre-grasp along the path (joints within approach_joint_speed, the wrist within
 //                approach_speed and approach_turn_rate) to the grasp, the object
 //                resting on the table; it must stay within max_displacement;
@@ -74,6 +74,8 @@ struct SimOptions {
   /// kPosition's approach: the wrist's top speed [m/s] and turn rate [rad/s], and the joints'
   /// top speed [rad/s or m/s] (at most speed_fraction of their own).
   double approach_speed = 0.2, approach_turn_rate = 1.0, approach_joint_speed = 1.0;
+  /// kPosition: execute the approach from the pre-grasp (false: start at the grasp, as kForce).
+  bool approach = true;
   /// [s] Phase durations.
   double close_time = 0.3, settle_time = 0.3, hold_time = 2.0, disturbance_time = 1.0,
          end_time = 0.5;
