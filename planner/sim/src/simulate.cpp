@@ -414,6 +414,20 @@ std::vector<TipContact> TipContacts(const Hand& hand, const planner::ObjectModel
   return out;
 }
 
+// The holding problem's contacts (planner/servo.h) of the fingertips in `contacts`, the hand at
+// (q, base), each with friction mu.
+std::vector<planner::HoldingContact> Holding(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
+                                             const std::vector<TipContact>& contacts, double mu) {
+  std::vector<int> links;
+  std::vector<Eigen::Vector3d> points, normals;
+  for (const TipContact& c : contacts) {
+    links.push_back(hand.fingers[c.finger].tip_link);
+    points.push_back(c.point);
+    normals.push_back(c.normal);
+  }
+  return planner::FingerContacts(hand, q, base, links, points, normals, std::vector<double>(links.size(), mu));
+}
+
 // Holding torques (kForce): J^T f of the contact forces f_i on the object that balance its
 // weight `weight` (a wrench about p_O) deepest inside their friction pyramids (8 sides inscribed
 // in the cone of `mu`), with every joint's J^T f + g within budget x its torque limit
@@ -424,18 +438,10 @@ Eigen::VectorXd HoldingTorques(const Hand& hand, const Eigen::VectorXd& q,
                                const Eigen::Matrix<double, 6, 1>& weight, double mu,
                                const std::vector<double>& tau_max, const Eigen::VectorXd& g,
                                double budget, bool* ok) {
-  std::vector<int> links;
-  std::vector<Eigen::Vector3d> points, normals;
-  for (const TipContact& c : contacts) {
-    links.push_back(hand.fingers[c.finger].tip_link);
-    points.push_back(c.point);
-    normals.push_back(c.normal);
-  }
   const Eigen::VectorXd lim =
       budget * Eigen::Map<const Eigen::VectorXd>(tau_max.data(), static_cast<Eigen::Index>(tau_max.size()));
-  const planner::HoldingForces h = planner::SolveHoldingForces(
-      planner::FingerContacts(hand, q, base, links, points, normals, std::vector<double>(links.size(), mu)), p_O,
-      weight, g, -lim, lim);
+  const planner::HoldingForces h =
+      planner::SolveHoldingForces(Holding(hand, q, base, contacts, mu), p_O, weight, g, -lim, lim);
   *ok = h.ok;
   return h.ok ? Eigen::VectorXd(h.torque - g) : Eigen::VectorXd(Eigen::VectorXd::Zero(hand.num_dofs()));
 }
@@ -572,16 +578,8 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
       if (planned.size() == n) {
         refq.push_back(planned);
       } else {
-        std::vector<int> links;
-        std::vector<Eigen::Vector3d> points, normals;
-        for (const TipContact& k : c) {
-          links.push_back(hand.fingers[k.finger].tip_link);
-          points.push_back(k.point);
-          normals.push_back(k.normal);
-        }
-        const std::vector<planner::HoldingContact> hc = planner::FingerContacts(
-            hand, p.q, p.base, links, points, normals, std::vector<double>(links.size(), plan.friction));
-        refq.push_back(planner::Squeeze(hand, p.q, p.base, hc, p.object_pose.translation(),
+        refq.push_back(planner::Squeeze(hand, p.q, p.base, Holding(hand, p.q, p.base, c, plan.friction),
+                                        p.object_pose.translation(),
                                         p.object_pose * com_local, plan.object_mass, task.weight)
                            .q);
         computed_targets = true;
