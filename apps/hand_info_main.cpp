@@ -12,6 +12,7 @@
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/geometry/shape_mesh.h"
+#include "tvmmp/geometry/tip.h"
 
 namespace {
 
@@ -192,11 +193,14 @@ int Run(const std::vector<std::string>& args) {
       o << "coupled  " << j->name << "  q = " << j->multiplier << " q_" << hand.dof(j->dof).name << (j->offset < 0 ? " - " : " + ")
         << std::abs(j->offset) << "\n";
     }
-    for (const auto& fi : hand.fingers) {
+    const std::vector<geometry::TipModel> tips = geometry::TipModels(hand);
+    for (size_t f = 0; f < hand.fingers.size(); ++f) {
+      const geometry::Finger& fi = hand.fingers[f];
       const Eigen::Vector3d tip = s.link_pose[fi.tip_link] * fi.tip_point;
       o << "finger   " << fi.name << "  tip on " << hand.links[fi.tip_link].name << " point (" << fi.tip_point.x() << ", "
         << fi.tip_point.y() << ", " << fi.tip_point.z() << ") radius " << fi.tip_radius << ", at (" << tip.x() << ", " << tip.y()
-        << ", " << tip.z() << ")  " << fi.dofs.size() << " joints (" << fi.own_dofs.size() << " its own)\n";
+        << ", " << tip.z() << ")  " << fi.dofs.size() << " joints (" << fi.own_dofs.size() << " its own)  "
+        << tips[f].parts.size() - 1 << " points of its tip link outside the sphere\n";
     }
     if (has_palm) o << "palm     " << hand.links[palm.link].name << "  faces (" << palm.normal.x() << ", " << palm.normal.y() << ", "
       << palm.normal.z() << "), fingers along (" << palm.finger_dir.x() << ", " << palm.finger_dir.y() << ", " << palm.finger_dir.z()

@@ -85,7 +85,9 @@ inline std::string ContactsJson(const std::vector<planner::PlannedContact>& cont
     o += std::string(i ? ", " : "") + "{\"finger\": " + (c.environment ? "null" : JsonString(c.finger)) +
          ", \"link\": " + (c.environment ? JsonString("table") : JsonString(c.link)) + ", \"position\": " + JsonArray(c.position) +
          ", \"normal\": " + JsonArray(c.normal) + ", \"state\": " + JsonString(ToString(c.state)) +
-         ", \"holding_force\": " + JsonArray(c.holding_force) + "}";
+         ", \"holding_force\": " + JsonArray(c.holding_force) +
+         (c.environment ? std::string() : ", \"link_point\": " + JsonArray(c.link_point) + ", \"on_tip_sphere\": " + (c.on_tip_sphere ? "true" : "false")) +
+         "}";
   }
   return o + "]";
 }

@@ -63,6 +63,11 @@ target_include_directories(planner_stage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(planner_stage_tests PRIVATE tvmmp::planner tvmmp::ompl GTest::gtest_main tvmmp_warnings)
 target_compile_definitions(planner_stage_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME planner_stage_tests COMMAND planner_stage_tests)
+# The fingertip contact model: its parts and the nearest one.
+add_executable(tip_tests planner/tip_test.cpp)
+target_link_libraries(tip_tests PRIVATE tvmmp::planner GTest::gtest_main tvmmp_warnings)
+target_compile_definitions(tip_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME tip_tests COMMAND tip_tests)
 # The shipped hands that plan, as bare URDF and as YAML (one process: eight plans).
 add_executable(hands_tests planner/hands_test.cpp)
 target_include_directories(hands_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

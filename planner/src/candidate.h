@@ -13,8 +13,11 @@
 namespace tvmmp::planner {
 
 // A contact on the object in its own frame: the point and the outward surface normal.
+// `part`: the part of the finger's tip that touches there (TipModel; 0 is the tip sphere), whose
+// centre IK keeps its radius from the point along the normal.
 struct LocalContact {
   Eigen::Vector3d point = Eigen::Vector3d::Zero(), outward = Eigen::Vector3d::UnitZ();
+  int part = 0;
 };
 
 // One finger touching the object: its contact and its own joints (Finger::own_dofs, in order).

@@ -116,9 +116,11 @@ Candidate CandidateSampler::Propose(int index) {
     // A free hand: each finger placed for this wrist, a few attempts each, each preferring
     // to push against the fingers placed before it.
     Eigen::Vector3d pushed = Eigen::Vector3d::Zero();  // sum of their inward normals (object frame)
+    std::vector<bool> placed(F, false);
     for (size_t f = 0; f < F; ++f) {
       Placement pl;
-      const Verdict why = Place(static_cast<int>(f), c.base, c.q, rng, p_.options.search.place_attempts, &pl, pushed);
+      const Verdict why = Place(static_cast<int>(f), c.base, c.q, rng, p_.options.search.place_attempts, &pl, pushed, &placed);
+      placed[f] = true;
       if (why) {
         c.reject = why;
         return c;
@@ -161,7 +163,9 @@ Candidate CandidateSampler::Variant(const Candidate& c, int f, int j, std::uint6
     v.placement[f] = j;
   } else {
     std::mt19937_64 rng(Mix(Mix(p_.options.seed ^ 0x5eedULL) ^ tag));
-    v.reject = Place(f, v.base, v.q, rng, 1, &pl);
+    std::vector<bool> others(p_.hand.fingers.size(), true);
+    others[f] = false;
+    v.reject = Place(f, v.base, v.q, rng, 1, &pl, Eigen::Vector3d::Zero(), &others);
     if (v.reject) return v;
   }
   v.contacts[f] = pl.contact;
@@ -182,7 +186,7 @@ Candidate CandidateSampler::Variant(const Candidate& c, int f, int j, std::uint6
 // touch it exactly, the finger's own checks (table, object, its tip in the band, the clearance
 // of its other links), and the contact recomputed from where the tip ended up. `attempts` tries.
 Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
-                  Placement* out, const Eigen::Vector3d& pushed) {
+                  Placement* out, const Eigen::Vector3d& pushed, const std::vector<bool>* placed) {
   const geometry::Finger& fi = p_.hand.fingers[f];
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Verdict last = Rejection::kNoReachableSurface;
@@ -224,20 +228,34 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
     // (a coupled finger moves on a curve or a surface) closes onto the object where it meets it.
     Eigen::VectorXd q_touch;
     bool touched = false;
+    int part = 0;
     if (fi.own_dofs.size() >= 3) {
       const geometry::IkResult ik = ev_.TouchOne(base, f, w, inward, q0);
       touched = ik.reached;
       q_touch = ik.q;
     } else {
-      touched = ev_.CloseOnto(f, base, q0, &q_touch);
+      touched = ev_.CloseOnto(f, base, q0, &q_touch, &part);
     }
     if (!touched) {
       last = Rejection::kIkUnreachable;
       continue;
     }
-    const HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
+    HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
     ev_.scene().SetHand(s);
-    Verdict why = ev_.scene().CheckFinger(f, true);
+    std::string dd;
+    Verdict why = ev_.scene().CheckFinger(f, true, &dd);
+    if (why == Rejection::kObjectPenetration && part == 0 && ev_.scene().penetrating_link() == fi.tip_link) {
+      // The tip link's geometry sticks out of its sphere into the object (a pad behind a
+      // rounded end): the finger backs out until its deepest part only touches.
+      const Eigen::VectorXd q_sphere = q_touch;
+      if (ev_.CloseOnto(f, base, q_sphere, &q_touch, &part)) {
+        s = geometry::ForwardKinematics(p_.hand, q_touch, base);
+        ev_.scene().SetHand(s);
+        why = ev_.scene().CheckFinger(f, true, &dd);
+      }
+    }
+    out->contact.part = part;
+    if (!why && placed) why = ev_.scene().CheckPairs(f, *placed, &dd);
     if (!why) why = ev_.Physical(f, s, &out->contact);
     if (why) {
       last = why;
@@ -261,7 +279,7 @@ bool CandidateSampler::Follows(int f, const Placement& pl) {
   bool ok = true;
   for (int k = 1; k <= p_.task.steps && ok; ++k) {
     const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, static_cast<double>(k) / p_.task.steps);
-    const geometry::IkResult ik = ev_.TouchOne(p_.hand.base_pose, f, T * pl.contact.point, -(T.linear() * pl.contact.outward), q);
+    const geometry::IkResult ik = ev_.TouchOne(p_.hand.base_pose, f, T * pl.contact.point, -(T.linear() * pl.contact.outward), q, pl.contact.part);
     ok = ik.reached;
     if (!ok) break;
     q = ik.q;

@@ -40,9 +40,10 @@ class CandidateSampler {
   // random finger poses, the physical contact of the tip sphere of the pose closest to the
   // surface (from outside), IK (or closing) onto it, the finger's own checks. `attempts` tries;
   // among equally close poses, those pushing against `pushed` (the earlier fingers' inward
-  // normals, object frame) are preferred.
+  // normals, object frame) are preferred. `placed` (optional, per finger): the fingers already
+  // placed in q_rest, which finger f's bodies must not collide with.
   Verdict Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts, Placement* out,
-                const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero());
+                const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero(), const std::vector<bool>* placed = nullptr);
   // Whether finger f of a fixed hand placed at `pl` follows its contact along the trajectory.
   bool Follows(int f, const Placement& pl);
 

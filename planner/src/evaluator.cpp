@@ -18,18 +18,19 @@ Evaluator::Evaluator(const GraspProblem& p)
   scene_.SetObject(p.start);
 }
 
-// IK putting every fingertip sphere on its contact (world), from q0.
+// IK putting every finger's touching part on its contact (world), from q0.
 geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                         const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0, double tolerance) const {
+                         const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts, const Eigen::VectorXd& q0,
+                         double tolerance) const {
   std::vector<geometry::IkTarget> targets;
   for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
-    const geometry::Finger& fi = p_.hand.fingers[f];
+    const TipPart& part = p_.tips[f].parts[f < parts.size() ? parts[f] : 0];
     geometry::IkTarget t;
-    t.link = fi.tip_link;
-    t.point = fi.tip_point;
+    t.link = p_.hand.fingers[f].tip_link;
+    t.point = part.centre;
     t.target = points[f];
     t.object_normal = inward[f];
-    t.offset = fi.tip_radius;
+    t.offset = part.radius;
     targets.push_back(t);
   }
   geometry::IkOptions o = IkOpts();
@@ -37,47 +38,101 @@ geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::ve
   return geometry::SolveIk(p_.hand, base, targets, q0, o);
 }
 
-// IK of one fingertip sphere onto a contact (world), from q0.
+// IK of one part of a fingertip onto a contact (world), from q0.
 geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
-                            const Eigen::VectorXd& q0) const {
-  const geometry::Finger& fi = p_.hand.fingers[f];
+                            const Eigen::VectorXd& q0, int part) const {
+  const TipPart& tp = p_.tips[f].parts[part];
   geometry::IkTarget t;
-  t.link = fi.tip_link;
-  t.point = fi.tip_point;
+  t.link = p_.hand.fingers[f].tip_link;
+  t.point = tp.centre;
   t.target = point;
   t.object_normal = inward;
-  t.offset = fi.tip_radius;
+  t.offset = tp.radius;
   geometry::IkOptions o = IkOpts();
   o.locked = p_.locked[f];  // the finger's own joints move; shared ones (a wrist) stay
   return geometry::SolveIk(p_.hand, base, {t}, q0, o);
 }
 
-// Finger f's own joints moved from q0 until its tip sphere touches the object at the start
-// pose: Gauss-Newton on the one residual "gap between the sphere and the surface" (its
-// gradient is the contact normal through the tip's Jacobian), within the joint limits.
-bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out) const {
+PartContact Evaluator::Nearest(int f, const HandState& s, std::vector<int>* active, double margin) {
+  scene_.SetObject(p_.start);
+  scene_.SetHand(s);
+  return NearestPart(p_.tips[f], *p_.object.surface, p_.start.inverse() * s.link_pose[p_.hand.fingers[f].tip_link], scene_.TipOverlaps(f),
+                     active, margin);
+}
+
+// Finger f's own joints moved from q0 until the part of its tip nearest the object touches it
+// at the start pose: Gauss-Newton on the residuals "gap between a part and the surface" (each
+// gradient is its contact normal through the part's Jacobian), within the joint limits. The
+// parts that were nearest in the last iterations are kept together in the step: a pad lying
+// flat on a face has two nearly equally deep parts, and pushing out one alone pushes in the
+// other.
+bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out, int* part) {
   const geometry::Finger& fi = p_.hand.fingers[f];
-  Eigen::VectorXd q = q0;
+  const TipModel& tip_model = p_.tips[f];
   const Eigen::Isometry3d to_object = p_.start.inverse();
+  const int m = static_cast<int>(fi.own_dofs.size());
+  Eigen::VectorXd q = q0;
+  // The clusters of the tip near the surface, chosen with a margin of 2 mm and twice the
+  // nearest part's distance then, and looked at again while the tip has moved less than half
+  // that margin.
+  double margin = 0.0;  // [m]
+  // Done when the nearest part is within [-kInside, kOutside] of the surface [m].
+  constexpr double kInside = 2e-5, kOutside = 1e-6;
+  constexpr size_t kRecent = 4;
+  std::vector<int> active, recent;
+  Eigen::Vector3d at_scan = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   for (int it = 0; it < 40; ++it) {
     const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
-    const Eigen::Vector3d centre = s.link_pose[fi.tip_link] * fi.tip_point;
-    const geometry::SphereContact sc = p_.object.surface->Touch(to_object * centre, fi.tip_radius);
-    if (std::abs(sc.distance) < 1e-6) {
+    const Eigen::Vector3d tip = s.link_pose[fi.tip_link] * fi.tip_point;
+    if ((tip - at_scan).norm() > 0.5 * margin) {
+      active.clear();
+      at_scan = tip;
+      // The sphere's distance stands in for the nearest part's (which this scan finds).
+      margin = 2e-3 + 2.0 * std::abs(p_.object.surface->Touch(to_object * tip, fi.tip_radius).distance);
+    }
+    const PartContact pc = Nearest(f, s, &active, margin);
+    if (pc.contact.distance >= -kInside && pc.contact.distance <= kOutside) {
       *q_out = q;
+      if (part) *part = pc.part;
       return true;
     }
-    const Eigen::Vector3d n = p_.start.linear() * sc.normal;  // d(gap)/d(centre), world
-    const auto J = geometry::PointJacobian(p_.hand, s, fi.tip_link, centre);
-    Eigen::VectorXd g(static_cast<int>(fi.own_dofs.size()));
-    for (size_t k = 0; k < fi.own_dofs.size(); ++k) g[static_cast<int>(k)] = n.dot(J.col(fi.own_dofs[k]));
-    if (g.squaredNorm() < 1e-12) return false;  // the finger cannot move towards the surface
-    Eigen::VectorXd step = -sc.distance / g.squaredNorm() * g;
+    if (std::find(recent.begin(), recent.end(), pc.part) == recent.end()) recent.push_back(pc.part);
+    if (recent.size() > kRecent) recent.erase(recent.begin());
+    // One row per recent part: its gap and the gap's gradient over the finger's own joints.
+    Eigen::MatrixXd A(static_cast<int>(recent.size()), m);
+    Eigen::VectorXd b(static_cast<int>(recent.size()));
+    for (size_t r = 0; r < recent.size(); ++r) {
+      const TipPart& tp = tip_model.parts[recent[r]];
+      const Eigen::Vector3d centre = s.link_pose[fi.tip_link] * tp.centre;
+      const geometry::SphereContact sc = recent[r] == pc.part ? pc.contact : p_.object.surface->Touch(to_object * centre, tp.radius);
+      const Eigen::Vector3d n = p_.start.linear() * sc.normal;  // d(gap)/d(centre), world
+      const auto J = geometry::PointJacobian(p_.hand, s, fi.tip_link, centre);
+      for (int k = 0; k < m; ++k) A(static_cast<int>(r), k) = n.dot(J.col(fi.own_dofs[k]));
+      b[static_cast<int>(r)] = -sc.distance;
+    }
+    // Joints at a limit that the step would push past are left out of it (an active set, as
+    // the IK does): the others then carry the whole step, instead of creeping.
+    Eigen::VectorXd step;
+    for (int pass = 0; pass <= m; ++pass) {
+      if (A.squaredNorm() < 1e-12) return false;  // the finger cannot move towards the surface
+      const Eigen::MatrixXd G = A * A.transpose() + 1e-10 * Eigen::MatrixXd::Identity(A.rows(), A.rows());
+      step = A.transpose() * G.ldlt().solve(b);
+      bool changed = false;
+      for (int k = 0; k < m; ++k) {
+        const geometry::HandJoint& dof = p_.hand.dof(fi.own_dofs[k]);
+        const double v = q[fi.own_dofs[k]];
+        if (A.col(k).squaredNorm() > 0.0 && ((v >= dof.upper - 1e-12 && step[k] > 0.0) || (v <= dof.lower + 1e-12 && step[k] < 0.0))) {
+          A.col(k).setZero();
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
     if (step.norm() > 0.2) step *= 0.2 / step.norm();
     bool moved = false;
-    for (size_t k = 0; k < fi.own_dofs.size(); ++k) {
+    for (int k = 0; k < m; ++k) {
       const int d = fi.own_dofs[k];
-      const double v = std::clamp(q[d] + step[static_cast<int>(k)], p_.hand.dof(d).lower, p_.hand.dof(d).upper);
+      const double v = std::clamp(q[d] + step[k], p_.hand.dof(d).lower, p_.hand.dof(d).upper);
       moved = moved || std::abs(v - q[d]) > 1e-12;
       q[d] = v;
     }
@@ -139,9 +194,9 @@ Verdict Evaluator::Score(const GraspSystem& s, double* tvmmp) {
 // pose (spec section 9): the closest surface point to the tip's centre, the normal from it to
 // the centre. Empty reason when it is usable: not within the sharp-edge margin.
 Verdict Evaluator::Physical(int f, const HandState& s, LocalContact* out) const {
-  const geometry::Finger& fi = p_.hand.fingers[f];
-  const Eigen::Vector3d centre = p_.start.inverse() * (s.link_pose[fi.tip_link] * fi.tip_point);
-  const geometry::SphereContact sc = p_.object.surface->Touch(centre, fi.tip_radius);
+  const TipPart& part = p_.tips[f].parts[out->part];
+  const Eigen::Vector3d centre = p_.start.inverse() * (s.link_pose[p_.hand.fingers[f].tip_link] * part.centre);
+  const geometry::SphereContact sc = p_.object.surface->Touch(centre, part.radius);
   out->point = sc.point;
   out->outward = sc.normal;
   const double margin = p_.options.contact.sharp_edge_margin;
@@ -163,7 +218,9 @@ void Evaluator::WaypointAt(const Candidate& c, const std::vector<LocalContact>& 
   w->base = p_.free_hand ? Eigen::Isometry3d(w->object * p_.start.inverse() * c.base) : c.base;
   w->points.resize(contacts.size());
   w->inward.resize(contacts.size());
+  w->parts.resize(contacts.size());
   for (size_t f = 0; f < contacts.size(); ++f) {
+    w->parts[f] = contacts[f].part;
     w->points[f] = w->object * contacts[f].point;
     w->inward[f] = -(w->object.linear() * contacts[f].outward);
   }
@@ -175,11 +232,23 @@ Verdict Evaluator::Profile(const Candidate& c, std::vector<ProfilePoint>* profil
   profile->clear();
   Eigen::VectorXd q = c.q;
   Waypoint w;
+  // A free hand carried with the object by a translation that does not go towards the table:
+  // every waypoint after the first is the first one moved rigidly (hand and object together,
+  // no nearer the table), with the same checks, the same grasp system and the same TVMMP.
+  const bool rigid = p_.free_hand && p_.task.rotation_z == 0.0 && p_.task.translation.z() >= 0.0;
   for (int k = 0; k <= p_.task.steps; ++k) {
     WaypointAt(c, c.contacts, k, &w);
+    if (rigid && k >= 2) {
+      ProfilePoint moved = profile->back();
+      moved.s = w.s;
+      moved.base = w.base;
+      moved.object_pose = w.object;
+      profile->push_back(moved);
+      continue;
+    }
     auto where = [&w] { return "at s = " + std::to_string(w.s) + ": "; };
     if (k > 0) {
-      const geometry::IkResult ik = Touch(w.base, w.points, w.inward, q);
+      const geometry::IkResult ik = Touch(w.base, w.points, w.inward, w.parts, q);
       if (!ik.reached) {
         if (detail) *detail = where() + ik.reason;
         return Rejection::kTrajectoryUnreachable;
@@ -212,9 +281,9 @@ LocalContact Evaluator::Moved(int f, const LocalContact& c, double a, double b) 
   const Eigen::Vector3d n = c.outward;
   const Eigen::Vector3d e = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d t1 = (e - e.dot(n) * n).normalized(), t2 = n.cross(t1);
-  const double r = p_.hand.fingers[f].tip_radius;
+  const double r = p_.tips[f].parts[c.part].radius;
   const geometry::SphereContact sc = p_.object.surface->Touch(c.point + r * n + a * t1 + b * t2, r);
-  return {sc.point, sc.normal};
+  return {sc.point, sc.normal, c.part};
 }
 
 // The systems at waypoints ks with the hand closed on `contacts`, every waypoint's IK from the
@@ -227,7 +296,7 @@ bool Evaluator::SystemsAt(const Candidate& c, const std::vector<LocalContact>& c
   size_t next = 0;
   for (int j = 0; next < ks.size(); ++j) {
     WaypointAt(c, contacts, j, &w);
-    const geometry::IkResult ik = Touch(w.base, w.points, w.inward, q, tolerance);
+    const geometry::IkResult ik = Touch(w.base, w.points, w.inward, w.parts, q, tolerance);
     if (!ik.reached) return false;
     q = ik.q;
     for (; next < ks.size() && ks[next] == j; ++next) out->push_back(System(q, w.base, w.object, contacts, j == 0));

@@ -20,17 +20,22 @@ class Evaluator {
   const GraspProblem& problem() const { return p_; }
   Scene& scene() { return scene_; }
 
-  // IK putting every fingertip sphere on its contact (world), from q0.
-  // `tolerance` > 0 replaces the IK's position tolerance [m].
+  // IK putting every finger's touching part (`parts[f]` of its TipModel, all 0: the tip spheres)
+  // on its contact (world), from q0. `tolerance` > 0 replaces the IK's position tolerance [m].
   geometry::IkResult Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                           const std::vector<Eigen::Vector3d>& inward, const Eigen::VectorXd& q0,
+                           const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts, const Eigen::VectorXd& q0,
                            double tolerance = 0.0) const;
-  // IK of finger f's tip sphere onto a contact (world), from q0: the finger's own joints only.
+  // IK of part `part` of finger f's tip onto a contact (world), from q0: the finger's own joints
+  // only.
   geometry::IkResult TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
-                              const Eigen::VectorXd& q0) const;
-  // Finger f's own joints moved from q0 until its tip sphere touches the object at the start
-  // pose (false: the limits or the kinematics stop it first).
-  bool CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out) const;
+                              const Eigen::VectorXd& q0, int part = 0) const;
+  // Finger f's own joints moved from q0 until the part of its tip nearest the object touches it
+  // at the start pose: closing onto it from outside, or backing out from inside (false: the
+  // limits or the kinematics stop it first). *part: the touching part.
+  bool CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out, int* part = nullptr);
+  // The part of finger f's tip nearest the object (start pose) at hand state s, and its contact
+  // (the scene is left at s and the start pose: a collision query says whether to look inside).
+  PartContact Nearest(int f, const geometry::HandState& s, std::vector<int>* active = nullptr, double margin = 0.0);
   geometry::IkOptions IkOpts() const;
 
   // The metric's system for the hand at (q, base) touching the object (pose T) at its contacts,
@@ -39,8 +44,8 @@ class Evaluator {
                      const std::vector<LocalContact>& contacts, bool with_table) const;
   // TVMMP into *tvmmp, or why there is none (cannot hold, unbounded, LP failure).
   Verdict Score(const GraspSystem& s, double* tvmmp);
-  // The physical contact of finger f's tip sphere at hand state `s` with the object at the start
-  // pose (spec section 9); kNearSharpEdge within the sharp-edge margin.
+  // The physical contact of finger f's tip part out->part at hand state `s` with the object at
+  // the start pose (spec section 9); kNearSharpEdge within the sharp-edge margin.
   Verdict Physical(int f, const geometry::HandState& s, LocalContact* out) const;
   // Lowest clearance of the hand's floor points above the table [m] (negative: below it).
   double FloorClearance(const geometry::HandState& s) const;
@@ -48,8 +53,8 @@ class Evaluator {
   // free hand's wrist moves with the object. Nothing when every waypoint is valid, else the
   // reason (kTrajectory...) and in *detail where.
   Verdict Profile(const Candidate& c, std::vector<ProfilePoint>* profile, std::string* detail = nullptr);
-  // Finger f's contact moved by (a, b) [m] in its tangent plane: the physical contact of the tip
-  // sphere with its centre moved so (object frame).
+  // Finger f's contact moved by (a, b) [m] in its tangent plane: the physical contact of its
+  // touching part with the part's centre moved so (object frame).
   LocalContact Moved(int f, const LocalContact& c, double a, double b) const;
 
   // The grasp systems at waypoints `ks` (ascending) of the trajectory with the hand closed on
@@ -78,6 +83,7 @@ class Evaluator {
     double s = 0.0;
     Eigen::Isometry3d object, base;
     std::vector<Eigen::Vector3d> points, inward;
+    std::vector<int> parts;
   };
   void WaypointAt(const Candidate& c, const std::vector<LocalContact>& contacts, int j, Waypoint* w) const;
 

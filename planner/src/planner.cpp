@@ -204,6 +204,7 @@ PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task
   // tips touch.
   g.grasp.contacts.resize(contacts.size());
   for (size_t f = 0; f < contacts.size() && !why; ++f) {
+    g.grasp.contacts[f].part = ev.Nearest(static_cast<int>(f), s).part;
     why = ev.Physical(static_cast<int>(f), s, &g.grasp.contacts[f]);
     const double off = (p.start * g.grasp.contacts[f].point - contacts[f]).norm();
     if (!why && off > 2e-3) {

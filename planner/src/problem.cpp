@@ -118,6 +118,7 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
   {
     // The palm from the kinematics and the palm link's geometry (geometry::InferPalm).
     const geometry::PalmFrame palm = geometry::InferPalm(hand);
+    p.tips = TipModels(hand);
     p.finger_dir = palm.finger_dir;
     p.palm_normal = palm.normal;
     p.palm_face = palm.face;

@@ -8,8 +8,15 @@
 
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/planner/planner.h"
+#include "tvmmp/geometry/tip.h"
 
 namespace tvmmp::planner {
+
+using geometry::NearestPart;
+using geometry::PartContact;
+using geometry::TipModel;
+using geometry::TipPart;
+using geometry::kTipOutside;
 
 struct GraspProblem {
   GraspProblem(const geometry::Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt)
@@ -27,6 +34,7 @@ struct GraspProblem {
   // Per finger, tip link frame: from the last joint to the tip centre. A rounded tip touches
   // only with the half of its sphere this way (behind it the finger's body is wider).
   std::vector<Eigen::Vector3d> tip_axis;
+  std::vector<TipModel> tips;             // per finger: the parts of its tip that can touch
   std::vector<std::vector<bool>> locked;  // per finger: the dofs its own IK leaves alone
   Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
   Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers

@@ -18,12 +18,14 @@ double Evaluate(Evaluator& ev, const Candidate& start, const std::vector<double>
   const size_t F = p.hand.fingers.size();
   Candidate c = start;
   std::vector<Eigen::Vector3d> points(F), inward(F);
+  std::vector<int> parts(F);
   for (size_t f = 0; f < F; ++f) {
+    parts[f] = start.contacts[f].part;
     c.contacts[f] = ev.Moved(static_cast<int>(f), start.contacts[f], x[2 * f], x[2 * f + 1]);
     points[f] = p.start * c.contacts[f].point;
     inward[f] = -(p.start.linear() * c.contacts[f].outward);
   }
-  const geometry::IkResult ik = ev.Touch(c.base, points, inward, start.q);
+  const geometry::IkResult ik = ev.Touch(c.base, points, inward, parts, start.q);
   if (!ik.reached) return 0.0;
   c.q = ik.q;
   ev.scene().SetObject(p.start);

@@ -26,10 +26,16 @@ void FillGrasp(Evaluator& w, const Followed& g, PlanResult* r) {
   r->required_friction = RequiredFrictionAlong(w, grasp, profile, &ws);
   r->ranked_by = SortKey(r->min_tvmmp) > 0 ? "min_tvmmp" : "required_friction";
   r->contacts.clear();
+  const geometry::HandState s = geometry::ForwardKinematics(hand, grasp.q, grasp.base);
   for (const Contact& c : r->system.contacts) {
     PlannedContact pc;
     pc.finger = c.environment ? "" : c.name;
-    pc.link = c.environment ? "" : hand.links[hand.fingers[hand.FindFinger(c.name)].tip_link].name;
+    if (!c.environment) {
+      const int f = hand.FindFinger(c.name);
+      pc.link = hand.links[hand.fingers[f].tip_link].name;
+      pc.link_point = s.link_pose[hand.fingers[f].tip_link].inverse() * Eigen::Vector3d(c.position.head<3>());
+      pc.on_tip_sphere = grasp.contacts[f].part == 0;
+    }
     pc.position = c.position;
     pc.normal = c.normal;
     pc.state = c.state;

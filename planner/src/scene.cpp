@@ -3,9 +3,34 @@
 #include <cmath>
 #include <limits>
 
+#include "tvmmp/geometry/simplify.h"
+
 namespace tvmmp::planner {
 
 using geometry::Hand;
+
+namespace {
+
+// A link mesh of more than this many triangles is queried through a clustered copy (the LEAP
+// hand's fingertip is 12,524 triangles over 30 mm): FCL's tree over it and every query against
+// an object scan cost in proportion to its triangles.
+constexpr size_t kLinkMeshTriangles = 2000;
+// How far the link's vertices may lie from the copy's surface [m]: half of
+// the penetration tolerance (0.5 mm).
+constexpr double kLinkCopyDeviation = 0.25e-3;
+
+// The coarsest clustering (cells of 2 mm down to 0.5 mm) whose vertices stay within
+// kLinkCopyDeviation of the link's surface, or the mesh itself.
+geometry::TriangleMesh CollisionMesh(const geometry::TriangleMesh& mesh) {
+  if (mesh.triangles.size() <= kLinkMeshTriangles) return mesh;
+  for (double cell : {2e-3, 1.5e-3, 1e-3, 0.7e-3, 0.5e-3}) {
+    const geometry::ClusteredMesh c = geometry::ClusterVertices(mesh, cell);
+    if (c.mesh.triangles.size() >= 4 && c.vertex_to_copy <= kLinkCopyDeviation) return c.mesh;
+  }
+  return mesh;
+}
+
+}  // namespace
 
 Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, const geometry::ContactBand& band, double clearance)
     : hand_(hand), object_(object), band_(band), clearance_(clearance) {
@@ -13,7 +38,9 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
   table_ = world_.AddTable(table_height);
   link_finger_ = hand.LinkFingers();
   for (size_t l = 0; l < hand.links.size(); ++l) {
-    for (const geometry::LinkCollision& c : hand.links[l].collision) {
+    for (const geometry::LinkCollision& link_shape : hand.links[l].collision) {
+      geometry::LinkCollision c = link_shape;
+      if (c.shape.type == geometry::LinkShape::Type::kMesh) c.shape.mesh = CollisionMesh(c.shape.mesh);
       Body b;
       b.id = world_.AddLink(c.shape);
       b.link = static_cast<int>(l);
@@ -133,9 +160,12 @@ Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detai
       if (detail) *detail = "link '" + name + "' goes through the table";
       return Rejection::kTablePenetration;
     }
+    // Cheap first: a body whose bounding sphere misses the object's bounding box cannot overlap it.
+    if (BoxDistance(object_pose_.inverse() * (link_pose_[b.link] * b.origin.translation())) > b.bound) continue;
     if (!world_.Collide(b.id, object_id_)) continue;
     (*depth)[i] = world_.OverlapDistance(b.id, object_id_);
     if ((*depth)[i] < -tol) {
+      penetrating_link_ = b.link;
       if (detail) *detail = "link '" + name + "' penetrates the object";
       return Rejection::kObjectPenetration;
     }
@@ -210,6 +240,13 @@ Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
   return std::nullopt;
 }
 
+bool Scene::TipOverlaps(int finger) {
+  for (const Body& b : bodies_) {
+    if (b.tip && b.finger == finger && world_.Collide(b.id, object_id_)) return true;
+  }
+  return false;
+}
+
 Verdict Scene::CheckMoving(int finger, std::string* detail) {
   Verdict why = CheckFinger(finger, false, detail);
   if (!why) why = FingerPairs(finger, detail);
@@ -224,13 +261,25 @@ Verdict Scene::Clear(int finger, std::string* detail) {
   return std::nullopt;
 }
 
-Verdict Scene::FingerPairs(int finger, std::string* detail) {
+Verdict Scene::CheckPairs(int finger, const std::vector<bool>& among, std::string* detail) {
+  return FingerPairs(finger, detail, &among);
+}
+
+Verdict Scene::FingerPairs(int finger, std::string* detail, const std::vector<bool>* among) {
   const double tol = band_.penetration_tol;
   for (size_t i = 0; i < bodies_.size(); ++i) {
     if (bodies_[i].finger < 0) continue;
     for (size_t k = i + 1; k < bodies_.size(); ++k) {
       if (bodies_[k].finger < 0 || bodies_[k].finger == bodies_[i].finger) continue;
       if (finger >= 0 && bodies_[i].finger != finger && bodies_[k].finger != finger) continue;
+      if (among) {
+        const int other = bodies_[i].finger == finger ? bodies_[k].finger : bodies_[i].finger;
+        if (!(*among)[other]) continue;
+      }
+      // Cheap first: bodies whose bounding spheres are apart cannot overlap.
+      const Eigen::Vector3d ci = link_pose_[bodies_[i].link] * bodies_[i].origin.translation();
+      const Eigen::Vector3d ck = link_pose_[bodies_[k].link] * bodies_[k].origin.translation();
+      if ((ci - ck).norm() > bodies_[i].bound + bodies_[k].bound) continue;
       if (!world_.Collide(bodies_[i].id, bodies_[k].id)) continue;
       if (world_.Query(bodies_[i].id, bodies_[k].id, band_).distance < -tol) {
         if (detail) {

@@ -47,6 +47,14 @@ class Scene {
   /// (a resting ball rolls away) before the fingertips hold it.
   Verdict Clear(int finger, std::string* detail = nullptr);
 
+  /// Finger f's bodies against those of the fingers with `among[g]` (finger collision).
+  Verdict CheckPairs(int finger, const std::vector<bool>& among, std::string* detail = nullptr);
+
+  /// Whether some collision shape of finger f's tip link overlaps the object (after SetHand).
+  bool TipOverlaps(int finger);
+  /// The link the last kObjectPenetration verdict of Check, CheckFinger or CheckMoving named.
+  int penetrating_link() const { return penetrating_link_; }
+
   /// Finger owning each link (-1: the palm or links shared by fingers).
   const std::vector<int>& link_finger() const { return link_finger_; }
 
@@ -91,8 +99,8 @@ class Scene {
   std::vector<int> link_finger_;
 
   // Bodies of different fingers that penetrate beyond the tolerance; only pairs with a body of
-  // `finger` when finger >= 0.
-  Verdict FingerPairs(int finger, std::string* detail);
+  // `finger` when finger >= 0, and then only with fingers g with among[g] when given.
+  Verdict FingerPairs(int finger, std::string* detail, const std::vector<bool>* among = nullptr);
   // Penetration of finger f's bodies (every finger's when f < 0) into the table and the object
   // beyond the tolerance; depth[i] gets body i's signed distance where it overlaps the object
   // (NaN where it does not: its distance is then >= 0).
@@ -102,6 +110,7 @@ class Scene {
   // overlapping, closer than the band's gap.
   Verdict TipInBand(int f, const std::vector<double>& depth, std::string* detail);
   std::vector<double> depth_;  // Penetration's, reused
+  int penetrating_link_ = -1;
 };
 
 }  // namespace tvmmp::planner

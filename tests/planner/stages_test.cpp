@@ -64,7 +64,7 @@ bool Moved(Evaluator& ev, const Followed& from, int f, double a, double b, Follo
     points.push_back(p.start * lc.point);
     inward.push_back(-(p.start.linear() * lc.outward));
   }
-  const geometry::IkResult ik = ev.Touch(c.base, points, inward, c.q);
+  const geometry::IkResult ik = ev.Touch(c.base, points, inward, {}, c.q);
   if (!ik.reached) return false;
   c.q = ik.q;
   const geometry::HandState s = geometry::ForwardKinematics(p.hand, c.q, c.base);

@@ -16,6 +16,7 @@
 
 #include "tvmmp/error.h"
 #include "tvmmp/planner/servo.h"
+#include "tvmmp/geometry/tip.h"
 
 namespace tvmmp::sim {
 
@@ -335,16 +336,14 @@ class Simulation {
     return gap;
   }
 
-  // The exact distance of every fingertip sphere to the object at the present state [m].
-  std::vector<double> ExactGaps() const {
+  // The exact distance of every fingertip (the nearest part of its TipModel) to the object at
+  // the present state [m].
+  std::vector<double> ExactGaps(const std::vector<geometry::TipModel>& tips) const {
     const geometry::HandState s = geometry::ForwardKinematics(hand_, Q(), Base());
     const Eigen::Isometry3d to_object = ObjectPose().inverse();
     std::vector<double> out;
-    for (const geometry::Finger& fi : hand_.fingers) {
-      out.push_back(
-          object_.surface
-              ->Touch(to_object * (s.link_pose[fi.tip_link] * fi.tip_point), fi.tip_radius)
-              .distance);
+    for (size_t f = 0; f < hand_.fingers.size(); ++f) {
+      out.push_back(geometry::NearestPart(tips[f], *object_.surface, to_object * s.link_pose[hand_.fingers[f].tip_link]).contact.distance);
     }
     return out;
   }
@@ -398,16 +397,16 @@ struct TipContact {
 };
 
 // The physical contacts (spec section 9) of the fingertips that touch the object (within
-// `gap` [m]) with the hand at (q, base) and the object at T.
-std::vector<TipContact> TipContacts(const Hand& hand, const planner::ObjectModel& object,
+// `gap` [m]) with the hand at (q, base) and the object at T: each where the nearest part of its
+// TipModel touches.
+std::vector<TipContact> TipContacts(const Hand& hand, const std::vector<geometry::TipModel>& tips, const planner::ObjectModel& object,
                                     const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
                                     const Eigen::Isometry3d& T, double gap) {
   const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
   std::vector<TipContact> out;
   for (size_t f = 0; f < hand.fingers.size(); ++f) {
-    const geometry::Finger& fi = hand.fingers[f];
-    const geometry::SphereContact sc = object.surface->Touch(
-        T.inverse() * (s.link_pose[fi.tip_link] * fi.tip_point), fi.tip_radius);
+    const geometry::SphereContact sc =
+        geometry::NearestPart(tips[f], *object.surface, T.inverse() * s.link_pose[hand.fingers[f].tip_link]).contact;
     if (sc.distance > gap) continue;
     out.push_back({static_cast<int>(f), T * sc.point, -(T.linear() * sc.normal), 0.0});
   }
@@ -536,7 +535,8 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   // How far each tip is from the object in MuJoCo's geometry (its collision shapes, not the
   // planner's tip spheres), and how far that is from the exact distance.
   const double range = 3e-3;
-  const std::vector<double> mj_gap = sim.TipGaps(range), exact_gap = sim.ExactGaps();
+  const std::vector<geometry::TipModel> tips = geometry::TipModels(hand);
+  const std::vector<double> mj_gap = sim.TipGaps(range), exact_gap = sim.ExactGaps(tips);
   for (size_t f = 0; f < mj_gap.size(); ++f) {
     if (!std::isfinite(mj_gap[f]) || exact_gap[f] > range) continue;
     const double e = std::abs(mj_gap[f] - exact_gap[f]);
@@ -555,14 +555,14 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   wp.front().object_pose = plan.object_pose;
   const double gap = 1e-3;  // [m]: the planner's contact band
   std::vector<int> touching;
-  for (const TipContact& c : TipContacts(hand, object, plan.q, plan.base, plan.object_pose, gap))
+  for (const TipContact& c : TipContacts(hand, tips, object, plan.q, plan.base, plan.object_pose, gap))
     touching.push_back(c.finger);
   const Eigen::Vector3d com_local = object.properties.center_of_mass;
   std::vector<Eigen::VectorXd> refq, hold;
   bool held = true, computed_targets = false;
   for (const planner::ProfilePoint& p : wp) {
     std::vector<TipContact> c;
-    for (TipContact k : TipContacts(hand, object, p.q, p.base, p.object_pose, 1e9)) {
+    for (TipContact k : TipContacts(hand, tips, object, p.q, p.base, p.object_pose, 1e9)) {
       if (std::find(touching.begin(), touching.end(), k.finger) == touching.end()) continue;
       // kForce: the reference closes MuJoCo's gap and presses 0.2 mm further, for the holding
       // torques to act through a contact.

@@ -155,6 +155,10 @@ struct PlannedContact {
   /// [N] on the object, world: the force the squeeze targets press with (servo.h); zero for the
   /// table and for D-points.
   Eigen::Vector3d holding_force = Eigen::Vector3d::Zero();
+  /// The point of the tip link that touches, in that link's frame [m], and whether it is on the
+  /// finger's tip sphere (else on the rest of the tip link's geometry: planner/tip.h).
+  Eigen::Vector3d link_point = Eigen::Vector3d::Zero();
+  bool on_tip_sphere = true;
 };
 
 /// One waypoint of the trajectory the planner followed: where the object is, where the hand is,
