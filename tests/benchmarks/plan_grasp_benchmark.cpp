@@ -5,7 +5,8 @@
 // A second case does the same for the Allegro hand lifting the box (free wrist), and three more
 // for real hands on YCB scans (16k triangles; the Allegro hand's tips are 1398-triangle meshes,
 // the Shadow hand's links all meshes): the apple with the Allegro hand, the sugar box with the
-// Shadow hand (bare URDF) and the soup can with the Barrett hand.
+// Shadow hand (bare URDF), the soup can with the Barrett hand, and the sugar box with the LEAP
+// hand (bare URDF: 12,524-triangle pads that touch with their whole tip link, geometry/tip.h).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -55,12 +56,14 @@ void BM_PlanGraspAllegroBox(benchmark::State& state) { Plan(state, "allegro_righ
 void BM_PlanGraspAllegroYcbApple(benchmark::State& state) { Plan(state, "allegro_right.yaml", "ycb_apple"); }
 void BM_PlanGraspShadowYcbSugarBox(benchmark::State& state) { Plan(state, "shadow_hand/shadow_hand_right.urdf", "ycb_sugar_box"); }
 void BM_PlanGraspBarrettYcbSoupCan(benchmark::State& state) { Plan(state, "barrett_bh8.yaml", "ycb_tomato_soup_can"); }
+void BM_PlanGraspLeapYcbSugarBox(benchmark::State& state) { Plan(state, "leap_hand/leap_hand_right.urdf", "ycb_sugar_box"); }
 
 BENCHMARK(BM_PlanGraspDefault)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspAllegroBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspAllegroYcbApple)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspShadowYcbSugarBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspBarrettYcbSoupCan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PlanGraspLeapYcbSugarBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
