@@ -242,8 +242,7 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
     }
     HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
     ev_.scene().SetHand(s);
-    std::string dd;
-    Verdict why = ev_.scene().CheckFinger(f, true, &dd);
+    Verdict why = ev_.scene().CheckFinger(f, true);
     if (why == Rejection::kObjectPenetration && part == 0 && ev_.scene().penetrating_link() == fi.tip_link) {
       // The tip link's geometry sticks out of its sphere into the object (a pad behind a
       // rounded end): the finger backs out until its deepest part only touches.
@@ -251,11 +250,11 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
       if (ev_.CloseOnto(f, base, q_sphere, &q_touch, &part)) {
         s = geometry::ForwardKinematics(p_.hand, q_touch, base);
         ev_.scene().SetHand(s);
-        why = ev_.scene().CheckFinger(f, true, &dd);
+        why = ev_.scene().CheckFinger(f, true);
       }
     }
     out->contact.part = part;
-    if (!why && placed) why = ev_.scene().CheckPairs(f, *placed, &dd);
+    if (!why && placed) why = ev_.scene().CheckPairs(f, *placed);
     if (!why) why = ev_.Physical(f, s, &out->contact);
     if (why) {
       last = why;

@@ -7,8 +7,8 @@
 #include <Eigen/Geometry>
 
 #include "tvmmp/geometry/hand.h"
-#include "tvmmp/planner/planner.h"
 #include "tvmmp/geometry/tip.h"
+#include "tvmmp/planner/planner.h"
 
 namespace tvmmp::planner {
 
@@ -16,7 +16,6 @@ using geometry::NearestPart;
 using geometry::PartContact;
 using geometry::TipModel;
 using geometry::TipPart;
-using geometry::kTipOutside;
 
 struct GraspProblem {
   GraspProblem(const geometry::Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt)

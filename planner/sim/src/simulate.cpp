@@ -15,8 +15,8 @@
 #include <set>
 
 #include "tvmmp/error.h"
-#include "tvmmp/planner/servo.h"
 #include "tvmmp/geometry/tip.h"
+#include "tvmmp/planner/servo.h"
 
 namespace tvmmp::sim {
 

@@ -46,6 +46,12 @@ constexpr double kTipCluster = 9e-3;  ///< [m]
 constexpr double kTipOutside = 0.2e-3;  ///< [m]: well inside the 0.5 mm penetration band
 constexpr double kTipDeep = 5e-3;       ///< [m]
 
+/// A tip's part (TipModel::parts) and its physical contact.
+struct PartContact {
+  int part = 0;
+  SphereContact contact;
+};
+
 /// One model per finger of `hand`, in finger order.
 std::vector<TipModel> TipModels(const Hand& hand);
 
@@ -55,10 +61,6 @@ std::vector<TipModel> TipModels(const Hand& hand);
 /// query said it is not: then only parts outside and nearer than the sphere are looked for,
 /// which is cheap). Parts more than kTipDeep inside are not looked for (their neighbours are
 /// nearer the surface and deeper than the sphere).
-struct PartContact {
-  int part = 0;
-  SphereContact contact;
-};
 ///
 /// `active` (optional): when it holds clusters, only those are looked at; when empty, every
 /// cluster is, and those whose bound comes within `margin` of the nearest part's distance are

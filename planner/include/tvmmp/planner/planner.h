@@ -156,7 +156,7 @@ struct PlannedContact {
   /// table and for D-points.
   Eigen::Vector3d holding_force = Eigen::Vector3d::Zero();
   /// The point of the tip link that touches, in that link's frame [m], and whether it is on the
-  /// finger's tip sphere (else on the rest of the tip link's geometry: planner/tip.h).
+  /// finger's tip sphere (else on the rest of the tip link's geometry: geometry/tip.h).
   Eigen::Vector3d link_point = Eigen::Vector3d::Zero();
   bool on_tip_sphere = true;
 };
