@@ -1,12 +1,14 @@
 #include "tvmmp/geometry/tip.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <algorithm>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "tvmmp/geometry/shape_mesh.h"
+#include "tvmmp/metric/point_grid.h"
 
 namespace tvmmp::geometry {
 
@@ -28,14 +30,15 @@ void SampleTriangles(const TriangleMesh& mesh, const Eigen::Isometry3d& origin, 
   }
 }
 
-}  // namespace
-
-// A cube's key on a grid of side h.
-long long CellKey(const Eigen::Vector3d& x, double h) {
+// The integer coordinates of the cube of side h that holds x: the cube itself, not a hash of
+// it, so two cubes never share a key.
+using Cell = std::array<long long, 3>;
+Cell CellOf(const Eigen::Vector3d& x, double h) {
   const Eigen::Vector3d k = (x / h).array().floor();
-  return (static_cast<long long>(k.x()) * 73856093LL) ^ (static_cast<long long>(k.y()) * 19349663LL) ^
-         (static_cast<long long>(k.z()) * 83492791LL);
+  return {static_cast<long long>(k.x()), static_cast<long long>(k.y()), static_cast<long long>(k.z())};
 }
+
+}  // namespace
 
 std::vector<TipModel> TipModels(const Hand& hand) {
   std::vector<TipModel> out;
@@ -61,14 +64,14 @@ std::vector<TipModel> TipModels(const Hand& hand) {
     }
     // One point per cube of side kTipSpacing, the first in sampling order (deterministic), then
     // grouped by the cube of side kTipCluster they fall in, clusters in order of first sight.
-    std::unordered_set<long long> taken;
-    std::unordered_map<long long, int> cluster_of;
+    std::unordered_set<Cell, CellKeyHash> taken;
+    std::unordered_map<Cell, int, CellKeyHash> cluster_of;
     std::vector<std::vector<Eigen::Vector3d>> groups;
     for (size_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3d& x = points[i];
       if (!outer[i] || (x - f.tip_point).norm() <= f.tip_radius + kTipOutside) continue;
-      if (!taken.insert(CellKey(x, kTipSpacing)).second) continue;
-      const auto it = cluster_of.emplace(CellKey(x, kTipCluster), static_cast<int>(groups.size())).first;
+      if (!taken.insert(CellOf(x, kTipSpacing)).second) continue;
+      const auto it = cluster_of.emplace(CellOf(x, kTipCluster), static_cast<int>(groups.size())).first;
       if (it->second == static_cast<int>(groups.size())) groups.emplace_back();
       groups[it->second].push_back(x);
     }
