@@ -24,7 +24,7 @@ class GraspStateSampler : public ob::ValidStateSampler {
     name_ = "grasp contacts + IK";
   }
   bool sample(ob::State* state) override {
-    owner_->proposal_ = owner_->Propose(owner_->index_);
+    owner_->proposal_ = owner_->Propose(owner_->index_, owner_->whole_);
     if (owner_->proposal_.reject) return false;
     ToState(owner_->p_, owner_->proposal_.base, owner_->proposal_.q, state);
     return si_->satisfiesBounds(state) && si_->isValid(state);
@@ -36,6 +36,12 @@ class GraspStateSampler : public ob::ValidStateSampler {
 };
 
 CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary* library) : p_(p), library_(library), ev_(p) {
+  for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
+    const geometry::Finger& fi = p.hand.fingers[f];
+    double extent = 0.0;
+    for (const TipPart& part : p.tips[f].parts) extent = std::max(extent, (part.centre - fi.tip_point).norm() + part.radius - fi.tip_radius);
+    tip_extent_.push_back(extent);
+  }
   // A free wrist anywhere from which the open hand could reach the object.
   const Eigen::Vector3d c = p.start * p.object_center_local;
   const Eigen::Vector3d r = Eigen::Vector3d::Constant(p.object_radius + p.hand_radius + 0.05);
@@ -91,7 +97,7 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   return B;
 }
 
-Candidate CandidateSampler::Propose(int index) {
+Candidate CandidateSampler::Propose(int index, bool whole) {
   std::mt19937_64 rng(Mix(p_.options.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(index)));
   Candidate c;
   c.base = p_.free_hand ? SampleWrist(rng) : p_.hand.base_pose;
@@ -112,9 +118,28 @@ Candidate CandidateSampler::Propose(int index) {
       c.contacts[f] = pl.contact;
       for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
     }
+  } else if (whole) {
+    // A free hand, the whole grasp at once: from the open pose every finger in turn closes
+    // towards its own point of the object's core (the middle half of its bounding box, object
+    // frame), GraspIt!-style, until it touches.
+    std::vector<bool> placed(F, false);
+    std::uniform_real_distribution<double> u(0.25, 0.75);
+    for (size_t f = 0; f < F; ++f) {
+      const Eigen::Vector3d box = p_.object_hi - p_.object_lo;
+      const Eigen::Vector3d aim = p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z());
+      Placement pl;
+      const Verdict why = Reach(static_cast<int>(f), c.base, c.q, p_.start * aim, &placed, &pl);
+      placed[f] = true;
+      if (why) {
+        c.reject = why;
+        return c;
+      }
+      c.contacts[f] = pl.contact;
+      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
+    }
   } else {
-    // A free hand: each finger placed for this wrist, a few attempts each, each preferring
-    // to push against the fingers placed before it.
+    // A free hand, finger by finger: each placed for this wrist, a few attempts each, each
+    // preferring to push against the fingers placed before it.
     Eigen::Vector3d pushed = Eigen::Vector3d::Zero();  // sum of their inward normals (object frame)
     std::vector<bool> placed(F, false);
     for (size_t f = 0; f < F; ++f) {
@@ -133,8 +158,9 @@ Candidate CandidateSampler::Propose(int index) {
   return c;
 }
 
-Candidate CandidateSampler::Sample(int index) {
+Candidate CandidateSampler::Sample(int index, bool whole) {
   index_ = index;
+  whole_ = whole;
   Candidate& c = proposal_;
   const bool valid = sampler_->sample(state_->get());
   if (c.reject) return c;
@@ -240,31 +266,91 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
       last = Rejection::kIkUnreachable;
       continue;
     }
-    HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
-    ev_.scene().SetHand(s);
-    Verdict why = ev_.scene().CheckFinger(f, true);
-    if (why == Rejection::kObjectPenetration && part == 0 && ev_.scene().penetrating_link() == fi.tip_link) {
-      // The tip link's geometry sticks out of its sphere into the object (a pad behind a
-      // rounded end): the finger backs out until its deepest part only touches.
-      const Eigen::VectorXd q_sphere = q_touch;
-      if (ev_.CloseOnto(f, base, q_sphere, &q_touch, &part)) {
-        s = geometry::ForwardKinematics(p_.hand, q_touch, base);
-        ev_.scene().SetHand(s);
-        why = ev_.scene().CheckFinger(f, true);
-      }
-    }
-    out->contact.part = part;
-    if (!why && placed) why = ev_.scene().CheckPairs(f, *placed);
-    if (!why) why = ev_.Physical(f, s, &out->contact);
-    if (why) {
-      last = why;
-      continue;
-    }
-    out->q.resize(static_cast<int>(fi.own_dofs.size()));
-    for (size_t k = 0; k < fi.own_dofs.size(); ++k) out->q[static_cast<int>(k)] = q_touch[fi.own_dofs[k]];
-    return std::nullopt;
+    last = Settle(f, base, q_touch, part, placed, out);
+    if (!last) return std::nullopt;
   }
   return last;
+}
+
+// Finger f touching the object at q_touch (its part `part`): the finger's own checks (table,
+// object, its tip in the band, the clearance of its other links), backing out where the tip
+// link's geometry beyond its sphere went in, no collision with the fingers already `placed`,
+// and the physical contact recomputed from where the tip ended up.
+Verdict CandidateSampler::Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part, const std::vector<bool>* placed,
+                                 Placement* out) {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
+  ev_.scene().SetHand(s);
+  Verdict why = ev_.scene().CheckFinger(f, true);
+  if (why == Rejection::kObjectPenetration && part == 0 && ev_.scene().penetrating_link() == fi.tip_link) {
+    // The tip link's geometry sticks out of its sphere into the object (a pad behind a
+    // rounded end): the finger backs out until its deepest part only touches.
+    const Eigen::VectorXd q_sphere = q_touch;
+    if (ev_.CloseOnto(f, base, q_sphere, &q_touch, &part)) {
+      s = geometry::ForwardKinematics(p_.hand, q_touch, base);
+      ev_.scene().SetHand(s);
+      why = ev_.scene().CheckFinger(f, true);
+    }
+  }
+  out->contact.part = part;
+  if (!why && placed) why = ev_.scene().CheckPairs(f, *placed);
+  if (!why) why = ev_.Physical(f, s, &out->contact);
+  if (why) return why;
+  out->q.resize(static_cast<int>(fi.own_dofs.size()));
+  for (size_t k = 0; k < fi.own_dofs.size(); ++k) out->q[static_cast<int>(k)] = q_touch[fi.own_dofs[k]];
+  return std::nullopt;
+}
+
+// GraspIt!'s auto-grasp, aimed: finger f's own joints move from q_rest so that its tip goes
+// straight towards `target` (world; a point inside the object), by damped least squares within
+// the joint limits, in steps no longer than the tip's clearance allows, until some part of the
+// tip comes within kNear of the surface; then CloseOnto makes it touch and Settle checks it.
+// Fingers aimed at points inside the object from around it push against one another.
+Verdict CandidateSampler::Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, const Eigen::Vector3d& target,
+                                const std::vector<bool>* placed, Placement* out) {
+  const geometry::Finger& fi = p_.hand.fingers[f];
+  const int m = static_cast<int>(fi.own_dofs.size());
+  const Eigen::Isometry3d to_object = p_.start.inverse();
+  ev_.scene().SetObject(p_.start);
+  // [m]: near enough to close onto; the tip's step, at least and at most; the damping.
+  constexpr double kNear = 0.002, kMinStep = 0.002, kMaxStep = 0.01, kDamping = 1e-2;
+  constexpr int kIterations = 80;
+  Eigen::VectorXd q = q_rest;
+  double last_distance = std::numeric_limits<double>::infinity();
+  int stalled = 0;
+  for (int it = 0; it < kIterations; ++it) {
+    const HandState s = geometry::ForwardKinematics(p_.hand, q, base);
+    const Eigen::Vector3d tip = s.link_pose[fi.tip_link] * fi.tip_point;
+    // The sphere's gap less the farthest the tip's other parts stand out of it: a lower bound
+    // of the nearest part's gap, exact (Nearest) only when it is small.
+    double gap = p_.object.surface->Touch(to_object * tip, fi.tip_radius).distance - tip_extent_[f];
+    if (gap <= kNear) {
+      gap = ev_.Nearest(f, s).contact.distance;
+      if (gap <= kNear) {
+        Eigen::VectorXd q_touch;
+        int part = 0;
+        if (!ev_.CloseOnto(f, base, q, &q_touch, &part)) return Rejection::kIkUnreachable;
+        return Settle(f, base, q_touch, part, placed, out);
+      }
+    }
+    const Eigen::Vector3d to_target = target - tip;
+    const double distance = to_target.norm();
+    // No nearer to the target for a few steps: the limits or the kinematics stop the finger.
+    stalled = distance < last_distance - 1e-4 ? 0 : stalled + 1;
+    if (stalled >= 3 || distance < 1e-6) break;
+    last_distance = std::min(last_distance, distance);
+    const Eigen::Vector3d v = to_target * (std::clamp(0.8 * gap, kMinStep, kMaxStep) / distance);
+    const auto J = geometry::PointJacobian(p_.hand, s, fi.tip_link, tip);
+    Eigen::Matrix3Xd Jf(3, m);
+    for (int k = 0; k < m; ++k) Jf.col(k) = J.col(fi.own_dofs[k]);
+    const Eigen::Matrix3d G = Jf * Jf.transpose() + kDamping * kDamping * Eigen::Matrix3d::Identity();
+    const Eigen::VectorXd dq = Jf.transpose() * G.ldlt().solve(v);
+    for (int k = 0; k < m; ++k) {
+      const int d = fi.own_dofs[k];
+      q[d] = std::clamp(q[d] + dq[k], p_.hand.dof(d).lower, p_.hand.dof(d).upper);
+    }
+  }
+  return Rejection::kNoReachableSurface;
 }
 
 // Whether finger f of a fixed hand, placed at `pl`, can follow its contact along the whole
@@ -291,52 +377,104 @@ bool CandidateSampler::Follows(int f, const Placement& pl) {
 }
 
 
-SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock) {
-  const int N = p.options.search.max_candidates;
-  SampleSet out;
-  out.candidates.resize(N);
-  out.done.assign(N, 0);
-  std::atomic<int> next{0}, finished{0};
+namespace {
+
+// Candidates [begin, end) into `out`, on `threads` threads, until the time limit. *best: the
+// best TVMMP so far, for the progress. Each thread makes its own sampler and destroys it: GLPK's
+// problems must be freed on the thread that made them.
+void SampleBatch(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock, int begin, int end,
+                 double* best, SampleSet* out) {
+  std::atomic<int> next{begin}, finished{begin};
   std::atomic<bool> out_of_time{false};
-  std::atomic<double> first_valid{-1.0};
+  std::atomic<double> first_valid{out->first_valid};
   std::mutex best_mutex;
-  double best = -1.0;
   auto work = [&]() {
     CandidateSampler sampler(p, library);
-    for (int i; (i = next.fetch_add(1)) < N;) {
+    for (int i; (i = next.fetch_add(1)) < end;) {
       if (clock.OutOfTime()) {
         out_of_time = true;
         break;
       }
-      out.candidates[i] = sampler.Sample(i);
-      if (!out.candidates[i].reject) {
+      out->candidates[i] = sampler.Sample(i, out->whole[i] != 0);
+      if (!out->candidates[i].reject) {
         double expected = -1.0;
         first_valid.compare_exchange_strong(expected, clock.Elapsed());
         std::lock_guard<std::mutex> lock(best_mutex);
-        best = std::max(best, out.candidates[i].tvmmp);
+        *best = std::max(*best, out->candidates[i].tvmmp);
       }
-      out.done[i] = 1;
+      out->done[i] = 1;
       ++finished;
     }
   };
   Workers pool(threads, work);
   if (p.options.progress) {
     double last = 0.0;
-    while (finished.load() < N && !out_of_time.load() && !pool.failed()) {
+    while (finished.load() < end && !out_of_time.load() && !pool.failed()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       const double e = clock.Elapsed();
       if (e > 1.0 && e - last >= 0.5) {
         last = e;
         std::lock_guard<std::mutex> lock(best_mutex);
-        *p.options.progress << "plan-grasp: " << finished.load() << "/" << N << " candidates, best TVMMP "
-                            << (best >= 0 ? std::to_string(best) : std::string("none yet")) << "\n"
+        *p.options.progress << "plan-grasp: " << finished.load() << "/" << end << " candidates, best TVMMP "
+                            << (*best >= 0 ? std::to_string(*best) : std::string("none yet")) << "\n"
                             << std::flush;
       }
     }
   }
   pool.Join();
-  out.out_of_time = out_of_time.load();
-  out.first_valid = first_valid.load();
+  out->out_of_time = out_of_time.load();
+  out->first_valid = first_valid.load();
+}
+
+// A free hand's share of whole-grasp proposals for the candidates after the pilot: of the k
+// (at most 16) best valid candidates so far, w were whole grasps; (w + 1) / (k + 2) (Laplace's
+// rule), within [0.1, 0.9] so that neither kind stops. Counts only: the same for any thread count.
+double WholeShare(const SampleSet& s) {
+  std::vector<const Candidate*> valid;
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    if (s.done[i] && !s.candidates[i].reject) valid.push_back(&s.candidates[i]);
+  }
+  std::vector<size_t> order(valid.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return SortKey(valid[a]->tvmmp) > SortKey(valid[b]->tvmmp); });
+  const size_t k = std::min<size_t>(16, order.size());
+  int w = 0;
+  for (size_t r = 0; r < k; ++r) w += s.whole[static_cast<size_t>(valid[order[r]] - s.candidates.data())];
+  return std::clamp((w + 1.0) / (static_cast<double>(k) + 2.0), 0.1, 0.9);
+}
+
+}  // namespace
+
+SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock) {
+  const SearchOptions& o = p.options.search;
+  const int N = o.max_candidates;
+  SampleSet out;
+  double best = -1.0;
+  // Candidates [begin, end): a free hand's are whole grasps every other one (`alternate`) or
+  // each with probability `share`, drawn from a generator seeded by (seed, index) alone.
+  auto run = [&](int begin, int end, double share, bool alternate) {
+    out.candidates.resize(end);
+    out.done.resize(end, 0);
+    out.whole.resize(end, 0);
+    for (int i = begin; i < end; ++i) {
+      std::mt19937_64 rng(Mix(Mix(p.options.seed ^ 0x77686f6c65ULL) ^ static_cast<std::uint64_t>(i)));
+      out.whole[i] = p.free_hand && (alternate ? i % 2 == 1 : std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share);
+    }
+    SampleBatch(p, library, threads, clock, begin, end, &best, &out);
+  };
+  // The pilot alternates the two kinds of proposal; the rest of the first batch, and any further
+  // batch, share them by how the kinds did so far.
+  const int pilot = std::min(N, o.pilot);
+  run(0, pilot, 0.5, true);
+  if (!out.out_of_time) run(pilot, N, WholeShare(out), false);
+  // Further batches while too few are valid: decided on whole batches' counts, so that the run
+  // is the same for any thread count.
+  for (int batch = 1; batch <= o.extra_batches && !out.out_of_time; ++batch) {
+    int valid = 0;
+    for (int i = 0; i < batch * N; ++i) valid += out.done[i] && !out.candidates[i].reject;
+    if (valid >= o.min_valid) break;
+    run(batch * N, (batch + 1) * N, WholeShare(out), false);
+  }
   return out;
 }
 

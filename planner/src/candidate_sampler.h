@@ -28,8 +28,9 @@ class CandidateSampler {
   CandidateSampler(const GraspProblem& p, const PlacementLibrary* library);
 
   // Candidate `index`: proposed (wrist, placements) by the registered valid-state sampler,
-  // checked by the space's validity checker, its contacts made physical, scored.
-  Candidate Sample(int index);
+  // checked by the space's validity checker, its contacts made physical, scored. `whole`: a free
+  // hand's grasp proposed whole (Reach for every finger) instead of finger by finger (Place).
+  Candidate Sample(int index, bool whole = false);
 
   // Candidate c with finger f's placement replaced, checked and scored like a sample: by library
   // entry j (a fixed hand), or by a new placement for c's wrist drawn from a generator seeded by
@@ -44,6 +45,10 @@ class CandidateSampler {
   // placed in q_rest, which finger f's bodies must not collide with.
   Verdict Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts, Placement* out,
                 const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero(), const std::vector<bool>* placed = nullptr);
+  // Finger f closed from q_rest towards `target` (world) until its tip touches, then checked as
+  // Place checks its touch (see Settle).
+  Verdict Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, const Eigen::Vector3d& target,
+                const std::vector<bool>* placed, Placement* out);
   // Whether finger f of a fixed hand placed at `pl` follows its contact along the trajectory.
   bool Follows(int f, const Placement& pl);
 
@@ -52,27 +57,36 @@ class CandidateSampler {
  private:
   friend class GraspStateSampler;
   // The wrist and the placements of candidate `index`, before the whole-hand checks.
-  Candidate Propose(int index);
+  Candidate Propose(int index, bool whole);
   // The physical contacts of a checked candidate and its TVMMP (or why not).
   void Score(Candidate* c);
+  // Finger f touching at q_touch (part `part` of its tip): its checks, the contact into *out.
+  Verdict Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part, const std::vector<bool>* placed,
+                 Placement* out);
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const;
   Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
 
   const GraspProblem& p_;
   const PlacementLibrary* library_;
+  std::vector<double> tip_extent_;  // per finger [m]: how far its tip's parts stand out of its sphere
   Evaluator ev_;
   ompl::base::SpaceInformationPtr si_;
   std::shared_ptr<HandValidityChecker> checker_;
   ompl::base::ValidStateSamplerPtr sampler_;
   std::unique_ptr<ompl::base::ScopedState<>> state_;
   int index_ = 0;
+  bool whole_ = false;
   Candidate proposal_;
 };
 
-// Candidates 0..max_candidates-1 sampled on `threads` threads until the time limit.
+// Candidates 0..max_candidates-1 sampled on `threads` threads until the time limit, and further
+// batches of as many while fewer than search.min_valid are valid (search.extra_batches at most).
+// A free hand's are proposed two ways, finger by finger and whole: the first search.pilot
+// alternate, the rest share the budget by how many of the best valid candidates each gave.
 struct SampleSet {
   std::vector<Candidate> candidates;
-  std::vector<char> done;  // sampled before the time limit
+  std::vector<char> done;   // sampled before the time limit
+  std::vector<char> whole;  // proposed as a whole grasp (a free hand)
   double first_valid = -1.0;  // [s] since the run's start
   bool out_of_time = false;
 };

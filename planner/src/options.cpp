@@ -48,10 +48,13 @@ class Checker {
 bool SearchOptions::IsValid(std::string* why) const {
   Checker c("search.");
   c.AtLeast("max_candidates", max_candidates, 0);
+  c.AtLeast("min_valid", min_valid, 0);
+  c.AtLeast("extra_batches", extra_batches, 0);
   c.AtLeast("profile_candidates", profile_candidates, 1);
   c.AtLeast("finger_poses", finger_poses, 1);
   c.AtLeast("place_attempts", place_attempts, 1);
   c.AtLeast("wrist_attempts", wrist_attempts, 1);
+  c.AtLeast("pilot", pilot, 0);
   c.AtLeast("library_round", library_round, 1);
   c.AtLeast("library_target", library_target, 1);
   c.AtLeast("library_rounds", library_rounds, 1);
@@ -87,7 +90,7 @@ bool RefineOptions::IsValid(std::string* why) const {
   c.AtLeast("evaluations", evaluations, 0);
   c.AtLeast("rounds", rounds, 1);
   c.Positive("step", step);
-  c.AtLeast("starts", starts, 1);
+  c.AtLeast("starts", starts, 0);
   c.NonNegative("distinct", distinct);
   c.AtLeast("ascent_steps", ascent_steps, 0);
   return c.Done(why);

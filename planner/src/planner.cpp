@@ -154,7 +154,7 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   ApproachPlanner approach(p, &clock);
   Selection sel = SelectGrasp(p, ranked, threads, &approach, &clock, &r);
   if (!sel.found) {
-    NoGrasp(p, static_cast<int>(ranked.size()), sel.failure, &r);
+    NoGrasp(p, static_cast<int>(ranked.size()), sel.failure, &r, &samples.candidates);
     r.timings = clock.Timings("result");
     return r;
   }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "tvmmp/metric/friction_margin.h"
 #include "tvmmp/metric/measure.h"
@@ -122,7 +123,39 @@ std::string Seconds(double t) {
 }
 }  // namespace
 
-void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r) {
+// Why the first kLooked candidates that touched with every fingertip cannot hold: the least
+// friction any of them would need at the start pose (RequiredFriction, up to 100 x the object's
+// mu), or that none holds at any friction (the operating ranges are the limit). Empty when no
+// candidate was rejected as kCannotHold.
+std::string WhyNoneHolds(const GraspProblem& p, const std::vector<Candidate>& sampled) {
+  constexpr int kLooked = 16;
+  Evaluator ev(p);
+  MeasureWorkspace ws;
+  int looked = 0;
+  double least = std::numeric_limits<double>::quiet_NaN();
+  for (const Candidate& c : sampled) {
+    if (c.reject != Rejection::kCannotHold) continue;
+    const double need = RequiredFriction(ev.System(c.q, c.base, p.start, c.contacts, true), 100.0 * p.mu_true, 1e-3 * p.mu_true, &ws);
+    if (!std::isnan(need) && !(need >= least)) least = need;
+    if (++looked == kLooked) break;
+  }
+  if (looked == 0) return "";
+  char buf[320];
+  if (std::isnan(least)) {
+    std::snprintf(buf, sizeof(buf),
+                  "; the first %d that touch with every fingertip cannot hold the object's %g kg at any friction up to 100 x mu %g: "
+                  "the joints' operating ranges are the limit",
+                  looked, p.mass, p.mu_true);
+  } else {
+    std::snprintf(buf, sizeof(buf),
+                  "; of the first %d that touch with every fingertip, the best would need friction %.3g to hold the object's %g kg "
+                  "(planned with mu %g / safety %g = %.3g)",
+                  looked, least, p.mass, p.mu_true, p.safety, p.mu);
+  }
+  return buf;
+}
+
+void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r, const std::vector<Candidate>* sampled) {
   r->status = PlanStatus::kNoGrasp;
   if (r->sampled == 0) {
     r->reason = "no candidate was sampled within the time limit";
@@ -136,7 +169,7 @@ void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanRe
       }
     }
     r->reason = "none of " + std::to_string(r->sampled) + " candidates was valid (most rejected: " + ToString(top) + ", " +
-                std::to_string(most) + ")";
+                std::to_string(most) + ")" + (sampled ? WhyNoneHolds(p, *sampled) : std::string());
     auto count = [&](Rejection k) { return r->rejected.count(k) ? r->rejected.at(k) : 0; };
     if (count(Rejection::kNoReachableSurface) + count(Rejection::kIkUnreachable) == r->sampled) {
       r->status = PlanStatus::kUnreachable;

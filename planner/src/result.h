@@ -27,7 +27,10 @@ struct SelectionFailure {
   bool out_of_time = false;  // the time limit stopped the profiles
   std::string best_why;  // why the best-scored grasp did not follow, with where
 };
-// status and reason of a run that returns no grasp.
-void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r);
+// status and reason of a run that returns no grasp. `sampled` (optional): the candidates, so
+// that a run whose touching candidates all failed to hold can say whether friction or the
+// joints' operating ranges stopped them.
+void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r,
+             const std::vector<Candidate>* sampled = nullptr);
 
 }  // namespace tvmmp::planner

@@ -117,8 +117,8 @@ TEST(Hand, UrdfAndYamlPaperHandsHaveTheSameKinematics) {
   ASSERT_EQ(bare.fingers.size(), 4u);
   EXPECT_EQ(count("tip on link"), 4);
   for (const Finger& f : bare.fingers) {
-    // The cylinder's flat end at x = 0.1: the sphere of its half width (0.005 m) behind it.
-    EXPECT_LT((f.tip_point - Eigen::Vector3d(0.095, 0, 0)).norm(), 1e-9) << f.name;
+    // The capsule's end cap (a sphere of radius 0.005 m at x = 0.1 on the cylinder's end).
+    EXPECT_LT((f.tip_point - Eigen::Vector3d(0.1, 0, 0)).norm(), 1e-9) << f.name;
     EXPECT_NEAR(f.tip_radius, 0.005, 1e-9) << f.name;
     EXPECT_EQ(f.own_dofs.size(), 4u);
   }

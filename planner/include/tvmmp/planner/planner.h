@@ -40,10 +40,18 @@ struct GraspCheck {
 /// How many candidates, and how they are drawn.
 struct SearchOptions {
   int max_candidates = 1500;     ///< candidates sampled (each: contacts, IK, checks, TVMMP)
+  /// While fewer than `min_valid` of the candidates sampled are valid, up to `extra_batches`
+  /// further batches of `max_candidates` (a hand or object on which few proposals hold).
+  int min_valid = 8, extra_batches = 3;
   int profile_candidates = 128;  ///< best-scored grasps followed along the trajectory per batch
   int finger_poses = 12;          ///< random finger poses tried per placement attempt
   int place_attempts = 8;        ///< a free hand: placement attempts per finger and candidate
   int wrist_attempts = 100;      ///< a free hand: wrist draws until the open hand clears the table
+  /// A free hand's candidates are proposed two ways: finger by finger (each finger at the
+  /// surface point nearest one of `finger_poses` random poses) and whole (every finger closed
+  /// from the open pose towards a point inside the object until it touches). The first `pilot`
+  /// alternate; after them each kind gets the share of the 16 best valid candidates it gave.
+  int pilot = 300;
   /// A fixed hand's finger-placement library: rounds of `library_round` attempts per finger,
   /// at most `library_rounds`, until every finger has `library_target` placements it can follow
   /// along the trajectory.
@@ -103,8 +111,10 @@ struct RefineOptions {
   int rounds = 1;
   double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
   /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
-  /// start taken by more than `distinct` (each start needs its own approach).
-  int starts = 1;
+  /// start taken by more than `distinct` (each start needs its own approach). 0: three for a
+  /// free hand (the Allegro box, seed 1: 0.147 with one start, 0.158 with three; the LEAP
+  /// mustard bottle 0.221 and 0.255, 3.4 s more), one for a fixed hand.
+  int starts = 0;
   double distinct = 0.01;  ///< [m] the largest contact displacement that makes two grasps distinct
   /// Gradient ascent after the BOBYQA rounds, at most this many steps (0: none). TVMMP's
   /// gradient with respect to the contacts is the binding LP's duals (envelope theorem) chained
