@@ -50,7 +50,7 @@ const char* kUsage =
     "  --ascent-steps N   gradient-ascent steps of the refinement after NLopt (default 40; 0:\n"
     "                  none)\n"
     "  --refine-starts K   refine from the best grasp and the next K-1 distinct ones (contacts\n"
-    "                  more than 1 cm apart) of its batch (default 3 for a free hand, 1 fixed)\n"
+    "                  more than 1 cm apart) of its batch (default 1)\n"
     "  --profile-candidates N   best-scored grasps followed along the trajectory per batch\n"
     "                  (default 128)\n"
     "  --approach-iterations N   RRT-Connect iterations per approach query (default 300 per\n"

@@ -90,7 +90,7 @@ bool RefineOptions::IsValid(std::string* why) const {
   c.AtLeast("evaluations", evaluations, 0);
   c.AtLeast("rounds", rounds, 1);
   c.Positive("step", step);
-  c.AtLeast("starts", starts, 0);
+  c.AtLeast("starts", starts, 1);
   c.NonNegative("distinct", distinct);
   c.AtLeast("ascent_steps", ascent_steps, 0);
   return c.Done(why);

@@ -93,7 +93,7 @@ std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Cand
                              const std::vector<int>& order, int chosen) {
   std::vector<Followed> out;
   const RefineOptions& o = p.options.refine;
-  const int starts = o.starts > 0 ? o.starts : p.free_hand ? 3 : 1;
+  const int starts = o.starts;
   std::vector<const Candidate*> taken{ranked[from + chosen]};
   for (int k : order) {
     if (static_cast<int>(out.size()) + 1 >= starts) break;

@@ -111,10 +111,11 @@ struct RefineOptions {
   int rounds = 1;
   double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
   /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
-  /// start taken by more than `distinct` (each start needs its own approach). 0: three for a
-  /// free hand (the Allegro box, seed 1: 0.147 with one start, 0.158 with three; the LEAP
-  /// mustard bottle 0.221 and 0.255, 3.4 s more), one for a fixed hand.
-  int starts = 0;
+  /// start taken by more than `distinct` (each start needs its own approach). Three raise a
+  /// free hand's grasps (the Allegro box, seed 1: 0.147 with one start, 0.158 with three; the
+  /// LEAP mustard bottle 0.221 and 0.255, 3.4 s more), but the Shadow soup can and banana so
+  /// refined fell in simulate-grasp's hold: one by default.
+  int starts = 1;
   double distinct = 0.01;  ///< [m] the largest contact displacement that makes two grasps distinct
   /// Gradient ascent after the BOBYQA rounds, at most this many steps (0: none). TVMMP's
   /// gradient with respect to the contacts is the binding LP's duals (envelope theorem) chained
