@@ -203,7 +203,8 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";
   size_t k = 0;
   for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;
-  o << "}, \"stopped_by\": " << JsonString(planner::ToString(r.stopped_by)) << "}";
+  o << "}, \"whole_grasp\": {\"sampled\": " << r.whole_sampled << ", \"valid\": " << r.whole_valid << "}";
+  o << ", \"stopped_by\": " << JsonString(planner::ToString(r.stopped_by)) << "}";
   o << ", \"refinement\": {\"before\": " << JsonNumber(r.refine_before) << ", \"after\": " << JsonNumber(r.refine_after)
     << ", \"evaluations\": " << r.refine_evaluations << ", \"gradients\": " << r.refine_gradients
     << ", \"starts\": " << r.refine_starts << "}";

@@ -120,15 +120,22 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
     }
   } else if (whole) {
     // A free hand, the whole grasp at once: from the open pose every finger in turn closes
-    // towards its own point of the object's core (the middle half of its bounding box, object
-    // frame), GraspIt!-style, until it touches.
-    std::vector<bool> placed(F, false);
+    // until it touches, GraspIt!-style, its tip aimed at its own random point of the object's
+    // core (the middle half of its bounding box): fingers closing on the object from around it
+    // push against one another. A finger that lands badly (near a sharp edge, into another
+    // finger) is aimed again at another point, up to kAims times in all.
+    constexpr int kAims = 3;
     std::uniform_real_distribution<double> u(0.25, 0.75);
+    const Eigen::Vector3d box = p_.object_hi - p_.object_lo;
+    std::vector<bool> placed(F, false);
     for (size_t f = 0; f < F; ++f) {
-      const Eigen::Vector3d box = p_.object_hi - p_.object_lo;
-      const Eigen::Vector3d aim = p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z());
       Placement pl;
-      const Verdict why = Reach(static_cast<int>(f), c.base, c.q, p_.start * aim, &placed, &pl);
+      Verdict why;
+      for (int attempt = 0; attempt < kAims; ++attempt) {
+        const Eigen::Vector3d aim = p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z());
+        why = Reach(static_cast<int>(f), c.base, c.q, p_.start * aim, &placed, &pl);
+        if (!why) break;
+      }
       placed[f] = true;
       if (why) {
         c.reject = why;
@@ -426,7 +433,7 @@ void SampleBatch(const GraspProblem& p, const PlacementLibrary* library, int thr
   out->first_valid = first_valid.load();
 }
 
-// A free hand's share of whole-grasp proposals for the candidates after the pilot: of the k
+// A free hand's share of whole-grasp proposals in a further batch: of the k
 // (at most 16) best valid candidates so far, w were whole grasps; (w + 1) / (k + 2) (Laplace's
 // rule), within [0.1, 0.9] so that neither kind stops. Counts only: the same for any thread count.
 double WholeShare(const SampleSet& s) {
@@ -450,30 +457,31 @@ SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* librar
   const int N = o.max_candidates;
   SampleSet out;
   double best = -1.0;
-  // Candidates [begin, end): a free hand's are whole grasps every other one (`alternate`) or
-  // each with probability `share`, drawn from a generator seeded by (seed, index) alone.
-  auto run = [&](int begin, int end, double share, bool alternate) {
+  // Candidates [begin, end): a free hand's are whole grasps each with probability `share`,
+  // drawn from a generator seeded by (seed, index) alone.
+  auto run = [&](int begin, int end, double share) {
     out.candidates.resize(end);
     out.done.resize(end, 0);
     out.whole.resize(end, 0);
     for (int i = begin; i < end; ++i) {
       std::mt19937_64 rng(Mix(Mix(p.options.seed ^ 0x77686f6c65ULL) ^ static_cast<std::uint64_t>(i)));
-      out.whole[i] = p.free_hand && (alternate ? i % 2 == 1 : std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share);
+      out.whole[i] = p.free_hand && std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share;
     }
     SampleBatch(p, library, threads, clock, begin, end, &best, &out);
   };
-  // The pilot alternates the two kinds of proposal; the rest of the first batch, and any further
-  // batch, share them by how the kinds did so far.
-  const int pilot = std::min(N, o.pilot);
-  run(0, pilot, 0.5, true);
-  if (!out.out_of_time) run(pilot, N, WholeShare(out), false);
-  // Further batches while too few are valid: decided on whole batches' counts, so that the run
-  // is the same for any thread count.
+  // max_candidates proposed finger by finger, then a free hand's whole_candidates proposed
+  // whole (so that adding the second kind takes nothing from the first).
+  run(0, N, 0.0);
+  if (p.free_hand && !out.out_of_time) run(N, N + o.whole_candidates, 1.0);
+  // Further batches of max_candidates while too few are valid, shared between the kinds by how
+  // they did so far: decided on whole batches' counts, so that the run is the same for any
+  // thread count.
   for (int batch = 1; batch <= o.extra_batches && !out.out_of_time; ++batch) {
+    const int sampled = static_cast<int>(out.candidates.size());
     int valid = 0;
-    for (int i = 0; i < batch * N; ++i) valid += out.done[i] && !out.candidates[i].reject;
+    for (int i = 0; i < sampled; ++i) valid += out.done[i] && !out.candidates[i].reject;
     if (valid >= o.min_valid) break;
-    run(batch * N, (batch + 1) * N, WholeShare(out), false);
+    run(sampled, sampled + N, WholeShare(out));
   }
   return out;
 }

@@ -81,8 +81,9 @@ class CandidateSampler {
 
 // Candidates 0..max_candidates-1 sampled on `threads` threads until the time limit, and further
 // batches of as many while fewer than search.min_valid are valid (search.extra_batches at most).
-// A free hand's are proposed two ways, finger by finger and whole: the first search.pilot
-// alternate, the rest share the budget by how many of the best valid candidates each gave.
+// A free hand's are proposed two ways: max_candidates finger by finger, then
+// search.whole_candidates whole; further batches share the budget by how many of the best valid
+// candidates each kind gave.
 struct SampleSet {
   std::vector<Candidate> candidates;
   std::vector<char> done;   // sampled before the time limit

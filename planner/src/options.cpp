@@ -54,7 +54,7 @@ bool SearchOptions::IsValid(std::string* why) const {
   c.AtLeast("finger_poses", finger_poses, 1);
   c.AtLeast("place_attempts", place_attempts, 1);
   c.AtLeast("wrist_attempts", wrist_attempts, 1);
-  c.AtLeast("pilot", pilot, 0);
+  c.AtLeast("whole_candidates", whole_candidates, 0);
   c.AtLeast("library_round", library_round, 1);
   c.AtLeast("library_target", library_target, 1);
   c.AtLeast("library_rounds", library_rounds, 1);

@@ -77,6 +77,8 @@ std::vector<const Candidate*> Rank(const SampleSet& s, PlanResult* r) {
     if (!s.done[i]) continue;
     ++r->sampled;
     const Candidate& c = s.candidates[i];
+    r->whole_sampled += s.whole[i];
+    r->whole_valid += s.whole[i] && !c.reject;
     if (!c.reject) {
       valid.push_back(&c);
     } else {

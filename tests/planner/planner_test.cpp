@@ -373,17 +373,22 @@ TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
   EXPECT_GT((r.approach_base.front().translation() - r.approach_base.back().translation()).norm(), 0.05);
 }
 
-// The coupled hand's fingers move on a curve each (two motors, three joints): placed one at a
-// time at their nearest surface points they found no valid grasp of the banana (0 of 1500,
-// most ik_unreachable). Proposed whole, each closing towards a point inside the object, they
-// oppose one another.
-TEST(Planner, WholeGraspProposalsLetTheCoupledHandLiftTheBanana) {
+// The coupled hand's fingers move on a curve each (two motors, three joints). Proposed whole,
+// each finger closing from the open pose towards a point inside the object, they grasp the YCB
+// apple from around it, with no finger-by-finger candidate at all.
+TEST(Planner, WholeGraspProposalsAloneGraspTheAppleWithTheCoupledHand) {
   const geometry::Hand hand = Hand("coupled_hand");
-  const ObjectModel banana = Object("ycb_banana");
-  const PlanResult r = PlanGrasp(hand, banana, TaskNamed("lift"), Small(1, 1500));
+  const ObjectModel apple = Object("ycb_apple");
+  PlannerOptions o = Small(1, 0);
+  o.search.whole_candidates = 300;
+  o.search.extra_batches = 0;
+  const PlanResult r = PlanGrasp(hand, apple, TaskNamed("lift"), o);
   ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.sampled, 300);
+  EXPECT_EQ(r.whole_sampled, 300);
+  EXPECT_GT(r.whole_valid, 0);
   const double tol = geometry::ContactBand{}.penetration_tol;
-  const Clearance c = Measure(hand, r.q, r.base, banana, r.object_pose, r.table_height);
+  const Clearance c = Measure(hand, r.q, r.base, apple, r.object_pose, r.table_height);
   EXPECT_GE(c.object, -tol);
   EXPECT_GE(c.table, -tol);
   int fingers = 0;
@@ -395,13 +400,15 @@ TEST(Planner, WholeGraspProposalsLetTheCoupledHandLiftTheBanana) {
 // limits it: the friction the best of them would need (the coupled hand's fingers, 0.14 m
 // long with 1.05 N m motors, on the 0.168 kg box at mu 0.5 / 1.5).
 TEST(Planner, ANoGraspReasonNamesWhatLimitsTheHold) {
-  const PlanResult r = PlanGrasp(Hand("coupled_hand"), Object("box"), TaskNamed("lift"), Small(1, 1500));
+  PlannerOptions o = Small(1, 300);
+  o.search.whole_candidates = 100;
+  const PlanResult r = PlanGrasp(Hand("coupled_hand"), Object("box"), TaskNamed("lift"), o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.reason.find("that touch with every fingertip"), std::string::npos) << r.reason;
   EXPECT_TRUE(r.reason.find("would need friction") != std::string::npos || r.reason.find("operating ranges") != std::string::npos)
       << r.reason;
-  // Too few valid candidates: the search sampled its extra batches before giving up.
-  EXPECT_EQ(r.sampled, 4 * 1500);
+  // Too few valid candidates: the search sampled its 3 extra batches before giving up.
+  EXPECT_EQ(r.sampled, 300 + 100 + 3 * 300);
 }
 
 TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
@@ -464,8 +471,8 @@ TEST(Planner, InvalidOptionsAreErrorsNamingTheOption) {
   o.refine.ascent_steps = -1;
   EXPECT_NE(message(o).find("refine.ascent_steps = -1"), std::string::npos) << message(o);
   o = Small(1, 10);
-  o.search.pilot = -1;
-  EXPECT_NE(message(o).find("search.pilot = -1"), std::string::npos) << message(o);
+  o.search.whole_candidates = -1;
+  EXPECT_NE(message(o).find("search.whole_candidates = -1"), std::string::npos) << message(o);
   o = Small(1, 10);
   o.time_limit = 0.0;
   EXPECT_NE(message(o).find("time_limit"), std::string::npos) << message(o);

@@ -49,9 +49,10 @@ struct SearchOptions {
   int wrist_attempts = 100;      ///< a free hand: wrist draws until the open hand clears the table
   /// A free hand's candidates are proposed two ways: finger by finger (each finger at the
   /// surface point nearest one of `finger_poses` random poses) and whole (every finger closed
-  /// from the open pose towards a point inside the object until it touches). The first `pilot`
-  /// alternate; after them each kind gets the share of the 16 best valid candidates it gave.
-  int pilot = 300;
+  /// from the open pose towards a point inside the object until it touches):
+  /// `max_candidates` the first way, then `whole_candidates` the second. Further batches
+  /// (`extra_batches`) give each kind the share of the 16 best valid candidates it gave.
+  int whole_candidates = 300;
   /// A fixed hand's finger-placement library: rounds of `library_round` attempts per finger,
   /// at most `library_rounds`, until every finger has `library_target` placements it can follow
   /// along the trajectory.
@@ -222,6 +223,9 @@ struct PlanResult {
   std::string ranked_by;
   double table_height = 0.0;
   int sampled = 0, scored = 0;
+  /// A free hand: of the candidates sampled, those proposed as a whole grasp, and how many of
+  /// them were valid (SearchOptions::whole_candidates).
+  int whole_sampled = 0, whole_valid = 0;
   std::map<Rejection, int> rejected;  ///< by reason (ToString gives the keys)
   StopReason stopped_by = StopReason::kMaxCandidates;
   double refine_before = 0.0, refine_after = 0.0;
