@@ -104,6 +104,11 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
   const size_t F = p_.hand.fingers.size();
   c.contacts.resize(F);
   c.q = p_.hand.open_pose;
+  // Finger f at placement pl: its contact and its own joints.
+  const auto take = [&](size_t f, const Placement& pl) {
+    c.contacts[f] = pl.contact;
+    for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[static_cast<int>(k)];
+  };
   if (library_ != nullptr) {
     // A fixed hand: one placement per finger from the fingers' libraries.
     for (size_t f = 0; f < F; ++f) {
@@ -115,8 +120,7 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
       const size_t idx = std::uniform_int_distribution<size_t>(0, lib.size() - 1)(rng);
       const Placement& pl = lib[idx];
       c.placement.push_back(static_cast<int>(idx));
-      c.contacts[f] = pl.contact;
-      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
+      take(f, pl);
     }
   } else if (whole) {
     // A free hand, the whole grasp at once: from the open pose every finger in turn closes
@@ -141,8 +145,7 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
         c.reject = why;
         return c;
       }
-      c.contacts[f] = pl.contact;
-      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
+      take(f, pl);
     }
   } else {
     // A free hand, finger by finger: each placed for this wrist, a few attempts each, each
@@ -157,9 +160,8 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
         c.reject = why;
         return c;
       }
-      c.contacts[f] = pl.contact;
+      take(f, pl);
       pushed -= pl.contact.outward;
-      for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[k];
     }
   }
   return c;
@@ -437,16 +439,15 @@ void SampleBatch(const GraspProblem& p, const PlacementLibrary* library, int thr
 // (at most 16) best valid candidates so far, w were whole grasps; (w + 1) / (k + 2) (Laplace's
 // rule), within [0.1, 0.9] so that neither kind stops. Counts only: the same for any thread count.
 double WholeShare(const SampleSet& s) {
-  std::vector<const Candidate*> valid;
+  std::vector<size_t> valid;
   for (size_t i = 0; i < s.candidates.size(); ++i) {
-    if (s.done[i] && !s.candidates[i].reject) valid.push_back(&s.candidates[i]);
+    if (s.done[i] && !s.candidates[i].reject) valid.push_back(i);
   }
-  std::vector<size_t> order(valid.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return SortKey(valid[a]->tvmmp) > SortKey(valid[b]->tvmmp); });
-  const size_t k = std::min<size_t>(16, order.size());
+  std::stable_sort(valid.begin(), valid.end(),
+                   [&](size_t a, size_t b) { return SortKey(s.candidates[a].tvmmp) > SortKey(s.candidates[b].tvmmp); });
+  const size_t k = std::min<size_t>(16, valid.size());
   int w = 0;
-  for (size_t r = 0; r < k; ++r) w += s.whole[static_cast<size_t>(valid[order[r]] - s.candidates.data())];
+  for (size_t r = 0; r < k; ++r) w += s.whole[valid[r]];
   return std::clamp((w + 1.0) / (static_cast<double>(k) + 2.0), 0.1, 0.9);
 }
 

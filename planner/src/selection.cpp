@@ -93,10 +93,9 @@ std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Cand
                              const std::vector<int>& order, int chosen) {
   std::vector<Followed> out;
   const RefineOptions& o = p.options.refine;
-  const int starts = o.starts;
   std::vector<const Candidate*> taken{ranked[from + chosen]};
   for (int k : order) {
-    if (static_cast<int>(out.size()) + 1 >= starts) break;
+    if (static_cast<int>(out.size()) + 1 >= o.starts) break;
     const Candidate* c = ranked[from + k];
     if (!FarFromAll(*c, taken, o.distinct)) continue;
     taken.push_back(c);
