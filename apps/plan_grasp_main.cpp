@@ -45,6 +45,8 @@ const char* kUsage =
     "  --time-limit S  the whole run's budget in seconds (default 60): every stage stops at it,\n"
     "                  the best grasp found so far is returned (candidates.stopped_by: time_limit)\n"
     "  --max-candidates N   candidates to sample (default 1500)\n"
+    "  --whole-candidates N   a free hand's whole-grasp proposals after those (fingers closed\n"
+    "                  onto the object from the wrist's pose; default 300; 0: none)\n"
     "  --threads N     worker threads (default: all cores)\n"
     "  --refine-evaluations N   NLopt evaluations per start (default 60; 0: no refinement)\n"
     "  --ascent-steps N   gradient-ascent steps of the refinement after NLopt (default 40; 0:\n"
@@ -111,6 +113,7 @@ int Run(const std::vector<std::string>& raw) {
         else if (a == "--seed") opt.seed = apps::SeedIn("plan-grasp", value());
         else if (a == "--time-limit") opt.time_limit = apps::NumberIn("plan-grasp", a, value(), 0, 1e6);
         else if (a == "--max-candidates") opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--whole-candidates") opt.search.whole_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
         else if (a == "--threads") opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
         else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
         else if (a == "--ascent-steps") opt.refine.ascent_steps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));

@@ -128,7 +128,7 @@ check "unreachable object: exit 2, one line saying so" bash -c "test $? -eq 2 &&
 check "unreachable object: nothing written" nothing
 "$pg" --max-candidates -3 >"$tmp/out" 2>"$tmp/err"
 check "bad --max-candidates: exit 2, one line" bash -c "test $? -eq 2 && grep -q 'max-candidates' '$tmp/err'"
-for bad in "--seed 1.5" "--seed -3" "--threads 0.5" "--max-candidates 0.5" "--simulate=0"; do
+for bad in "--seed 1.5" "--seed -3" "--threads 0.5" "--max-candidates 0.5" "--whole-candidates -1" "--simulate=0"; do
   opt=${bad%% *}; opt=${opt%%=*}; export opt
   "$pg" $bad --out "$tmp/bad.json" >"$tmp/out" 2>"$tmp/err"
   check "$bad: exit 2, one line naming the option, nothing written" bash -c "test $? -eq 2 && grep -q -- \"\${opt}\" '$tmp/err' && test \$(wc -l <'$tmp/err') -eq 1 && test ! -e '$tmp/bad.json'"

@@ -239,6 +239,7 @@ planner::PlannerOptions OptionsFrom(const py::dict& kw) {
     if (k == "time_limit") o.time_limit = number();
     else if (k == "threads") o.threads = static_cast<int>(integer());
     else if (k == "max_candidates") o.search.max_candidates = static_cast<int>(integer());
+    else if (k == "whole_candidates") o.search.whole_candidates = static_cast<int>(integer());
     else if (k == "profile_candidates") o.search.profile_candidates = static_cast<int>(integer());
     else if (k == "local_search_starts") o.search.ascent_starts = static_cast<int>(integer());
     else if (k == "library_target") o.search.library_target = static_cast<int>(integer());
@@ -251,7 +252,7 @@ planner::PlannerOptions OptionsFrom(const py::dict& kw) {
     else if (k == "friction_safety") o.contact.friction_safety = number();
     else if (k == "sharp_edge_margin") o.contact.sharp_edge_margin = number();
     else if (k == "link_clearance") o.contact.link_clearance = number();
-    else throw Error("unknown option '" + k + "' (time_limit, threads, max_candidates, profile_candidates, local_search_starts, "
+    else throw Error("unknown option '" + k + "' (time_limit, threads, max_candidates, whole_candidates, profile_candidates, local_search_starts, "
                      "library_target, refine_evaluations, "
                      "refine_starts, ascent_steps, num_grasps, approach_iterations, library_iterations, friction_safety, "
                      "sharp_edge_margin, link_clearance)");

@@ -154,6 +154,35 @@ void Surface::FindSharpEdges() {
   }
 }
 
+namespace {
+
+// A crease is a bend of the surface when the curvature of its two sides accounts for at least
+// 1 / kBendShare of the angle between them.
+constexpr double kBendShare = 2.0;
+
+// The angle between two non-zero vectors [rad], accurate near 0 and pi.
+double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// The surface on one side of an edge: area-weighted sums of the face normals and of the
+// distances from the edge, over the triangles within the patch radius and over those in the ring
+// between one and two patch radii.
+struct EdgeSide {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(), ring_normal = Eigen::Vector3d::Zero();
+  double area = 0.0, distance = 0.0, ring_area = 0.0, ring_distance = 0.0;
+  double MeanDistance() const { return distance / area; }
+  // How fast the side's own normal turns away from the edge [rad/m], or -1 when the ring is
+  // empty (the side ends within the patch).
+  double Curvature() const {
+    const double span = ring_distance / ring_area - MeanDistance();
+    if (!(ring_area > 0) || !(span > 0)) return -1.0;
+    return AngleBetween(normal, ring_normal) / span;
+  }
+};
+
+}  // namespace
+
 bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, double cos_sharp) const {
   if (!(patch_radius_ > 0)) return true;
   const Eigen::Vector3d a = mesh_.vertices.col(e.first), b = mesh_.vertices.col(e.second);
@@ -163,16 +192,39 @@ bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, dou
     c -= c.dot(u) * u;
     return c.normalized();
   };
-  const Eigen::Vector3d side = into(t1) - into(t2);
-  if (side.norm() < 1.0) return true;  // a fold whose normals turn by over 120 degrees: sharp at any scale
-  Eigen::Vector3d n1 = TriangleArea(t1) * face_normals_.col(t1), n2 = TriangleArea(t2) * face_normals_.col(t2);
-  CentroidsWithin(m, patch_radius_, [&](int i) {
-    if (i == t1 || i == t2) return;
-    const double s = (Centroid(i) - m).dot(side);
-    if (s > 0) n1 += TriangleArea(i) * face_normals_.col(i);
-    if (s < 0) n2 += TriangleArea(i) * face_normals_.col(i);
+  if ((into(t1) - into(t2)).norm() < 1.0) return true;  // a fold whose normals turn by over 120 degrees: sharp at any scale
+  // Across the edge in its mean tangent plane, towards t1's side.
+  const Eigen::Vector3d edge_normal = (face_normals_.col(t1) + face_normals_.col(t2)).normalized();
+  Eigen::Vector3d across = u.cross(edge_normal);
+  if (across.dot(into(t1)) < 0) across = -across;
+  EdgeSide side[2];
+  auto add = [&](int t, int k, double s, bool ring) {
+    const double area = TriangleArea(t);
+    EdgeSide& sd = side[k];
+    (ring ? sd.ring_normal : sd.normal) += area * face_normals_.col(t);
+    (ring ? sd.ring_area : sd.area) += area;
+    (ring ? sd.ring_distance : sd.distance) += area * std::abs(s);
+  };
+  add(t1, 0, (Centroid(t1) - m).dot(across), false);
+  add(t2, 1, (Centroid(t2) - m).dot(across), false);
+  const double r2 = patch_radius_ * patch_radius_;
+  CentroidsWithin(m, 2.0 * patch_radius_, [&](int i) {
+    // Only the sheet of surface the edge is on: not the other face of a thin wall.
+    if (i == t1 || i == t2 || face_normals_.col(i).dot(edge_normal) <= 0) return;
+    const Eigen::Vector3d c = Centroid(i) - m;
+    const double s = c.dot(across);
+    if (s != 0) add(i, s > 0 ? 0 : 1, s, c.squaredNorm() > r2);
   });
-  return n1.normalized().dot(n2.normalized()) < cos_sharp;
+  if (side[0].normal.normalized().dot(side[1].normal.normalized()) >= cos_sharp) return false;
+  // A bend, not an edge: each side curves on its own, at a radius of at least the patch's, and
+  // that curvature accounts for at least half of the angle across the edge.
+  const double k0 = side[0].Curvature(), k1 = side[1].Curvature();
+  if (k0 < 0 || k1 < 0) return true;
+  const double curvature = 0.5 * (k0 + k1);
+  const double angle = AngleBetween(side[0].normal, side[1].normal);
+  const bool bend = curvature * patch_radius_ <= 1.0 &&
+                    angle <= kBendShare * curvature * (side[0].MeanDistance() + side[1].MeanDistance());
+  return !bend;
 }
 
 double Surface::AreaNearSharpEdges(double margin, int n, unsigned long long seed) const {

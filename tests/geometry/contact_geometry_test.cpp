@@ -192,6 +192,100 @@ TEST(SharpEdges, ANoisyScanKeepsItsFacesAndItsRealEdges) {
   EXPECT_THROW(Surface(cube, std::nan("")), Error);
 }
 
+// A closed cylinder of `radius` and `length` along z, `around` segments and `rings` rings on its
+// side, each side vertex moved radially by a uniform +-noise (as a scan's are), flat caps.
+TriangleMesh NoisyCylinder(double radius, double length, int around, int rings, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  TriangleMesh m;
+  std::vector<Eigen::Vector3d> v;
+  for (int j = 0; j <= rings; ++j) {
+    for (int i = 0; i < around; ++i) {
+      const double phi = 2.0 * M_PI * i / around;
+      const double rho = radius + (j == 0 || j == rings ? 0.0 : noise * u(rng));
+      v.emplace_back(rho * std::cos(phi), rho * std::sin(phi), length * (static_cast<double>(j) / rings - 0.5));
+    }
+  }
+  const int bottom = static_cast<int>(v.size()), top = bottom + 1;
+  v.emplace_back(0.0, 0.0, -0.5 * length);
+  v.emplace_back(0.0, 0.0, 0.5 * length);
+  auto at = [&](int i, int j) { return j * around + (i % around); };
+  for (int j = 0; j < rings; ++j) {
+    for (int i = 0; i < around; ++i) {
+      m.triangles.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      m.triangles.emplace_back(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  }
+  for (int i = 0; i < around; ++i) {
+    m.triangles.emplace_back(bottom, at(i + 1, 0), at(i, 0));
+    m.triangles.emplace_back(top, at(i, rings), at(i + 1, rings));
+  }
+  m.vertices.resize(3, static_cast<int>(v.size()));
+  for (size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<int>(i)) = v[i];
+  return m;
+}
+
+// A marker-sized scan (radius 10 mm, 1 mm facets, 0.2 mm of noise): single facets meet at more
+// than 20 degrees all over its side, and over a 3 mm patch the side still turns by 15 degrees
+// with the curvature alone, so that the noise takes a third of the side past 20 (0.33 without
+// the bend test). The side is a bend, not an edge: most of it keeps its surface (0.12), and the
+// rims of its caps stay sharp.
+TEST(SharpEdges, ACurvedScanIsABendNotAnEdge) {
+  const double radius = 0.01, length = 0.08, margin = 0.004;
+  const TriangleMesh marker = NoisyCylinder(radius, length, 63, 80, 0.0002, 3);
+  const Surface facets(marker, 0.0), patch(marker);
+  const auto side_near = [&](const Surface& s) {  // the side's share within the margin, away from the rims
+    std::mt19937_64 rng(9);
+    int side = 0, near = 0;
+    for (const SurfacePoint& p : s.Sample(20000, rng)) {
+      if (std::abs(p.position.z()) > 0.5 * length - 2 * margin) continue;
+      ++side;
+      near += std::isfinite(s.SharpEdgeDistance(p.position, margin)) ? 1 : 0;
+    }
+    return static_cast<double>(near) / side;
+  };
+  EXPECT_GT(side_near(facets), 0.5) << "facet rule";
+  RecordProperty("facet_rule", std::to_string(side_near(facets)));
+  RecordProperty("patch_rule", std::to_string(side_near(patch)));
+  EXPECT_LT(side_near(patch), 0.2);
+  for (int i = 0; i < 24; ++i) {  // the rims
+    const double phi = 2.0 * M_PI * (i + 0.5) / 24;
+    const Eigen::Vector3d p(radius * std::cos(phi), radius * std::sin(phi), (i % 2 ? 0.5 : -0.5) * length);
+    EXPECT_LT(patch.SharpEdgeDistance(p, 0.01), 1.0e-3) << p.transpose();
+  }
+}
+
+// A 2 mm plate of scanned faces: a 3 mm patch around a crease of its top face reaches the bottom
+// face, whose normals are not the top's side of that crease. Only the plate's real edges stay
+// sharp.
+TEST(SharpEdges, AThinWallsOtherFaceIsNotASideOfAnEdge) {
+  const double side = 0.04, thickness = 0.002, margin = 0.004, noise = 0.00025;
+  TriangleMesh plate = NoisyCube(side, 40, 0.0, 1);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < plate.vertices.cols(); ++i) {
+    Eigen::Ref<Eigen::Vector3d> p = plate.vertices.col(i);
+    const bool inside_face = std::abs(std::abs(p.z()) - 0.5 * side) < 1e-12 &&
+                             std::abs(p.x()) < 0.5 * side - 1e-9 && std::abs(p.y()) < 0.5 * side - 1e-9;
+    p.z() *= thickness / side;
+    if (inside_face) p.z() += noise * u(rng);
+  }
+  const Surface patch(plate);
+  // The faces' share within the margin of the plate's outline: 1 - ((side - 2 margin) / side)^2.
+  std::mt19937_64 rng64(2);
+  int faces = 0, near = 0;
+  for (const SurfacePoint& p : patch.Sample(20000, rng64)) {
+    if (std::abs(p.face_normal.z()) < 0.5) continue;
+    ++faces;
+    near += std::isfinite(patch.SharpEdgeDistance(p.position, margin)) ? 1 : 0;
+  }
+  const double band = 1.0 - std::pow((side - 2 * margin) / side, 2);
+  RecordProperty("faces_near", std::to_string(static_cast<double>(near) / faces));
+  EXPECT_GT(static_cast<double>(near) / faces, band - 0.03);
+  EXPECT_LT(static_cast<double>(near) / faces, 1.0 - std::pow((side - 2 * (margin + kContactPatchRadius)) / side, 2));
+  EXPECT_LT(patch.SharpEdgeDistance(Eigen::Vector3d(0.5 * side, 0.0, 0.5 * thickness), 0.01), 1.0e-3);
+}
+
 TEST(Surface, RaysWithinAndWinding) {
   const Surface box(LoadMesh(kMeshes + "box.obj"));
   EXPECT_NEAR(box.Ray(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d::UnitX(), 1.0), 0.05, kPos);

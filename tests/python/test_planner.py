@@ -63,6 +63,8 @@ def test_bad_input_raises_value_error_and_no_grasp_is_a_status():
         tvmmp.plan_grasp(max_candidates=-1)
     with pytest.raises(ValueError, match="expected an integer"):
         tvmmp.plan_grasp(max_candidates=0.5)
+    with pytest.raises(ValueError, match="whole_candidates"):
+        tvmmp.plan_grasp(whole_candidates=-1)
     with pytest.raises(ValueError, match="seed"):
         tvmmp.plan_grasp(seed=-1)
     with pytest.raises(ValueError, match="contacts"):

@@ -57,13 +57,18 @@ class Surface {
   /// turned outward. Throws tvmmp::Error otherwise.
   ///
   /// Sharp edges are judged at the scale of a contact patch of radius `patch_radius` [m]: an
-  /// edge whose two triangles meet at more than kSharpEdgeAngle is sharp when the area-weighted
-  /// mean normals of the surface on its two sides, over the triangles whose centroids lie within
-  /// `patch_radius` of the edge's midpoint (the edge's own two triangles always count), also
-  /// meet at more than kSharpEdgeAngle. On a mesh whose triangles are larger than the patch this
-  /// is the plain dihedral angle; on a scan, the noise of single facets averages out while a
-  /// real edge, whose two sides keep their directions across the patch, stays sharp. 0 judges
-  /// every edge by its two triangles alone.
+  /// edge whose two triangles meet at more than kSharpEdgeAngle is sharp when
+  ///  - the area-weighted mean normals of the surface on its two sides, over the triangles whose
+  ///    centroids lie within `patch_radius` of the edge's midpoint and that face the same way as
+  ///    the edge (not the other face of a thin wall; the edge's own two triangles always count),
+  ///    also meet at more than kSharpEdgeAngle, and
+  ///  - it is not a bend: a bend is where each side's own mean normal turns, from the patch to
+  ///    the ring between one and two patch radii, at a curvature of radius at least
+  ///    `patch_radius` that accounts for at least half of the angle across the edge.
+  /// On a mesh whose triangles are larger than the patch this is the plain dihedral angle; on a
+  /// scan, the noise of single facets averages out while a real edge, whose two sides keep their
+  /// directions across the patch, stays sharp, and a curved side (a 10 mm marker's) stays a
+  /// surface. 0 judges every edge by its two triangles alone.
   explicit Surface(const TriangleMesh& mesh, double patch_radius = kContactPatchRadius);
 
   /// The physical contact of a sphere of `radius` centred at `centre`.
