@@ -90,8 +90,13 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   const Eigen::Matrix3Xd V = p_.start * p_.object.mesh.vertices;
   const double extent = ((V.colwise() - c).transpose() * a).maxCoeff();
   // The palm 5-30 mm from the object, farther by as much as the open fingers stand out in
-  // front of it (so that fingers standing on the palm can straddle the object).
-  const double gap = 0.005 + (0.025 + p_.palm_reach) * u(rng), slide = -0.04 + 0.06 * u(rng);
+  // front of it (so that fingers standing on the palm can straddle the object). Fingers that lie
+  // along the palm reach in front of it by flexing: half of their wrists stand back as far as
+  // the flexed tips still reach 5 mm past the object's middle (a small object is pinched with
+  // the palm back, not pressed against the knuckles).
+  double span = 0.025 + p_.palm_reach;
+  if (p_.palm_reach < 0.25 * p_.finger_depth && u(rng) < 0.5) span = std::max(span, p_.finger_depth - extent - 0.005);
+  const double gap = 0.005 + span * u(rng), slide = -0.04 + 0.06 * u(rng);
   const Eigen::Vector3d face = c + (extent + gap) * a + slide * t;
   B.translation() = face - B.linear() * p_.palm_face;
   return B;

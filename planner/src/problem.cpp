@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "tvmmp/error.h"
@@ -127,6 +128,18 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
       std::vector<bool> locked(hand.num_dofs(), true);
       for (int d : f.own_dofs) locked[d] = false;
       p.locked.push_back(locked);
+    }
+    // How far the fingertips get in front of the palm's face over their joint ranges (a
+    // seeded sample of each finger's own joints, the others open).
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (const geometry::Finger& f : hand.fingers) {
+      for (int k = 0; k < 64; ++k) {
+        Eigen::VectorXd q = hand.open_pose;
+        for (int d : f.own_dofs) q[d] = hand.dof(d).lower + u(rng) * (hand.dof(d).upper - hand.dof(d).lower);
+        const HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
+        p.finger_depth = std::max(p.finger_depth, (s.link_pose[f.tip_link] * f.tip_point - palm.face).dot(palm.normal));
+      }
     }
     const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());
     for (const geometry::Finger& f : hand.fingers) {

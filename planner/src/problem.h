@@ -39,6 +39,7 @@ struct GraspProblem {
   Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
   Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
   double palm_reach = 0.0;                                 // [m]: open tips in front of the palm face
+  double finger_depth = 0.0;                               // [m]: the farthest a tip gets in front of it, flexed
   double hand_radius = 0.0;                                // [m]: the open hand's extent from its base
   double object_radius = 0.0;
   Eigen::Vector3d object_center_local;   // bounding-box centre, object frame

@@ -1,5 +1,6 @@
 #include "scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -28,6 +29,72 @@ geometry::TriangleMesh CollisionMesh(const geometry::TriangleMesh& mesh) {
     if (c.mesh.triangles.size() >= 4 && c.vertex_to_copy <= kLinkCopyDeviation) return c.mesh;
   }
   return mesh;
+}
+
+// Points on the surface of a primitive shape (its own frame), no farther than kSurfaceStep
+// from their neighbours: a box's faces as grids, a sphere's parallels, a capsule's or cylinder's
+// rings (and a cylinder's end discs, a capsule's hemispheres).
+constexpr double kSurfaceStep = 2e-3;  // [m]
+
+int Steps(double length) { return std::max(1, static_cast<int>(std::ceil(length / kSurfaceStep))); }
+
+Eigen::Matrix3Xd SurfacePoints(const geometry::LinkShape& sh) {
+  using T = geometry::LinkShape::Type;
+  std::vector<Eigen::Vector3d> pts;
+  auto sphere_cap = [&](const Eigen::Vector3d& centre, double r, double z_sign) {  // z_sign 0: whole sphere
+    const int n = Steps(M_PI * r);
+    for (int i = 0; i <= n; ++i) {
+      const double theta = M_PI * i / n, z = r * std::cos(theta), rho = r * std::sin(theta);
+      if (z_sign * z < 0) continue;
+      const int m = Steps(2 * M_PI * rho);
+      for (int j = 0; j < m; ++j) pts.push_back(centre + Eigen::Vector3d(rho * std::cos(2 * M_PI * j / m), rho * std::sin(2 * M_PI * j / m), z));
+    }
+  };
+  switch (sh.type) {
+    case T::kBox:
+      for (int axis = 0; axis < 3; ++axis) {
+        const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+        const int na = Steps(sh.size[a]), nb = Steps(sh.size[b]);
+        for (int side = -1; side <= 1; side += 2) {
+          for (int i = 0; i <= na; ++i) {
+            for (int j = 0; j <= nb; ++j) {
+              Eigen::Vector3d x;
+              x[axis] = 0.5 * side * sh.size[axis];
+              x[a] = sh.size[a] * (static_cast<double>(i) / na - 0.5);
+              x[b] = sh.size[b] * (static_cast<double>(j) / nb - 0.5);
+              pts.push_back(x);
+            }
+          }
+        }
+      }
+      break;
+    case T::kSphere: sphere_cap(Eigen::Vector3d::Zero(), sh.radius, 0.0); break;
+    case T::kCapsule:
+    case T::kCylinder: {
+      const double L = sh.length, R = sh.radius;
+      const int nz = Steps(L), m = Steps(2 * M_PI * R);
+      for (int i = 0; i <= nz; ++i) {
+        for (int j = 0; j < m; ++j) pts.emplace_back(R * std::cos(2 * M_PI * j / m), R * std::sin(2 * M_PI * j / m), L * (static_cast<double>(i) / nz - 0.5));
+      }
+      if (sh.type == T::kCapsule) {
+        sphere_cap(Eigen::Vector3d(0, 0, 0.5 * L), R, 1.0);
+        sphere_cap(Eigen::Vector3d(0, 0, -0.5 * L), R, -1.0);
+      } else {
+        for (int k = 1; k < Steps(R); ++k) {
+          const double rho = R * k / Steps(R);
+          const int mk = Steps(2 * M_PI * rho);
+          for (int j = 0; j < mk; ++j) {
+            for (double z : {-0.5 * L, 0.5 * L}) pts.emplace_back(rho * std::cos(2 * M_PI * j / mk), rho * std::sin(2 * M_PI * j / mk), z);
+          }
+        }
+      }
+      break;
+    }
+    case T::kMesh: return sh.mesh.vertices;
+  }
+  Eigen::Matrix3Xd out(3, static_cast<int>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) out.col(static_cast<int>(i)) = pts[i];
+  return out;
 }
 
 }  // namespace
@@ -69,7 +136,7 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
       } else {
         b.cover.push_back({Eigen::Vector3d::Zero(), b.bound});
       }
-      if (c.shape.type == geometry::LinkShape::Type::kMesh) b.vertices = c.shape.mesh.vertices;
+      if (c.shape.type == geometry::LinkShape::Type::kMesh || b.tip) b.vertices = SurfacePoints(c.shape);
       bodies_.push_back(b);
       const geometry::LinkShape& sh = c.shape;
       if (b.tip && (sh.type == geometry::LinkShape::Type::kCapsule || sh.type == geometry::LinkShape::Type::kCylinder)) {
@@ -176,21 +243,24 @@ Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detai
 Verdict Scene::TipInBand(int f, const std::vector<double>& depth, std::string* detail) {
   const int tip = hand_.fingers[f].tip_link;
   const Eigen::Isometry3d to_object = object_pose_.inverse();
-  double nearest = std::numeric_limits<double>::infinity();
+  // Cheap first, over all of the tip's bodies: one overlapping (not beyond the tolerance, or
+  // Penetration would have said so), or a point of one's surface within the gap. Then the FCL
+  // distance of those near enough to be within it.
+  std::vector<size_t> near;
   for (size_t i = 0; i < bodies_.size(); ++i) {
     const Body& b = bodies_[i];
     if (b.link != tip) continue;
-    if (!std::isnan(depth[i])) return std::nullopt;  // overlapping, not beyond the tolerance
-    // Not overlapping: the distance is >= 0, and at most any vertex's distance to the surface.
-    if (b.vertices.cols() > 0) {
-      const Eigen::Isometry3d shape = to_object * link_pose_[b.link] * b.origin;
-      const Eigen::Vector3d c = shape.translation();
-      if (BoxDistance(c) - b.bound >= band_.gap_tol) continue;  // farther than the gap
-      for (Eigen::Index k = 0; k < b.vertices.cols(); ++k) {
-        if (object_.surface->Within(shape * b.vertices.col(k), band_.gap_tol)) return std::nullopt;
-      }
+    if (!std::isnan(depth[i])) return std::nullopt;
+    const Eigen::Isometry3d shape = to_object * link_pose_[b.link] * b.origin;
+    if (BoxDistance(shape.translation()) - b.bound >= band_.gap_tol) continue;  // farther than the gap
+    for (Eigen::Index k = 0; k < b.vertices.cols(); ++k) {
+      if (object_.surface->Within(shape * b.vertices.col(k), band_.gap_tol)) return std::nullopt;
     }
-    nearest = std::min(nearest, world_.Query(b.id, object_id_, band_).distance);
+    near.push_back(i);
+  }
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i : near) {
+    nearest = std::min(nearest, world_.Query(bodies_[i].id, object_id_, band_).distance);
     if (nearest <= band_.gap_tol) return std::nullopt;
   }
   if (detail) {

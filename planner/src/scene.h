@@ -67,8 +67,9 @@ class Scene {
     // Spheres (centre in the shape's frame, radius) that together contain the shape: where none
     // comes near the object, the body keeps its clearance without an FCL distance query.
     std::vector<std::pair<Eigen::Vector3d, double>> cover;
-    // A mesh's vertices (shape frame): one of them within the gap of the surface proves a body
-    // that does not overlap the object is in the contact band, without an FCL distance query.
+    // Points on the shape's surface (shape frame; a mesh's vertices, a grid of at most 2 mm on a
+    // primitive tip): one of them within the gap of the surface proves a body that does not
+    // overlap the object is in the contact band, without an FCL distance query.
     Eigen::Matrix3Xd vertices;
   };
   // Points on the axis of a capsule or cylinder tip link behind its rounded end (link frame),
