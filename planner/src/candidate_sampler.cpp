@@ -16,6 +16,8 @@ namespace tvmmp::planner {
 namespace ob = ompl::base;
 using geometry::HandState;
 
+constexpr int kPreshapes = 64;  // per finger (Straddle)
+
 // The valid-state sampler registered with each thread's SpaceInformation: the candidate its
 // owner numbers, as an OMPL state, valid when within the bounds and the checker accepts it.
 class GraspStateSampler : public ob::ValidStateSampler {
@@ -41,6 +43,25 @@ CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary
     double extent = 0.0;
     for (const TipPart& part : p.tips[f].parts) extent = std::max(extent, (part.centre - fi.tip_point).norm() + part.radius - fi.tip_radius);
     tip_extent_.push_back(extent);
+  }
+  // Pre-shapes for whole grasps of hands whose fingers stand on the palm (Straddle).
+  std::mt19937_64 rng(0x70726573ULL);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  preshapes_.resize(p.hand.fingers.size());
+  for (size_t f = 0; f < p.hand.fingers.size() && p.free_hand; ++f) {
+    const geometry::Finger& fi = p.hand.fingers[f];
+    for (int k = 0; k < kPreshapes; ++k) {
+      Eigen::VectorXd q = p.hand.open_pose;
+      for (int i : fi.own_dofs) q[i] = p.hand.dof(i).lower + u(rng) * (p.hand.dof(i).upper - p.hand.dof(i).lower);
+      const HandState s = geometry::ForwardKinematics(p.hand, q, Eigen::Isometry3d::Identity());
+      const Eigen::Vector3d v = s.link_pose[fi.tip_link] * fi.tip_point - p.palm_face;
+      Preshape ps;
+      ps.depth = v.dot(p.palm_normal);
+      ps.lateral = (v - ps.depth * p.palm_normal).norm();
+      ps.q.resize(static_cast<int>(fi.own_dofs.size()));
+      for (size_t i = 0; i < fi.own_dofs.size(); ++i) ps.q[static_cast<int>(i)] = q[fi.own_dofs[i]];
+      if (ps.depth > 0.0) preshapes_[f].push_back(ps);
+    }
   }
   // A free wrist anywhere from which the open hand could reach the object.
   const Eigen::Vector3d c = p.start * p.object_center_local;
@@ -69,6 +90,19 @@ Eigen::Isometry3d CandidateSampler::SampleWrist(std::mt19937_64& rng) const {
   return B;
 }
 
+// The wrist's rotation that puts the palm's normal along -a (facing the object from direction
+// a) and the fingers' direction at angle phi about a.
+Eigen::Matrix3d CandidateSampler::Facing(const Eigen::Vector3d& a, double phi) const {
+  const Eigen::Vector3d e = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t1 = (e - e.dot(a) * a).normalized(), t2 = a.cross(t1);
+  const Eigen::Vector3d t = std::cos(phi) * t1 + std::sin(phi) * t2;  // the fingers' direction
+  // Rotation taking (palm normal, finger direction) in the hand to (-a, t) in the world.
+  Eigen::Matrix3d H, W;
+  H << p_.palm_normal, p_.finger_dir, p_.palm_normal.cross(p_.finger_dir);
+  W << -a, t, (-a).cross(t);
+  return W * H.transpose();
+}
+
 Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -77,16 +111,9 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   do {
     a = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
   } while (a.z() < 0.2);
-  const Eigen::Vector3d e = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d t1 = (e - e.dot(a) * a).normalized(), t2 = a.cross(t1);
-  const double phi = 2 * M_PI * u(rng);
-  const Eigen::Vector3d t = std::cos(phi) * t1 + std::sin(phi) * t2;  // the fingers' direction
-  // Rotation taking (palm normal, finger direction) in the hand to (-a, t) in the world.
-  Eigen::Matrix3d H, W;
-  H << p_.palm_normal, p_.finger_dir, p_.palm_normal.cross(p_.finger_dir);
-  W << -a, t, (-a).cross(t);
   Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
-  B.linear() = W * H.transpose();
+  B.linear() = Facing(a, 2 * M_PI * u(rng));
+  const Eigen::Vector3d t = B.linear() * p_.finger_dir;
   const Eigen::Matrix3Xd V = p_.start * p_.object.mesh.vertices;
   const double extent = ((V.colwise() - c).transpose() * a).maxCoeff();
   // The palm 5-30 mm from the object, farther by as much as the open fingers stand out in
@@ -100,6 +127,59 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   const Eigen::Vector3d face = c + (extent + gap) * a + slide * t;
   B.translation() = face - B.linear() * p_.palm_face;
   return B;
+}
+
+bool CandidateSampler::Straddle(std::mt19937_64& rng, Candidate* c, std::vector<Eigen::Vector3d>* targets) const {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const size_t F = p_.hand.fingers.size();
+  const Eigen::Vector3d centre = p_.start * p_.object_center_local;
+  const Eigen::Matrix3Xd V = (p_.start * p_.object.mesh.vertices).colwise() - centre;
+  for (int attempt = 0; attempt < p_.options.search.wrist_attempts; ++attempt) {
+    Eigen::Isometry3d B = WristOnce(rng);
+    const Eigen::Vector3d a = -(B.linear() * p_.palm_normal);  // from the object to the palm
+    const Eigen::RowVectorXd along = a.transpose() * V;
+    const double hi = along.maxCoeff(), lo = -along.minCoeff();
+    // The object's silhouette about the axis through its centre along a.
+    const double silhouette = std::sqrt(std::max(0.0, (V.colwise().squaredNorm() - along.cwiseAbs2()).maxCoeff()));
+    Eigen::VectorXd q = p_.hand.open_pose;
+    double reach = std::numeric_limits<double>::infinity();  // the shallowest chosen tip's depth
+    for (size_t f = 0; f < F; ++f) {
+      const std::vector<Preshape>& all = preshapes_[f];
+      if (all.empty()) return false;
+      const double clear = silhouette + p_.hand.fingers[f].tip_radius + 0.003;
+      // Among the pre-shapes whose tip clears the silhouette, one of the deepest (within 30 % of
+      // the deepest); none clearing it: one of the widest.
+      double best_depth = -1.0, best_lateral = -1.0;
+      for (const Preshape& ps : all) {
+        if (ps.lateral >= clear) best_depth = std::max(best_depth, ps.depth);
+        best_lateral = std::max(best_lateral, ps.lateral);
+      }
+      std::vector<const Preshape*> pick;
+      for (const Preshape& ps : all) {
+        if (best_depth > 0 ? ps.lateral >= clear && ps.depth >= 0.7 * best_depth : ps.lateral >= 0.9 * best_lateral) pick.push_back(&ps);
+      }
+      const Preshape& ps = *pick[std::min(pick.size() - 1, static_cast<size_t>(u(rng) * static_cast<double>(pick.size())))];
+      for (size_t i = 0; i < p_.hand.fingers[f].own_dofs.size(); ++i) q[p_.hand.fingers[f].own_dofs[i]] = ps.q[static_cast<int>(i)];
+      reach = std::min(reach, ps.depth);
+    }
+    // The tips at a level from the middle of the object's lower half to its top along a (lower
+    // ones, closing, dive into the table or the object), the palm clear of the object.
+    const double level = -0.5 * lo + u(rng) * (0.5 * lo + hi);
+    const double distance = std::max(hi + 0.005 + 0.01 * u(rng), level + reach);
+    const Eigen::Vector3d face = centre + distance * a;
+    B.translation() = face - B.linear() * p_.palm_face;
+    const HandState s = geometry::ForwardKinematics(p_.hand, q, B);
+    if (ev_.FloorClearance(s) < 0.0) continue;
+    c->base = B;
+    c->q = q;
+    targets->assign(F, centre);
+    for (size_t f = 0; f < F; ++f) {
+      const Eigen::Vector3d tip = s.link_pose[p_.hand.fingers[f].tip_link] * p_.hand.fingers[f].tip_point;
+      (*targets)[f] = centre + std::clamp((tip - centre).dot(a), -0.8 * lo, 0.8 * hi) * a;
+    }
+    return true;
+  }
+  return false;
 }
 
 Candidate CandidateSampler::Propose(int index, bool whole) {
@@ -128,12 +208,20 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
       take(f, pl);
     }
   } else if (whole) {
-    // A free hand, the whole grasp at once: from the open pose every finger in turn closes
-    // until it touches, GraspIt!-style, its tip aimed at its own random point of the object's
-    // core (the middle half of its bounding box): fingers closing on the object from around it
-    // push against one another. A finger that lands badly (near a sharp edge, into another
-    // finger) is aimed again at another point, up to kAims times in all.
+    // A free hand, the whole grasp at once: every finger in turn closes until it touches,
+    // GraspIt!-style. Fingers that lie along the palm close from the open pose, each tip aimed at
+    // its own random point of the object's core (the middle half of its bounding box): fingers
+    // closing on the object from around it push against one another. Fingers that stand on the
+    // palm are first pre-shaped around the object's silhouette (Straddle) and close towards its
+    // axis at their tips' level. A finger that lands badly (near a sharp edge, into another
+    // finger) is aimed again at another point of the core (near its first aim, if it
+    // straddled), up to kAims times in all.
     constexpr int kAims = 3;
+    std::vector<Eigen::Vector3d> straddle;
+    if (p_.palm_reach >= 0.25 * p_.finger_depth && !Straddle(rng, &c, &straddle)) {
+      c.reject = Rejection::kTablePenetration;
+      return c;
+    }
     std::uniform_real_distribution<double> u(0.25, 0.75);
     const Eigen::Vector3d box = p_.object_hi - p_.object_lo;
     std::vector<bool> placed(F, false);
@@ -141,8 +229,14 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
       Placement pl;
       Verdict why;
       for (int attempt = 0; attempt < kAims; ++attempt) {
-        const Eigen::Vector3d aim = p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z());
-        why = Reach(static_cast<int>(f), c.base, c.q, p_.start * aim, &placed, &pl);
+        Eigen::Vector3d aim;
+        if (straddle.empty()) {
+          aim = p_.start * (p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z()));
+        } else {
+          aim = straddle[f];
+          if (attempt > 0) aim += p_.start.linear() * Eigen::Vector3d((u(rng) - 0.5) * box.x(), (u(rng) - 0.5) * box.y(), (u(rng) - 0.5) * box.z());
+        }
+        why = Reach(static_cast<int>(f), c.base, c.q, aim, &placed, &pl);
         if (!why) break;
       }
       placed[f] = true;

@@ -49,6 +49,15 @@ class CandidateSampler {
   // Place checks its touch (see Settle).
   Verdict Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, const Eigen::Vector3d& target,
                 const std::vector<bool>* placed, Placement* out);
+  // A free hand's whole grasp, pre-shaped (for hands whose fingers stand on the palm): the
+  // wrist facing the object from a random direction a (above or beside it), on the axis through
+  // the object's centre along a; every finger in one of the pre-shapes (a fixed seeded sample of
+  // its joints) whose tip clears the object's silhouette about that axis, else one of the
+  // widest; the palm clear of the object and as close as puts the shallowest tip at a random
+  // level of the object. Into c->base and c->q, with the point on the axis at each tip's level
+  // that each finger then closes towards. False when no such wrist in search.wrist_attempts
+  // draws keeps the hand above the table.
+  bool Straddle(std::mt19937_64& rng, Candidate* c, std::vector<Eigen::Vector3d>* targets) const;
   // Whether finger f of a fixed hand placed at `pl` follows its contact along the trajectory.
   bool Follows(int f, const Placement& pl);
 
@@ -65,10 +74,19 @@ class CandidateSampler {
                  Placement* out);
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const;
   Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
+  Eigen::Matrix3d Facing(const Eigen::Vector3d& a, double phi) const;
+
+  // A pre-shape pose of a finger's own joints and its tip in the base frame: its distance from
+  // the palm's axis (`lateral`) and in front of the palm's face (`depth`) [m].
+  struct Preshape {
+    Eigen::VectorXd q;
+    double lateral = 0.0, depth = 0.0;
+  };
 
   const GraspProblem& p_;
   const PlacementLibrary* library_;
   std::vector<double> tip_extent_;  // per finger [m]: how far its tip's parts stand out of its sphere
+  std::vector<std::vector<Preshape>> preshapes_;  // per finger: a fixed seeded sample
   Evaluator ev_;
   ompl::base::SpaceInformationPtr si_;
   std::shared_ptr<HandValidityChecker> checker_;

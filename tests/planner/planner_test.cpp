@@ -374,7 +374,7 @@ TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
 }
 
 // The coupled hand's fingers move on a curve each (two motors, three joints). Proposed whole,
-// each finger closing from the open pose towards a point inside the object, they grasp the YCB
+// each finger pre-shaped around the object and closing towards its axis, they grasp the YCB
 // apple from around it, with no finger-by-finger candidate at all.
 TEST(Planner, WholeGraspProposalsAloneGraspTheAppleWithTheCoupledHand) {
   const geometry::Hand hand = Hand("coupled_hand");

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "candidate_sampler.h"
 #include "evaluator.h"
@@ -188,6 +191,50 @@ TEST(Gradient, EqualsFiniteDifferencesOfTvmmpOnSampledGrasps) {
   std::printf("%d grasps, %d derivatives compared, %d skipped, worst relative error %.3g\n", grasps, compared, skipped, worst);
   EXPECT_GE(grasps, 5);
   EXPECT_GE(compared, 3 * grasps);
+}
+
+// A hand whose fingers stand on its palm starts a whole grasp pre-shaped around the object
+// (CandidateSampler::Straddle): the coupled hand (tips up to 0.11 m from the palm's axis) over
+// the box (0.10 x 0.06 x 0.04 m) and the cylinder (r 0.04 m, 0.12 m): the palm on the axis
+// through the object's centre and clear of the object, every tip beyond the object's
+// silhouette about that axis (by its radius and 3 mm), the hand above the table, each aim on
+// the axis within the object's extent along it.
+TEST(CandidateSampler, StraddlePreShapesTheFingersAroundTheObject) {
+  const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/coupled_hand.yaml");
+  const Task lift = LoadTask(kData + "/configs/tasks/lift.yaml");
+  const PlannerOptions options;
+  for (const std::string name : {"box", "cylinder"}) {
+    const ObjectModel object = LoadObject(kData + "/configs/objects/" + name + ".yaml", kData + "/configs/objects");
+    const GraspProblem p = MakeProblem(hand, object, lift, options);
+    CandidateSampler sampler(p, nullptr);
+    const Eigen::Vector3d centre = p.start * p.object_center_local;
+    const Eigen::Matrix3Xd V = (p.start * object.mesh.vertices).colwise() - centre;
+    for (int i = 0; i < 40; ++i) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(i));
+      Candidate c;
+      std::vector<Eigen::Vector3d> aims;
+      ASSERT_TRUE(sampler.Straddle(rng, &c, &aims)) << name << " draw " << i;
+      const Eigen::Vector3d a = -(c.base.linear() * p.palm_normal);
+      const Eigen::RowVectorXd along = a.transpose() * V;
+      const double hi = along.maxCoeff(), lo = -along.minCoeff();
+      const double silhouette = std::sqrt((V.colwise().squaredNorm() - along.cwiseAbs2()).maxCoeff());
+      const auto off_axis = [&](const Eigen::Vector3d& x) { return ((x - centre) - (x - centre).dot(a) * a).norm(); };
+      const Eigen::Vector3d face = c.base * p.palm_face;
+      EXPECT_LT(off_axis(face), 1e-9) << name << " draw " << i;
+      EXPECT_GE((face - centre).dot(a), hi + 0.005 - 1e-9) << name << " draw " << i;
+      const geometry::HandState s = geometry::ForwardKinematics(hand, c.q, c.base);
+      EXPECT_GE(sampler.evaluator().FloorClearance(s), 0.0) << name << " draw " << i;
+      ASSERT_EQ(aims.size(), hand.fingers.size());
+      for (size_t f = 0; f < hand.fingers.size(); ++f) {
+        const Eigen::Vector3d tip = s.link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point;
+        EXPECT_GE(off_axis(tip), silhouette + hand.fingers[f].tip_radius + 0.003 - 1e-9) << name << " draw " << i << " finger " << f;
+        EXPECT_LT(off_axis(aims[f]), 1e-9);
+        const double level = (aims[f] - centre).dot(a);
+        EXPECT_GE(level, -lo);
+        EXPECT_LE(level, hi);
+      }
+    }
+  }
 }
 
 }  // namespace
