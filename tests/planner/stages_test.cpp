@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "candidate_sampler.h"
@@ -234,6 +235,24 @@ TEST(CandidateSampler, StraddlePreShapesTheFingersAroundTheObject) {
         EXPECT_LE(level, hi);
       }
     }
+  }
+}
+
+// Which hands pre-shape their whole grasps (CandidateSampler::Straddle): those whose open tips
+// stand in front of the palm by at least a quarter of the farthest a flexed tip gets
+// (GraspProblem::palm_reach, finger_depth). The Allegro hand's fingers lie along its palm; the
+// Barrett, coupled and paper hands' stand on it. A flexed tip gets at least as far in front of
+// the palm as the open ones (within the 64-pose sample's reach, 1 mm).
+TEST(GraspProblem, FingersStandOnThePalmOfTheBarrettCoupledAndPaperHands) {
+  const Task lift = LoadTask(kData + "/configs/tasks/lift.yaml");
+  const ObjectModel ball = LoadObject(kData + "/configs/objects/ball.yaml", kData + "/configs/objects");
+  const PlannerOptions options;
+  for (const auto& [name, stands] : std::vector<std::pair<std::string, bool>>{
+           {"allegro_right", false}, {"barrett_bh8", true}, {"coupled_hand", true}, {"paper_hand_free", true}}) {
+    const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/" + name + ".yaml");
+    const GraspProblem p = MakeProblem(hand, ball, lift, options);
+    EXPECT_EQ(p.palm_reach >= 0.25 * p.finger_depth, stands) << name << ": reach " << p.palm_reach << ", depth " << p.finger_depth;
+    EXPECT_GE(p.finger_depth, p.palm_reach - 1e-3) << name;
   }
 }
 
