@@ -16,8 +16,6 @@ namespace tvmmp::planner {
 namespace ob = ompl::base;
 using geometry::HandState;
 
-constexpr int kPreshapes = 64;  // per finger (Straddle)
-
 // The valid-state sampler registered with each thread's SpaceInformation: the candidate its
 // owner numbers, as an OMPL state, valid when within the bounds and the checker accepts it.
 class GraspStateSampler : public ob::ValidStateSampler {
@@ -43,25 +41,6 @@ CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary
     double extent = 0.0;
     for (const TipPart& part : p.tips[f].parts) extent = std::max(extent, (part.centre - fi.tip_point).norm() + part.radius - fi.tip_radius);
     tip_extent_.push_back(extent);
-  }
-  // Pre-shapes for whole grasps of hands whose fingers stand on the palm (Straddle).
-  std::mt19937_64 rng(0x70726573ULL);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  preshapes_.resize(p.hand.fingers.size());
-  for (size_t f = 0; f < p.hand.fingers.size() && p.free_hand; ++f) {
-    const geometry::Finger& fi = p.hand.fingers[f];
-    for (int k = 0; k < kPreshapes; ++k) {
-      Eigen::VectorXd q = p.hand.open_pose;
-      for (int i : fi.own_dofs) q[i] = p.hand.dof(i).lower + u(rng) * (p.hand.dof(i).upper - p.hand.dof(i).lower);
-      const HandState s = geometry::ForwardKinematics(p.hand, q, Eigen::Isometry3d::Identity());
-      const Eigen::Vector3d v = s.link_pose[fi.tip_link] * fi.tip_point - p.palm_face;
-      Preshape ps;
-      ps.depth = v.dot(p.palm_normal);
-      ps.lateral = (v - ps.depth * p.palm_normal).norm();
-      ps.q.resize(static_cast<int>(fi.own_dofs.size()));
-      for (size_t i = 0; i < fi.own_dofs.size(); ++i) ps.q[static_cast<int>(i)] = q[fi.own_dofs[i]];
-      if (ps.depth > 0.0) preshapes_[f].push_back(ps);
-    }
   }
   // A free wrist anywhere from which the open hand could reach the object.
   const Eigen::Vector3d c = p.start * p.object_center_local;
@@ -122,7 +101,7 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   // the flexed tips still reach 5 mm past the object's middle (a small object is pinched with
   // the palm back, not pressed against the knuckles).
   double span = 0.025 + p_.palm_reach;
-  if (p_.palm_reach < 0.25 * p_.finger_depth && u(rng) < 0.5) span = std::max(span, p_.finger_depth - extent - 0.005);
+  if (!p_.fingers_stand() && u(rng) < 0.5) span = std::max(span, p_.finger_depth - extent - 0.005);
   const double gap = 0.005 + span * u(rng), slide = -0.04 + 0.06 * u(rng);
   const Eigen::Vector3d face = c + (extent + gap) * a + slide * t;
   B.translation() = face - B.linear() * p_.palm_face;
@@ -144,21 +123,21 @@ bool CandidateSampler::Straddle(std::mt19937_64& rng, Candidate* c, std::vector<
     Eigen::VectorXd q = p_.hand.open_pose;
     double reach = std::numeric_limits<double>::infinity();  // the shallowest chosen tip's depth
     for (size_t f = 0; f < F; ++f) {
-      const std::vector<Preshape>& all = preshapes_[f];
+      const std::vector<FingerPose>& all = p_.preshapes[f];
       if (all.empty()) return false;
       const double clear = silhouette + p_.hand.fingers[f].tip_radius + 0.003;
       // Among the pre-shapes whose tip clears the silhouette, one of the deepest (within 30 % of
       // the deepest); none clearing it: one of the widest.
       double best_depth = -1.0, best_lateral = -1.0;
-      for (const Preshape& ps : all) {
+      for (const FingerPose& ps : all) {
         if (ps.lateral >= clear) best_depth = std::max(best_depth, ps.depth);
         best_lateral = std::max(best_lateral, ps.lateral);
       }
-      std::vector<const Preshape*> pick;
-      for (const Preshape& ps : all) {
+      std::vector<const FingerPose*> pick;
+      for (const FingerPose& ps : all) {
         if (best_depth > 0 ? ps.lateral >= clear && ps.depth >= 0.7 * best_depth : ps.lateral >= 0.9 * best_lateral) pick.push_back(&ps);
       }
-      const Preshape& ps = *pick[std::min(pick.size() - 1, static_cast<size_t>(u(rng) * static_cast<double>(pick.size())))];
+      const FingerPose& ps = *pick[std::min(pick.size() - 1, static_cast<size_t>(u(rng) * static_cast<double>(pick.size())))];
       for (size_t i = 0; i < p_.hand.fingers[f].own_dofs.size(); ++i) q[p_.hand.fingers[f].own_dofs[i]] = ps.q[static_cast<int>(i)];
       reach = std::min(reach, ps.depth);
     }
@@ -218,7 +197,7 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
     // straddled), up to kAims times in all.
     constexpr int kAims = 3;
     std::vector<Eigen::Vector3d> straddle;
-    if (p_.palm_reach >= 0.25 * p_.finger_depth && !Straddle(rng, &c, &straddle)) {
+    if (p_.fingers_stand() && !Straddle(rng, &c, &straddle)) {
       c.reject = Rejection::kTablePenetration;
       return c;
     }

@@ -76,17 +76,9 @@ class CandidateSampler {
   Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
   Eigen::Matrix3d Facing(const Eigen::Vector3d& a, double phi) const;
 
-  // A pre-shape pose of a finger's own joints and its tip in the base frame: its distance from
-  // the palm's axis (`lateral`) and in front of the palm's face (`depth`) [m].
-  struct Preshape {
-    Eigen::VectorXd q;
-    double lateral = 0.0, depth = 0.0;
-  };
-
   const GraspProblem& p_;
   const PlacementLibrary* library_;
   std::vector<double> tip_extent_;  // per finger [m]: how far its tip's parts stand out of its sphere
-  std::vector<std::vector<Preshape>> preshapes_;  // per finger: a fixed seeded sample
   Evaluator ev_;
   ompl::base::SpaceInformationPtr si_;
   std::shared_ptr<HandValidityChecker> checker_;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "tvmmp/error.h"
 
@@ -60,6 +62,35 @@ std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eige
   for (const Eigen::Vector2d& p : hull) out.emplace_back(p.x(), p.y(), table_height);
   return out;
 }
+
+namespace {
+
+// Per finger, 64 poses of its own joints drawn uniformly within their limits (the others open)
+// from a generator seeded with `seed`, each with its tip's place relative to the palm.
+std::vector<std::vector<FingerPose>> SampleFingerPoses(const Hand& hand, const geometry::PalmFrame& palm, std::uint64_t seed) {
+  constexpr int kPoses = 64;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::vector<FingerPose>> out(hand.fingers.size());
+  for (size_t f = 0; f < hand.fingers.size(); ++f) {
+    const geometry::Finger& fi = hand.fingers[f];
+    for (int k = 0; k < kPoses; ++k) {
+      Eigen::VectorXd q = hand.open_pose;
+      for (int d : fi.own_dofs) q[d] = hand.dof(d).lower + u(rng) * (hand.dof(d).upper - hand.dof(d).lower);
+      const HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
+      const Eigen::Vector3d v = s.link_pose[fi.tip_link] * fi.tip_point - palm.face;
+      FingerPose fp;
+      fp.depth = v.dot(palm.normal);
+      fp.lateral = (v - fp.depth * palm.normal).norm();
+      fp.q.resize(static_cast<int>(fi.own_dofs.size()));
+      for (size_t i = 0; i < fi.own_dofs.size(); ++i) fp.q[static_cast<int>(i)] = q[fi.own_dofs[i]];
+      out[f].push_back(fp);
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options) {
   std::string why;
@@ -131,14 +162,13 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
     }
     // How far the fingertips get in front of the palm's face over their joint ranges (a
     // seeded sample of each finger's own joints, the others open).
-    std::mt19937_64 rng(1);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (const geometry::Finger& f : hand.fingers) {
-      for (int k = 0; k < 64; ++k) {
-        Eigen::VectorXd q = hand.open_pose;
-        for (int d : f.own_dofs) q[d] = hand.dof(d).lower + u(rng) * (hand.dof(d).upper - hand.dof(d).lower);
-        const HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
-        p.finger_depth = std::max(p.finger_depth, (s.link_pose[f.tip_link] * f.tip_point - palm.face).dot(palm.normal));
+    for (const std::vector<FingerPose>& poses : SampleFingerPoses(hand, palm, 1)) {
+      for (const FingerPose& fp : poses) p.finger_depth = std::max(p.finger_depth, fp.depth);
+    }
+    if (p.free_hand) {
+      for (std::vector<FingerPose>& poses : SampleFingerPoses(hand, palm, 0x70726573ULL)) {
+        poses.erase(std::remove_if(poses.begin(), poses.end(), [](const FingerPose& fp) { return !(fp.depth > 0.0); }), poses.end());
+        p.preshapes.push_back(std::move(poses));
       }
     }
     const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());

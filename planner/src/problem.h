@@ -17,6 +17,13 @@ using geometry::PartContact;
 using geometry::TipModel;
 using geometry::TipPart;
 
+// A pose of one finger's own joints (the rest of the hand open) and its tip in the base frame:
+// its distance from the palm's axis (`lateral`) and in front of the palm's face (`depth`) [m].
+struct FingerPose {
+  Eigen::VectorXd q;  // the finger's own dofs, in Finger::own_dofs order
+  double lateral = 0.0, depth = 0.0;
+};
+
 struct GraspProblem {
   GraspProblem(const geometry::Hand& h, const ObjectModel& o, const Task& t, const PlannerOptions& opt)
       : hand(h), object(o), task(t), options(opt) {}
@@ -40,6 +47,12 @@ struct GraspProblem {
   Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
   double palm_reach = 0.0;                                 // [m]: open tips in front of the palm face
   double finger_depth = 0.0;                               // [m]: the farthest a tip gets in front of it, flexed
+  // Per finger of a free hand: seeded sample poses whose tip is in front of the palm, the
+  // pre-shapes of its whole grasps when its fingers stand on the palm (CandidateSampler::Straddle).
+  std::vector<std::vector<FingerPose>> preshapes;
+  // Whether the fingers stand on the palm (open tips at least a quarter of the flexed reach in
+  // front of it: the coupled hand, Barrett, the paper hand) rather than lie along it.
+  bool fingers_stand() const { return palm_reach >= 0.25 * finger_depth; }
   double hand_radius = 0.0;                                // [m]: the open hand's extent from its base
   double object_radius = 0.0;
   Eigen::Vector3d object_center_local;   // bounding-box centre, object frame

@@ -251,7 +251,7 @@ TEST(GraspProblem, FingersStandOnThePalmOfTheBarrettCoupledAndPaperHands) {
            {"allegro_right", false}, {"barrett_bh8", true}, {"coupled_hand", true}, {"paper_hand_free", true}}) {
     const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/" + name + ".yaml");
     const GraspProblem p = MakeProblem(hand, ball, lift, options);
-    EXPECT_EQ(p.palm_reach >= 0.25 * p.finger_depth, stands) << name << ": reach " << p.palm_reach << ", depth " << p.finger_depth;
+    EXPECT_EQ(p.fingers_stand(), stands) << name << ": reach " << p.palm_reach << ", depth " << p.finger_depth;
     EXPECT_GE(p.finger_depth, p.palm_reach - 1e-3) << name;
   }
 }
