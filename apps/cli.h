@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -221,14 +222,16 @@ inline std::string DataDir(const std::string& built_in) {
   return built_in;
 }
 
-/// A number in (lo, hi) from an option's text, or an Error naming the tool and option.
-inline double NumberIn(const std::string& tool, const std::string& option,
-                       const std::string& text, double lo, double hi) {
+/// A number in (lo, hi) from an option's text, or an Error naming the tool and option. With
+/// `closed_low`, in [lo, hi).
+inline double NumberIn(const std::string& tool, const std::string& option, const std::string& text, double lo,
+                       double hi, bool closed_low = false) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !(v > lo) || !(v < hi)) {
-    throw Error(tool + ": " + option + " '" + text + "': expected a number in (" +
-                std::to_string(lo) + ", " + std::to_string(hi) + ")");
+  if (text.empty() || *end != '\0' || !(closed_low ? v >= lo : v > lo) || !(v < hi)) {
+    char range[96];
+    std::snprintf(range, sizeof(range), "%s%g, %g)", closed_low ? "[" : "(", lo, hi);
+    throw Error(tool + ": " + option + " '" + text + "': expected a number in " + range);
   }
   return v;
 }

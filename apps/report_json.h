@@ -52,6 +52,7 @@ inline std::string PolytopeJson(const PolytopeResult& r) {
   o << ", \"stats\": {\"rounds\": " << st.rounds << ", \"hull_calls\": " << st.hull_calls
     << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": "
     << st.grazing_vertices << ", \"hull_confirmed\": " << st.hull_confirmed << ", \"recut_attempts\": " << st.recut_attempts << ", \"rebuilds\": " << st.rebuilds
+    << ", \"merged_vertices\": " << st.merged_vertices << ", \"dropped_vertices\": " << st.dropped_vertices
     << ", \"rounding_passes\": " << st.rounding_passes
     << ", \"rounding_aspect\": " << JsonNumber(st.rounding_aspect)
     << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)

@@ -46,8 +46,9 @@ const char* kUsage =
     "            triangle mesh (.obj, .stl, .ply, .glb) for any mesh viewer\n"
     "  --axes    the three axes for --obj, 0-based (default 0,1,2: vx, vy, vz; planar:\n"
     "            vx, vy, w)\n"
-    "  --tolerance T  vertex tolerance (default 1e-4), relative to the polytope's radius:\n"
-    "            every vertex is within T * radius of S_ov, every facet supports it exactly\n"
+    "  --tolerance T  vertex tolerance in [0, 1) (default 1e-4), relative to the polytope's\n"
+    "            radius: every vertex is within T * radius of S_ov, every facet supports it\n"
+    "            exactly; 0: the exact polytope (to the LPs' round-off, 1e-10)\n"
     "  --rounded  measure the tolerance in rounded coordinates, where the polytope is about\n"
     "            as wide in every direction (thin directions resolved as finely as long ones;\n"
     "            more LPs), the affine dimension by a 1e-6 flatness; see the README\n"
@@ -201,7 +202,7 @@ int Polytope(const std::vector<std::string>& args) {
         if (a == "--rounded") return options.rounded = true;
         if (a == "--obj") obj = value();
         else if (a == "--axes") axes_text = value();
-        else if (a == "--tolerance") options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0);
+        else if (a == "--tolerance") options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0, true);
         else return false;
         return true;
       },

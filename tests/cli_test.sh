@@ -61,6 +61,10 @@ check "bad --axes prints nothing and writes nothing" bash -c "test ! -s '$tmp/ou
 check "unknown mesh extension exits 2" bash -c "test $? -eq 2 && grep -q 'unknown mesh extension' '$tmp/err' && test ! -s '$tmp/out'"
 "$tvmmp" polytope --tolerance nan "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
 check "bad --tolerance exits 2" test $? -eq 2
+"$tvmmp" polytope --tolerance 1 "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "--tolerance 1 exits 2 with the range" bash -c "test $? -eq 2 && grep -q \"'1': expected a number in \\[0, 1)\" '$tmp/err'"
+"$tvmmp" polytope --json --tolerance 0 "$ex/planar_two_finger.yaml" >"$tmp/out" 2>"$tmp/err"
+check "--tolerance 0 (exact) exits 0" bash -c "test $? -eq 0 && grep -q '\"status\": \"ok\"' '$tmp/out'"
 
 # JSON at any size: 75,000 RVDS rows (one LP each) make a measure result of over 10 MB, with a
 # contact named in Greek and Japanese; it parses as strict UTF-8 JSON, one line, every pair.

@@ -425,8 +425,9 @@ The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
                     over-estimate at most), tolerance (in the coordinates z; z = y unless rounded)
   rounding (k, k), rounding_center (k,)   y = rounding_center + rounding z, y = basis rdot
   unbounded_direction, failed_refs, reason, lp_count
-tolerance is relative to the polytope's radius; with rounded=True, to its extent in the rounded
-coordinates z, where it is about as wide in every direction (see the README).)doc");
+tolerance, in [0, 1), is relative to the polytope's radius; with rounded=True, to its extent in
+the rounded coordinates z, where it is about as wide in every direction (see the README); 0 is
+the exact polytope (to the LPs' round-off). ValueError outside [0, 1).)doc");
 
   py::class_<geometry::Hand>(m, "Hand", R"doc(
 A hand model (YAML or URDF): links, joints, fingers. q is the actuated coordinates [rad or m]

@@ -27,6 +27,10 @@ using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Absolute floor of the facet tolerance [m/s, rad/s]: below this a twist is standing still.
 constexpr double kAbsoluteFloor = 1e-12;
+// Relative floor of the tolerance: the LPs' round-off (GLPK's simplex agrees with its exact
+// rational one to about 3e-10 of the support values here). A tolerance of 0 means this: the
+// exact polytope, to round-off.
+constexpr double kRoundOff = 1e-10;
 
 double Seconds(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -518,6 +522,116 @@ double HullDistance(const MatrixXd& P, double decide) {
   return x.norm();
 }
 
+// The reported polytope from P_out's vertices (each with the k planes it lies on): its extreme
+// points once each, and its facets.
+//  - Points: vertices within `merge` of one another (the copies of a degenerate vertex, which
+//    round-off and the cuts' margins place apart) become one, their mean.
+//  - Facets: the planes whose points span k - 1 dimensions (to `flat`); a plane that meets the
+//    points in a lower-dimensional face only is not one.
+//  - A point whose facets' normals span fewer than k directions lies inside an edge or a face of
+//    the others and is dropped (then the facets are decided again without it).
+struct ExtremeSet {
+  std::vector<VectorXd> points;
+  std::vector<int> facets;  // indices into the planes
+  int merged = 0;           // copies folded into another
+  int dropped = 0;          // points inside an edge or face
+};
+ExtremeSet ExtremePoints(const std::vector<const VectorXd*>& z, const std::vector<PlaneSet>& on,
+                         const std::vector<Plane>& planes, double merge, double flat) {
+  ExtremeSet out;
+  const int n = static_cast<int>(z.size());
+  if (n == 0) return out;
+  const int k = static_cast<int>(z[0]->size());
+  // Cluster c: its point (the mean of its members, each within `merge` of the first, its
+  // leader: no chains), and the planes through any of its members.
+  std::vector<VectorXd> point;
+  std::vector<std::vector<int>> through;
+  std::vector<int> members;
+  std::vector<int> cluster_of(n);
+  {
+    PointGrid leaders(merge);
+    std::vector<int> near;
+    for (int i = 0; i < n; ++i) {
+      near.clear();
+      leaders.FindAll(*z[i], &near);
+      int c = -1;
+      double best = kInf;
+      for (const int j : near) {
+        const double d = (*z[i] - point[j] / static_cast<double>(members[j])).squaredNorm();
+        if (d < best) {
+          best = d;
+          c = j;
+        }
+      }
+      if (c < 0) {
+        c = static_cast<int>(point.size());
+        leaders.Insert(*z[i], c);
+        point.push_back(VectorXd::Zero(k));
+        through.emplace_back();
+        members.push_back(0);
+      }
+      cluster_of[i] = c;
+      point[c] += *z[i];
+      ++members[c];
+      through[c].insert(through[c].end(), on[i].p.begin(), on[i].p.begin() + on[i].n);
+    }
+  }
+  const int m = static_cast<int>(point.size());
+  out.merged = n - m;
+  for (int c = 0; c < m; ++c) {
+    point[c] /= static_cast<double>(members[c]);
+    std::sort(through[c].begin(), through[c].end());
+    through[c].erase(std::unique(through[c].begin(), through[c].end()), through[c].end());
+  }
+  std::vector<char> kept(m, 1);
+  std::vector<char> facet(planes.size(), 0);
+  auto decide_facets = [&] {
+    std::vector<std::vector<int>> holds(planes.size());
+    for (int c = 0; c < m; ++c) {
+      if (!kept[c]) continue;
+      for (const int p : through[c]) holds[p].push_back(c);
+    }
+    for (size_t p = 0; p < planes.size(); ++p) {
+      const std::vector<int>& h = holds[p];
+      facet[p] = 0;
+      if (static_cast<int>(h.size()) < k) continue;
+      MatrixXd E(k, static_cast<Eigen::Index>(h.size()) - 1);
+      for (size_t j = 1; j < h.size(); ++j) E.col(static_cast<Eigen::Index>(j) - 1) = point[h[j]] - point[h[0]];
+      facet[p] = Rank(E, flat) >= k - 1;
+    }
+  };
+  decide_facets();
+  // A point with a member whose k planes are all facets is a vertex (P_out's, on k independent
+  // planes): no rank to take (most points; the SVDs were a tenth of the 4-finger benchmark).
+  std::vector<char> simple(m, 0);
+  for (int i = 0; i < n; ++i) {
+    bool all = true;
+    for (int j = 0; j < on[i].n && all; ++j) all = facet[on[i].p[j]] != 0;
+    if (all) simple[cluster_of[i]] = 1;
+  }
+  MatrixXd A(k, 0);
+  for (int c = 0; c < m; ++c) {
+    if (simple[c]) continue;
+    A.resize(k, static_cast<Eigen::Index>(through[c].size()));
+    Eigen::Index cols = 0;
+    for (const int p : through[c]) {
+      if (facet[p]) A.col(cols++) = planes[p].a;
+    }
+    if (cols < k || Rank(A.leftCols(cols), 1e-9) < k) {
+      kept[c] = 0;
+      ++out.dropped;
+    }
+  }
+  if (out.dropped > 0) decide_facets();
+  for (int c = 0; c < m; ++c) {
+    if (kept[c]) out.points.push_back(point[c]);
+  }
+  for (size_t p = 0; p < planes.size(); ++p) {
+    if (facet[p]) out.facets.push_back(static_cast<int>(p));
+  }
+  return out;
+}
+
 // The outer approximation P_out = {z : a_i . z <= b_i} as a simple polytope (every vertex on
 // exactly k planes) under cuts, by the double description method: a cut removes the vertices
 // beyond it (found by walking the edges from the one the cut was made for, a convex region),
@@ -719,6 +833,9 @@ PolytopeResult ComputeTvmp(const GraspSystem& system, const PolytopeOptions& opt
 void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
                                 PolytopeResult* out) {
   const auto t_start = Clock::now();
+  if (!(o.tolerance >= 0.0 && o.tolerance < 1.0)) {
+    throw Error("polytope: tolerance " + std::to_string(o.tolerance) + " is not in [0, 1)");
+  }
   PolytopeResult& r = *out;
   r = PolytopeResult();
   PolytopeStats& st = r.stats;
@@ -833,7 +950,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // Directions in which S_ov is thinner than this are flat: it decides the affine dimension.
   // Far below any tolerance, and far above the LPs' round-off.
   // Without the rounding, as before it: the vertex tolerance relative to the radius decides.
-  const double flat = std::max((o.rounded ? o.flat_tolerance : o.tolerance) * radius, kAbsoluteFloor);
+  const double flat =
+      std::max((o.rounded ? o.flat_tolerance : std::max(o.tolerance, kRoundOff)) * radius, kAbsoluteFloor);
 
   // ---- 3. Affine hull (a linear subspace, since 0 is in S_ov). The span of the box points
   // first, then every direction orthogonal to what is known: a point off the span grows it,
@@ -994,7 +1112,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // The tolerance in z: relative to the largest distance of a support point from the centre.
   double radius_z = 0.0;
   for (const ZPlane& p : planes) radius_z = std::max(radius_z, p.b);
-  const double tol = std::max(o.tolerance * (o.rounded ? radius_z : radius), kAbsoluteFloor);
+  const double tol = std::max(std::max(o.tolerance, kRoundOff) * (o.rounded ? radius_z : radius), kAbsoluteFloor);
   r.tolerance = tol;
   r.rounding = L;
   r.rounding_center = centre;
@@ -1179,37 +1297,35 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   int open_vertices = 0;
   for (const OuterPolytope::Vertex& v : verts) open_vertices += v.alive && !v.confirmed;
 
-  // ---- 6. Vertices, facets, volumes. The vertices are P_out's (coincident ones once); the
-  // facets are the planes whose vertices span k - 1 dimensions, so that they bound P_out; the
-  // volume is P_out's.
+  // ---- 6. Vertices, facets, volumes. The vertices are P_out's extreme points, once each, and
+  // the facets the planes through k - 1 dimensions of them (ExtremePoints); the volume is
+  // P_out's.
   auto to_y = [&](const VectorXd& z) { return VectorXd(centre + L * z); };
-  std::vector<const VectorXd*> kept;
-  {
-    PointGrid coincident(std::max(1e-12 * radius_z, kAbsoluteFloor));
-    for (const OuterPolytope::Vertex& v : verts) {
-      if (!v.alive || coincident.Find(v.z) >= 0) continue;
-      coincident.Insert(v.z, static_cast<int>(kept.size()));
-      kept.push_back(&v.z);
-    }
+  std::vector<const VectorXd*> alive;
+  std::vector<PlaneSet> alive_on;
+  for (const OuterPolytope::Vertex& v : verts) {
+    if (!v.alive) continue;
+    alive.push_back(&v.z);
+    alive_on.push_back(v.planes);
   }
+  // Copies of a degenerate vertex lie up to about the largest cut margin apart (10 on_cut), more
+  // where a cut meets an edge at a grazing angle or round-off moved them (seen 1.35 on_cut at
+  // 1e-6, and 3e-10 of the radius at 0, on arms' zonotopes). A mean of copies is a convex
+  // combination of points within tol of S_ov, so it is too; distinct vertices this close are
+  // not told apart (the hull loses at most this much).
+  const double merge = std::max(10.0 * on_cut, 1e-9 * radius_z);
+  const ExtremeSet extreme =
+      ExtremePoints(alive, alive_on, planes, merge, std::max(1e-9 * radius_z, kAbsoluteFloor));
+  st.merged_vertices = extreme.merged;
+  st.dropped_vertices = extreme.dropped;
+  const std::vector<VectorXd>& kept = extreme.points;
   st.points_kept = static_cast<int>(kept.size());
   VectorXd ybar = VectorXd::Zero(k);
-  for (const VectorXd* z : kept) ybar += to_y(*z) / static_cast<double>(kept.size());
+  for (const VectorXd& z : kept) ybar += to_y(z) / static_cast<double>(kept.size());
   r.origin = B * ybar;
-  for (const VectorXd* z : kept) r.vertices.push_back(B * to_y(*z));
-  std::vector<std::vector<int>> on_plane(planes.size());
-  for (int v = 0; v < static_cast<int>(verts.size()); ++v) {
-    if (!verts[v].alive) continue;
-    for (int i = 0; i < k; ++i) on_plane[verts[v].planes.p[i]].push_back(v);
-  }
+  for (const VectorXd& z : kept) r.vertices.push_back(B * to_y(z));
   double inradius = kInf;  // of P_out about c, in z
-  const double flat_face = std::max(1e-9 * radius_z, kAbsoluteFloor);
-  for (size_t i = 0; i < planes.size(); ++i) {
-    const std::vector<int>& on = on_plane[i];
-    if (static_cast<int>(on.size()) < k) continue;
-    MatrixXd E(k, static_cast<Eigen::Index>(on.size()) - 1);
-    for (size_t j = 1; j < on.size(); ++j) E.col(static_cast<Eigen::Index>(j) - 1) = verts[on[j]].z - verts[on[0]].z;
-    if (Rank(E, flat_face) < k - 1) continue;  // meets P_out in a lower-dimensional face only
+  for (const int i : extreme.facets) {
     const ZPlane& p = planes[i];
     inradius = std::min(inradius, p.b - p.a.dot(c));
     // a . z <= b  <=>  (L^-T a) . (y - centre) <= b, unit in y, offset about ybar.

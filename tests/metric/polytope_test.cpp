@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -510,6 +511,110 @@ TEST(Polytope, LpBudgetIsReported) {
   EXPECT_EQ(r.status, PolytopeStatus::kLimit);
   EXPECT_NE(r.reason.find("max_lps (40)"), std::string::npos) << r.reason;
   EXPECT_LE(r.stats.lp_count, 40);
+}
+
+// An object held rigidly by an n-joint arm (three F-points on its flange, no load) with box
+// ranges |qdot_j| <= v_j: S_ov = {J_arm qdot} is a zonotope with n generators in 6-D, whose
+// vertices (2 sum_{i<6} C(n-1, i)), facets (2 C(n, 5)) and volume (2^6 sum over 6-subsets S of
+// |det| of the generators in S) are known exactly. Its vertices are degenerate (a 7-generator
+// zonotope's vertex lies on about 11 facets): P_out splits each into copies that round-off and
+// the cuts' margins place apart (131 and 147 vertices were reported before the copies were
+// merged into one).
+GraspSystem ArmZonotope(std::mt19937& rng, int n, MatrixXd* generators) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> speed(0.5, 3.0);
+  const Vector3d flange(0.4, 0.1, 0.5);
+  MatrixXd arm(6, n);  // flange twist [v; w] of each joint's unit speed: z x (p - o), z
+  for (int j = 0; j < n; ++j) {
+    const Vector3d z = Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Vector3d o(0.3 * g(rng), 0.3 * g(rng), 0.3 * g(rng));
+    arm.col(j) << z.cross(flange - o), z;
+  }
+  GraspSystem s;
+  s.object_origin = flange;
+  *generators = MatrixXd(6, n);
+  for (int j = 0; j < n; ++j) {
+    const double v = speed(rng);
+    s.ranges.push_back(BoxRange(50.0, v));
+    s.range_names.push_back("r" + std::to_string(j));
+    s.joints.push_back({"j" + std::to_string(j), j, 0.0});
+    generators->col(j) = v * arm.col(j);
+  }
+  const std::array<Vector3d, 3> offsets = {Vector3d(0.03, 0, 0), Vector3d(-0.015, 0.026, 0),
+                                           Vector3d(-0.015, -0.026, 0)};
+  for (int i = 0; i < 3; ++i) {
+    const Vector3d& r = offsets[i];
+    Eigen::Matrix<double, 3, 6> transport;  // v + w x r of the flange twist
+    transport << Eigen::Matrix3d::Identity(), -(Eigen::Matrix3d() << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0).finished();
+    Contact c;
+    c.name = "c" + std::to_string(i);
+    c.position = flange + r;
+    c.normal = -r.normalized();
+    c.mu = 1.0;
+    c.jacobian = transport * arm;
+    s.contacts.push_back(c);
+  }
+  s.refs = {VectorXd::Zero(6)};
+  s.Finalize();
+  return s;
+}
+
+TEST(Polytope, ArmZonotopeHasExactlyItsVerticesFacetsAndVolume) {
+  std::mt19937 rng(126);
+  for (const int n : {7, 8}) {
+    const int vertices = n == 7 ? 126 : 240, facets = n == 7 ? 42 : 112;
+    for (int trial = 0; trial < 4; ++trial) {
+      MatrixXd G;
+      const GraspSystem s = ArmZonotope(rng, n, &G);
+      double volume = 0.0;  // 2^6 sum over 6-subsets of |det|
+      for (int mask = 0; mask < (1 << n); ++mask) {
+        if (__builtin_popcount(mask) != 6) continue;
+        MatrixXd M(6, 6);
+        for (int j = 0, c = 0; j < n; ++j) {
+          if (mask & (1 << j)) M.col(c++) = G.col(j);
+        }
+        volume += 64.0 * std::abs(M.determinant());
+      }
+      for (const bool rounded : {false, true}) {
+        for (const double tolerance : {1e-4, 1e-6, 0.0}) {
+          PolytopeOptions o;
+          o.rounded = rounded;
+          o.tolerance = tolerance;
+          const PolytopeResult r = ComputeTvmp(s, o);
+          const std::string what = "n " + std::to_string(n) + " trial " + std::to_string(trial) +
+                                   (rounded ? " rounded" : "") + " tolerance " + std::to_string(tolerance);
+          ASSERT_EQ(r.status, PolytopeStatus::kOk) << what << ": " << r.reason;
+          EXPECT_EQ(r.affine_dimension, 6) << what;
+          EXPECT_EQ(static_cast<int>(r.vertices.size()), vertices) << what;
+          EXPECT_EQ(static_cast<int>(r.facets.size()), facets) << what;
+          EXPECT_NEAR(r.volume / volume, 1.0, 1e-9) << what;
+          // Every reported vertex is a vertex of the zonotope: J_arm qdot with every |qdot_j| = v_j.
+          int exact = 0;
+          for (const VectorXd& x : r.vertices) {
+            double best = std::numeric_limits<double>::infinity();  // nearest sign vector's image
+            for (int signs = 0; signs < (1 << n); ++signs) {
+              VectorXd q(n);
+              for (int j = 0; j < n; ++j) q[j] = (signs >> j) & 1 ? 1.0 : -1.0;
+              best = std::min(best, (G * q - x).norm());
+            }
+            exact += best <= 1e-8 * G.norm();
+          }
+          EXPECT_EQ(exact, vertices) << what;
+        }
+      }
+    }
+  }
+}
+
+TEST(Polytope, ToleranceOutsideZeroToOneIsAnError) {
+  std::mt19937 rng(1);
+  MatrixXd G;
+  const GraspSystem s = ArmZonotope(rng, 7, &G);
+  for (const double t : {-1e-3, 1.0, std::nan("")}) {
+    PolytopeOptions o;
+    o.tolerance = t;
+    EXPECT_THROW(ComputeTvmp(s, o), Error) << t;
+  }
 }
 
 }  // namespace

@@ -44,8 +44,11 @@
 //      starts again from every plane (qhull's joggled dual hull; `rebuilds`: one for all the
 //      cuts that failed in that pass). There the coincident copies of a degenerate vertex are
 //      put at one point, the least-squares point of all their planes.
-//   6. Facets: the planes whose vertices on P_out span k - 1 dimensions, so the reported facets
-//      bound exactly the reported polytope. Volume: the pyramid decomposition over the face
+//   6. Vertices: P_out's extreme points, once each: the copies of a degenerate vertex (within
+//      10 x the cut margin of one another) become one, and a vertex whose planes span fewer than
+//      k directions (it lies inside an edge or a face) is dropped (stats merged_vertices,
+//      dropped_vertices). Facets: the planes through k - 1 dimensions of those points, so the
+//      reported facets bound the reported polytope. Volume: the pyramid decomposition over the face
 //      lattice of the simple polytope P_out (each face's centroid and directions from its own
 //      vertices, once per face; the height of a face over its facet from the facet's plane),
 //      times |det L|.
@@ -87,7 +90,9 @@ struct PolytopeOptions {
   /// polytope's extent there: every reported vertex lies within tolerance x (the largest support
   /// value in z) of S_ov, and every reported facet is a supporting hyperplane of S_ov (its
   /// offset is the support LP's value). Finer tolerances resolve the many small facets where
-  /// joint torque limits trade off and cost many more LPs (see README).
+  /// joint torque limits trade off and cost many more LPs (see README). In [0, 1); below 1e-10
+  /// (the LPs' round-off), 0 included, it is 1e-10: the exact polytope, its vertices the
+  /// intersections of its facets, to round-off. Error otherwise.
   double tolerance = 1e-4;
   /// Relative to the radius (the largest |rdot| of the support points along +-e_m): S_ov
   /// thinner than this along a direction is flat there (decides the affine dimension).
@@ -114,7 +119,9 @@ struct PolytopeStats {
   int rounds = 0;    ///< generations of cuts (1 + the deepest tested vertex's)
   int hull_calls = 0;  ///< qhull runs building P_out (1, plus the rebuilds)
   int joggled_hulls = 0;  ///< qhull runs that needed joggled input
-  int points_kept = 0;    ///< distinct vertices of the last outer approximation
+  int points_kept = 0;    ///< extreme points reported (the vertices)
+  int merged_vertices = 0;   ///< copies of degenerate vertices folded into one
+  int dropped_vertices = 0;  ///< vertices of P_out inside an edge or face of the facets, dropped
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
   int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
   int hull_confirmed = 0;  ///< vertices confirmed by the hull of known points of S_ov, no LP
