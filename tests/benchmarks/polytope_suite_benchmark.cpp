@@ -135,6 +135,62 @@ void BM_Suite(benchmark::State& state) {
   state.counters["not_ok"] = not_ok;
   state.counters["infeasible_redrawn"] = skipped;
 }
+// The mixed suite (testing::RandomMixedGrasp: 12 to 16 joints, F/N/S/D contacts, four-quadrant
+// ranges, one or two REFS vertices). Arguments: instances, -log10 tolerance (0: tolerance 0,
+// exact), seed, rounded. Counters: the slowest and mean seconds, the most vertices and facets,
+// how many took over 10 s, how many were not ok (limit, failed), and the draws redrawn
+// (infeasible or unbounded). TVMMP_SUITE_VERBOSE prints every instance, TVMMP_SUITE_SAVE keeps
+// them as mixed_<i>.yaml.
+void BM_Mixed(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  PolytopeOptions o;
+  o.tolerance = state.range(1) == 0 ? 0.0 : std::pow(10.0, -static_cast<double>(state.range(1)));
+  const unsigned seed = static_cast<unsigned>(state.range(2));
+  o.rounded = state.range(3) != 0;
+  const bool verbose = std::getenv("TVMMP_SUITE_VERBOSE") != nullptr;
+  const char* save = std::getenv("TVMMP_SUITE_SAVE");
+  double worst_s = 0, total = 0;
+  int most_vertices = 0, most_facets = 0, over_10s = 0, not_ok = 0, redrawn = 0;
+  for (auto _ : state) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    PolytopeWorkspace ws;
+    for (int i = 0; i < n; ++i) {
+      GraspSystem s;
+      PolytopeResult r;
+      double seconds = 0;
+      for (;;) {
+        s = testing::RandomMixedGrasp(rng, 3.0 * u(rng), u(rng) < 0.3);
+        const auto t0 = std::chrono::steady_clock::now();
+        ws.Compute(s, o, &r);
+        seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (r.status != PolytopeStatus::kInfeasible && r.status != PolytopeStatus::kUnbounded) break;
+        ++redrawn;
+      }
+      total += seconds;
+      worst_s = std::max(worst_s, seconds);
+      over_10s += seconds > 10.0;
+      not_ok += r.status != PolytopeStatus::kOk;
+      most_vertices = std::max(most_vertices, static_cast<int>(r.vertices.size()));
+      most_facets = std::max(most_facets, static_cast<int>(r.facets.size()));
+      if (verbose || seconds > 10.0 || r.status != PolytopeStatus::kOk) {
+        std::printf("mixed %3d: %s, k %d, %d joints, %7.3f s, %6zu vertices, %5zu facets, %6d LPs, %d rebuilds, "
+                    "aspect %8.1f, volume %.9g (bound %.1e)\n",
+                    i, ToString(r.status), r.affine_dimension, s.num_joints(), seconds, r.vertices.size(), r.facets.size(),
+                    r.stats.lp_count, r.stats.rebuilds, r.stats.rounding_aspect, r.relative_volume, r.volume_error_bound);
+        if (save != nullptr) SaveInstance(s, std::string(save) + "/mixed_" + std::to_string(i) + ".yaml");
+      }
+    }
+  }
+  state.counters["seconds"] = worst_s;
+  state.counters["mean_s"] = total / n;
+  state.counters["vertices"] = most_vertices;
+  state.counters["facets"] = most_facets;
+  state.counters["over_10s"] = over_10s;
+  state.counters["not_ok"] = not_ok;
+  state.counters["redrawn"] = redrawn;
+}
+
 BENCHMARK(BM_Suite)
     ->Args({200, 6, 1, 1})
     ->Args({200, 4, 1, 1})
@@ -144,5 +200,14 @@ BENCHMARK(BM_Suite)
     ->Args({12, 6, 1, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
+
+// Slow: at 1e-4 unrounded the 40 instances took 739 s (14 over 10 s, up to 1.3 million
+// vertices): run one at a time.
+BENCHMARK(BM_Mixed)
+    ->Args({40, 3, 1, 0})
+    ->Args({40, 4, 1, 0})
+    ->Args({40, 4, 1, 1})
+    ->Args({40, 6, 1, 1})
+    ->Args({40, 0, 1, 1})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 BENCHMARK_MAIN();

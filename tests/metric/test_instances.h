@@ -144,6 +144,60 @@ inline GraspSystem RandomPolytopeGrasp(std::mt19937& rng, const std::array<int, 
   return s;
 }
 
+/// Seeded random grasp of the kind users bring to the polytope (issue 33's mix): 4 fingers of 3
+/// or 4 joints (12 to 16) touching a ball (radius 0.03 to 0.08 m), each contact F (half of
+/// them), N, S (a random tangential slip) or D, the first two always F; every joint its own
+/// four-quadrant range (braking up to twice the motoring torque), torques and speeds spread
+/// over 10^spread; REFS the weight (1 N) and, with `two_refs`, a 0.5 N side push too. Some draws
+/// cannot hold their REFS or are unbounded: the caller draws again.
+inline GraspSystem RandomMixedGrasp(std::mt19937& rng, double spread, bool two_refs) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_real_distribution<double> p(0.0, 1.0);
+  GraspSystem s;
+  s.dimension = 3;
+  s.friction_cone_sides = 8;
+  s.object_origin = Vec({0.05 * u(rng), 0.05 * u(rng), 0.1 + 0.02 * u(rng)});
+  const double radius = 0.055 + 0.025 * u(rng);
+  std::array<int, 4> joints;
+  int M = 0;
+  for (int& n : joints) M += n = p(rng) < 0.5 ? 3 : 4;
+  for (int j = 0; j < M; ++j) {
+    const double ts = std::pow(10.0, 0.5 * spread * u(rng)), ws = std::pow(10.0, 0.5 * spread * u(rng));
+    const double brake = 1.0 + p(rng);
+    const OperatingRange::Polygon drive = {{0, 0}, {1.052 * ts, 0}, {1.052 * ts, 22.25 * ws}, {0, 25.03 * ws}};
+    const OperatingRange::Polygon braking = {{0, 0}, {1.052 * brake * ts, 0}, {0, 25.03 * ws}};
+    s.ranges.push_back(OperatingRange::PerQuadrant({drive, braking, braking, drive}));
+    s.range_names.push_back("r" + std::to_string(j));
+    s.joints.push_back({"j" + std::to_string(j), j, 0.02 * u(rng)});
+  }
+  int col = 0;
+  for (int f = 0; f < 4; ++f) {
+    const double az = 2.0 * M_PI * (f + 0.25 * u(rng)) / 4.0, el = -0.3 + 0.4 * u(rng);
+    const Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    Contact c;
+    c.name = "c" + std::to_string(f);
+    const double x = p(rng);
+    c.state = f < 2 || x < 0.5 ? ContactState::kF : x < 0.7 ? ContactState::kN : x < 0.85 ? ContactState::kS : ContactState::kD;
+    c.position = s.object_origin + radius * dir;
+    c.normal = -dir;
+    c.mu = 0.3 + 0.4 * p(rng);
+    c.jacobian = MatrixXd::Zero(3, M);
+    for (int j = 0; j < joints[f]; ++j, ++col) {
+      for (int r = 0; r < 3; ++r) c.jacobian(r, col) = 0.1 * u(rng);
+    }
+    if (c.state == ContactState::kS) {
+      const Vector3d t = dir.cross(Vector3d(u(rng), u(rng), u(rng))).normalized();
+      c.slip = t;
+    }
+    s.contacts.push_back(c);
+  }
+  s.refs = {Vec({0, 0, -1.0, 0, 0, 0})};
+  if (two_refs) s.refs.push_back(Vec({0.5, 0, -1.0, 0, 0, 0}));
+  s.rvds = {Vec({0, 0, 1, 0, 0, 0})};
+  s.Finalize();
+  return s;
+}
+
 /// The dimension of the twists F-points allow: rdot with G_i^T rdot in range(J_i) for every
 /// F-point i (rank of the stacked constraints, relative threshold 1e-9).
 inline int ExpectedDimension(const GraspSystem& s) {
