@@ -606,6 +606,45 @@ TEST(Polytope, ArmZonotopeHasExactlyItsVerticesFacetsAndVolume) {
   }
 }
 
+// The guarantee of polytope.h on grasps with 12 to 16 joints, N-, S- and D-points and
+// four-quadrant ranges (testing::RandomMixedGrasp), in rounded coordinates, at 1e-3: reported supports
+// within tol of the true ones in every direction, every facet a support plane, every vertex in
+// the facets' polytope, every facet through k vertices. Instances whose polytope takes more
+// than 20,000 LPs at 1e-3 are skipped (BM_Mixed times them).
+TEST(Polytope, GuaranteeHoldsOnMixedStatesAndFourQuadrantRanges) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PolytopeWorkspace ws;
+  int exercised = 0, with_sliding = 0;
+  for (int i = 0; i < 40 && exercised < 6; ++i) {
+    const GraspSystem s = testing::RandomMixedGrasp(rng, 3.0 * u(rng), u(rng) < 0.3);
+    PolytopeOptions o;
+    o.tolerance = 1e-3;
+    o.rounded = true;  // unrounded, directions thinner than tolerance x radius are dropped (README)
+    o.max_lps = 20000;
+    const PolytopeResult r = ws.Compute(s, o);
+    if (r.status == PolytopeStatus::kInfeasible || r.status == PolytopeStatus::kUnbounded ||
+        r.status == PolytopeStatus::kLimit) {
+      continue;
+    }
+    ASSERT_EQ(r.status, PolytopeStatus::kOk) << "draw " << i << ": " << r.reason;
+    ASSERT_GE(r.affine_dimension, 2) << "draw " << i;
+    const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 30);
+    EXPECT_LE(c.excess, 1.0 + 1e-6) << "draw " << i;
+    EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "draw " << i;
+    const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+    EXPECT_EQ(fs.failed_lps, 0) << "draw " << i;
+    EXPECT_LE(fs.gap, 0.1) << "draw " << i;
+    const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
+    EXPECT_LE(fi.worst_excess, 1e-4) << "draw " << i;
+    EXPECT_GE(fi.fewest_on_facet, r.affine_dimension) << "draw " << i;
+    for (const Contact& contact : s.contacts) with_sliding += contact.state == ContactState::kS;
+    ++exercised;
+  }
+  EXPECT_EQ(exercised, 6);
+  EXPECT_GT(with_sliding, 0);  // the draws must include S-points for the test to mean anything
+}
+
 TEST(Polytope, ToleranceOutsideZeroToOneIsAnError) {
   std::mt19937 rng(1);
   MatrixXd G;
