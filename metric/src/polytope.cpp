@@ -950,8 +950,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // Directions in which S_ov is thinner than this are flat: it decides the affine dimension.
   // Far below any tolerance, and far above the LPs' round-off.
   // Without the rounding, as before it: the vertex tolerance relative to the radius decides.
-  const double flat =
-      std::max((o.rounded ? o.flat_tolerance : std::max(o.tolerance, kRoundOff)) * radius, kAbsoluteFloor);
+  const double tolerance = std::max(o.tolerance, kRoundOff);  // relative; 0 is round-off
+  const double flat = std::max((o.rounded ? o.flat_tolerance : tolerance) * radius, kAbsoluteFloor);
 
   // ---- 3. Affine hull (a linear subspace, since 0 is in S_ov). The span of the box points
   // first, then every direction orthogonal to what is known: a point off the span grows it,
@@ -1112,7 +1112,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // The tolerance in z: relative to the largest distance of a support point from the centre.
   double radius_z = 0.0;
   for (const ZPlane& p : planes) radius_z = std::max(radius_z, p.b);
-  const double tol = std::max(std::max(o.tolerance, kRoundOff) * (o.rounded ? radius_z : radius), kAbsoluteFloor);
+  const double tol = std::max(tolerance * (o.rounded ? radius_z : radius), kAbsoluteFloor);
   r.tolerance = tol;
   r.rounding = L;
   r.rounding_center = centre;

@@ -165,10 +165,12 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
     for (const std::vector<FingerPose>& poses : SampleFingerPoses(hand, palm, 1)) {
       for (const FingerPose& fp : poses) p.finger_depth = std::max(p.finger_depth, fp.depth);
     }
+    // One list per finger, empty for a fixed hand (it proposes no whole grasps).
+    p.preshapes.resize(hand.fingers.size());
     if (p.free_hand) {
-      for (std::vector<FingerPose>& poses : SampleFingerPoses(hand, palm, 0x70726573ULL)) {
+      p.preshapes = SampleFingerPoses(hand, palm, 0x70726573ULL);
+      for (std::vector<FingerPose>& poses : p.preshapes) {
         poses.erase(std::remove_if(poses.begin(), poses.end(), [](const FingerPose& fp) { return !(fp.depth > 0.0); }), poses.end());
-        p.preshapes.push_back(std::move(poses));
       }
     }
     const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());

@@ -47,8 +47,9 @@ struct GraspProblem {
   Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
   double palm_reach = 0.0;                                 // [m]: open tips in front of the palm face
   double finger_depth = 0.0;                               // [m]: the farthest a tip gets in front of it, flexed
-  // Per finger of a free hand: seeded sample poses whose tip is in front of the palm, the
-  // pre-shapes of its whole grasps when its fingers stand on the palm (CandidateSampler::Straddle).
+  // Per finger (empty lists for a fixed hand): seeded sample poses whose tip is in front of the
+  // palm, the pre-shapes of a free hand's whole grasps when its fingers stand on the palm
+  // (CandidateSampler::Straddle).
   std::vector<std::vector<FingerPose>> preshapes;
   // Whether the fingers stand on the palm (open tips at least a quarter of the flexed reach in
   // front of it: the coupled hand, Barrett, the paper hand) rather than lie along it.

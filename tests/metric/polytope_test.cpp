@@ -386,6 +386,26 @@ TEST(Polytope, WorkspaceReuse) {
   }
 }
 
+// The guarantee of polytope.h on r: the reported supports within tol of the true ones along
+// `directions` random directions (at most 1 above, 1 below, in tol), every facet a supporting
+// hyperplane (a fresh LP along its normal gives its offset to round-off: a cut's offset is taken
+// at the end of its gauge LP, where LP duality makes the plane supporting; 0.026 tol is the worst
+// measured over the suite at 1e-6), the vertices in the facets' polytope to `incidence` tol (the
+// cuts' margins keep them within 1e-5 tol), and every facet through k of them, so that the facets
+// bound exactly the reported polytope.
+void ExpectGuarantee(const GraspSystem& s, const PolytopeResult& r, std::mt19937& rng, int directions,
+                     double incidence, const std::string& what) {
+  const testing::SupportCheck c = testing::CheckSupports(s, r, rng, directions);
+  EXPECT_LE(c.excess, 1.0 + 1e-6) << what;
+  EXPECT_LE(c.shortfall, 1.0 + 1e-6) << what;
+  const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
+  EXPECT_EQ(fs.failed_lps, 0) << what;
+  EXPECT_LE(fs.gap, 0.1) << what;
+  const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
+  EXPECT_LE(fi.worst_excess, incidence) << what;
+  EXPECT_GE(fi.fewest_on_facet, r.affine_dimension) << what;
+}
+
 // Elongated polytopes (joint speeds and torques spread over 10^3; k = 2 to 6): the tolerance
 // holds in every direction of the rounded coordinates, thin ones keep their dimension, and the
 // volume is that of the reported facets (against halfspace intersection + qhull).
@@ -403,24 +423,11 @@ TEST(Polytope, RoundedToleranceHoldsInEveryDirection) {
     if (r.status == PolytopeStatus::kInfeasible) continue;
     ASSERT_EQ(r.status, PolytopeStatus::kOk) << "instance " << i << ": " << r.reason;
     EXPECT_EQ(r.affine_dimension, testing::ExpectedDimension(s)) << "instance " << i;
-    const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 40);
-    EXPECT_LE(c.excess, 1.0 + 1e-6) << "instance " << i;
-    EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "instance " << i;
-    // Every facet supports S_ov: a fresh LP along its normal gives its offset to round-off
-    // (a cut's offset is taken at the end of its gauge LP, where LP duality makes the plane
-    // supporting; 0.026 tol is the worst measured over the suite at 1e-6).
-    const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
-    EXPECT_EQ(fs.failed_lps, 0) << "instance " << i;
-    EXPECT_LE(fs.gap, 0.1) << "instance " << i;
+    ExpectGuarantee(s, r, rng, 40, 1e-4, "instance " + std::to_string(i));
     // The volume against FacetVolume (qhull's dual hull of the facets, vertices by least
     // squares, simplices over a joggled triangulation).
     const double fv = testing::FacetVolume(r);
     EXPECT_NEAR(fv / r.relative_volume, 1.0, 1e-9) << "instance " << i;
-    // The vertices lie in the polytope of the facets (to the margin of the cuts, 1e-5 tol), and
-    // every facet holds at least k of them: the facets bound exactly the reported polytope.
-    const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
-    EXPECT_LE(fi.worst_excess, 1e-4) << "instance " << i;
-    EXPECT_GE(fi.fewest_on_facet, r.affine_dimension) << "instance " << i;
     EXPECT_TRUE(std::isfinite(r.volume_error_bound)) << "instance " << i;
     EXPECT_GT(r.volume_error_bound, 0.0) << "instance " << i;
     elongated += r.stats.rounding_aspect > 30.0;
@@ -446,18 +453,10 @@ TEST(Polytope, ElongatedSixDimensionalAtTightTolerance) {
   EXPECT_EQ(r.affine_dimension, 6);
   EXPECT_GT(r.stats.rounding_aspect, 1000.0);
   std::mt19937 rng(173);
-  const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 30);
-  EXPECT_LE(c.excess, 1.0 + 1e-6);
-  EXPECT_LE(c.shortfall, 1.0 + 1e-6);
-  const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
-  EXPECT_EQ(fs.failed_lps, 0);
-  EXPECT_LE(fs.gap, 0.1);
   // A rebuild's joggled dual hull can leave vertices beyond planes they are not on, by up to
   // the joggle (0.031 tol measured here when it rebuilt); the cuts alone keep them within the
   // margins, 1e-4 tol.
-  const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
-  EXPECT_LE(fi.worst_excess, r.stats.rebuilds > 0 ? 0.1 : 1e-4);
-  EXPECT_GE(fi.fewest_on_facet, 6);
+  ExpectGuarantee(s, r, rng, 30, r.stats.rebuilds > 0 ? 0.1 : 1e-4, "elongated_6d");
   EXPECT_GT(r.volume_error_bound, 0.0);
   EXPECT_LT(r.volume_error_bound, 1e-4);
   RecordProperty("rebuilds", r.stats.rebuilds);
@@ -629,15 +628,7 @@ TEST(Polytope, GuaranteeHoldsOnMixedStatesAndFourQuadrantRanges) {
     }
     ASSERT_EQ(r.status, PolytopeStatus::kOk) << "draw " << i << ": " << r.reason;
     ASSERT_GE(r.affine_dimension, 2) << "draw " << i;
-    const testing::SupportCheck c = testing::CheckSupports(s, r, rng, 30);
-    EXPECT_LE(c.excess, 1.0 + 1e-6) << "draw " << i;
-    EXPECT_LE(c.shortfall, 1.0 + 1e-6) << "draw " << i;
-    const testing::FacetSupportCheck fs = testing::CheckFacetSupports(s, r);
-    EXPECT_EQ(fs.failed_lps, 0) << "draw " << i;
-    EXPECT_LE(fs.gap, 0.1) << "draw " << i;
-    const testing::FacetIncidence fi = testing::CheckFacetIncidence(r);
-    EXPECT_LE(fi.worst_excess, 1e-4) << "draw " << i;
-    EXPECT_GE(fi.fewest_on_facet, r.affine_dimension) << "draw " << i;
+    ExpectGuarantee(s, r, rng, 30, 1e-4, "draw " + std::to_string(i));
     for (const Contact& contact : s.contacts) with_sliding += contact.state == ContactState::kS;
     ++exercised;
   }
