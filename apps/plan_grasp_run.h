@@ -183,8 +183,15 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   o << ", \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null");
   if (r.ok()) {
     o << TargetsJson(hand, r.q, r.base, r.squeeze, r.approach_path, r.approach_base) << ", \"servo_stiffness\": " << JointsJson(hand, r.servo_stiffness);
+    o << ", \"servo_scales\": [";
+    for (size_t i = 0; i < r.servo_scales.size(); ++i) {
+      const planner::ServoScaleCheck& c = r.servo_scales[i];
+      o << (i ? ", " : "") << "{\"stiffness_scale\": " << JsonNumber(c.scale) << ", \"holds\": " << (c.holds ? "true" : "false")
+        << ", \"displacement\": " << JsonNumber(c.displacement) << ", \"rotation\": " << JsonNumber(c.rotation) << "}";
+    }
+    o << "]";
   } else {
-    o << ", \"pregrasp\": null, \"grasp\": null, \"squeeze\": null, \"servo_stiffness\": null";
+    o << ", \"pregrasp\": null, \"grasp\": null, \"squeeze\": null, \"servo_stiffness\": null, \"servo_scales\": null";
   }
   o << ", \"contacts\": " << ContactsJson(r.contacts) << ", \"fingertips\": " << FingertipsJson(hand)
     << ApproachJson(hand, r.approach_path, r.approach_base);

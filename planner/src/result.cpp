@@ -71,6 +71,7 @@ void SetSqueeze(const GraspProblem& p, const Candidate& grasp, PlanResult* r) {
   std::vector<int> fingers;
   const SqueezeTarget start = at(r->q, r->base, r->object_pose, &fingers);
   r->squeeze = start.q;
+  r->servo_scales = start.scales;
   for (size_t k = 0; k < fingers.size(); ++k) {
     for (PlannedContact& pc : r->contacts) {
       if (!pc.environment && pc.finger == hand.fingers[fingers[k]].name) pc.holding_force = start.holding.forces[k];

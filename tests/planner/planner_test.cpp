@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <set>
 #include <string>
 
@@ -290,6 +291,17 @@ TEST_F(BallLift, SqueezeTargetsPressWithForcesThatHoldTheWeight) {
   EXPECT_LT((pushed - tau).cwiseAbs().maxCoeff(), 1e-6) << "K (q_squeeze - q) is the holding torque";
   for (int j = 0; j < n; ++j) EXPECT_LE(std::abs(tau[j]), geometry::LargestTorque(hand_->dof(j).range) + 1e-9);
   for (const ProfilePoint& w : r.profile) EXPECT_EQ(w.squeeze.size(), n) << "every waypoint has its targets";
+  // The ball's grasp holds with servos half and twice as stiff too; the softer one lets the
+  // ball sag more than the stiffer one lifts it (the deflection goes as 1 - 1/scale).
+  ASSERT_EQ(r.servo_scales.size(), 2u);
+  EXPECT_EQ(r.servo_scales[0].scale, 0.5);
+  EXPECT_EQ(r.servo_scales[1].scale, 2.0);
+  for (const ServoScaleCheck& c : r.servo_scales) {
+    EXPECT_TRUE(c.holds) << c.scale;
+    EXPECT_GT(c.displacement, 0.0);
+    EXPECT_LT(c.displacement, 0.01);
+  }
+  EXPECT_NEAR(r.servo_scales[0].displacement, 2.0 * r.servo_scales[1].displacement, 0.2 * r.servo_scales[1].displacement);
   EXPECT_EQ(r.profile.front().squeeze, r.squeeze);
   ASSERT_FALSE(r.approach_path.empty()) << "the pre-grasp is the approach's start";
   EXPECT_EQ(r.approach_path.back(), r.q);
@@ -347,6 +359,114 @@ TEST(HoldingForces, OpposedFingersHoldAndOneSideFingerCannot) {
   EXPECT_FALSE(SolveHoldingForces(side, Eigen::Vector3d::Zero(), load, Eigen::VectorXd::Zero(3), -big.head(3), big.head(3)).ok);
   const Eigen::VectorXd tiny = Eigen::VectorXd::Constant(6, 0.1);
   EXPECT_FALSE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tiny, tiny).ok) << "0.1 N cannot lift 1 N at mu 0.5";
+}
+
+// Three fingers of three joints each (random Jacobians, stiffnesses and link gravity) hold a
+// 1 N weight. ForcesAtServoScale is checked against the model it states: at stiffness alpha K
+// the joints balance alpha K (K^-1 (J^T f + g) - dq) = J^T f' + g, the fingertips move with the
+// object up to the pads' compliance (J dq = G^T dx + c (f' - f)), and the object is in
+// equilibrium (G f' = -load). A softer servo lets the object sag under its weight, a stiffer
+// one lifts it back; at alpha = 1 nothing moves.
+TEST(HoldingForces, ServoScaleModelSatisfiesItsEquations) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 9;
+  const Eigen::Vector3d p_O(0.01, -0.02, 0.03);
+  Eigen::Matrix<double, 6, 1> load = Eigen::Matrix<double, 6, 1>::Zero();
+  load[2] = -1.0;
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<HoldingContact> c(3);
+    for (int i = 0; i < 3; ++i) {
+      const double a = 2.0 * M_PI * i / 3.0 + 0.2 * u(rng);
+      c[i].normal = -Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+      c[i].point = p_O - 0.04 * c[i].normal + Eigen::Vector3d(0, 0, 0.01 * u(rng));
+      c[i].mu = 0.8;
+      c[i].jacobian = Eigen::MatrixXd::Zero(3, n);
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) c[i].jacobian(r, 3 * i + k) = 0.05 * u(rng) + (r == k ? 0.08 : 0.0);
+    }
+    Eigen::VectorXd K(n), g(n);
+    for (int j = 0; j < n; ++j) {
+      K[j] = 5.0 + 4.0 * u(rng);
+      g[j] = 0.01 * u(rng);
+    }
+    const Eigen::VectorXd lim = Eigen::VectorXd::Constant(n, 5.0);
+    const HoldingForces h = SolveHoldingForces(c, p_O, load, g, -lim, lim);
+    ASSERT_TRUE(h.ok);
+    Eigen::VectorXd f(9);
+    for (int i = 0; i < 3; ++i) f.segment<3>(3 * i) = h.forces[i];
+    Eigen::MatrixXd J(9, n), G = Eigen::MatrixXd::Zero(6, 9);
+    for (int i = 0; i < 3; ++i) {
+      J.middleRows(3 * i, 3) = c[i].jacobian;
+      const Eigen::Vector3d r = c[i].point - p_O;
+      G.block<3, 3>(0, 3 * i).setIdentity();
+      G.block<3, 3>(3, 3 * i) << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+    }
+    const double pad = 0.01, cpad = pad * (J * K.cwiseInverse().asDiagonal() * J.transpose()).trace() / 9.0;
+    for (double alpha : {0.5, 1.0, 2.0}) {
+      const ScaledForces m = ForcesAtServoScale(c, p_O, load, g, K, alpha, pad);
+      const Eigen::VectorXd fa = m.M * f + m.b, dx = m.D * f + m.d;
+      EXPECT_LT((G * fa + load).norm(), 1e-9) << "equilibrium at alpha " << alpha;
+      const Eigen::VectorXd dq =
+          K.cwiseInverse().cwiseProduct(J.transpose() * f + g) - (alpha * K).cwiseInverse().cwiseProduct(J.transpose() * fa + g);
+      EXPECT_LT((J * dq - G.transpose() * dx - cpad * (fa - f)).norm(), 1e-9) << "fingertips move with the object";
+      if (alpha == 1.0) {
+        EXPECT_LT((fa - f).norm(), 1e-9);
+        EXPECT_LT(dx.norm(), 1e-12);
+      } else {
+        EXPECT_GT(dx.norm(), 1e-6);
+        EXPECT_EQ(dx[2] < 0.0, alpha < 1.0) << "a softer servo lets the weight pull the object down";
+      }
+    }
+  }
+  EXPECT_THROW(ForcesAtServoScale({}, p_O, load, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2), 0.5, 0.01), Error);
+}
+
+// With a servo model the holding forces hold at every scale asked for, not only at K; with
+// torques too tight for the doubled servo the robust problem has no solution while the
+// nominal one still has.
+TEST(HoldingForces, RobustToServoScaleWhereTheTorquesAllow) {
+  auto finger = [](const Eigen::Vector3d& p, const Eigen::Vector3d& n, int first) {
+    HoldingContact c;
+    c.point = p;
+    c.normal = n;
+    c.mu = 0.5;
+    c.jacobian = Eigen::MatrixXd::Zero(3, 6);
+    c.jacobian.middleCols(first, 3) = 0.1 * Eigen::Matrix3d::Identity();  // 0.1 m levers
+    return c;
+  };
+  const std::vector<HoldingContact> two = {finger({-0.05, 0, 0}, {1, 0, 0}, 0), finger({0.05, 0, 0}, {-1, 0, 0}, 3)};
+  Eigen::Matrix<double, 6, 1> load = Eigen::Matrix<double, 6, 1>::Zero();
+  load[2] = -1.0;
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(6), lim = Eigen::VectorXd::Constant(6, 1.0), K = Eigen::VectorXd::Constant(6, 10.0);
+  const ServoModel servo{K, {0.5, 2.0}, -lim, lim};
+  const HoldingForces h = SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -lim / 2, lim / 2, 8, &servo);
+  ASSERT_TRUE(h.ok);
+  EXPECT_EQ(h.robust_scales, servo.scales);
+  Eigen::VectorXd f(6);
+  for (int i = 0; i < 2; ++i) f.segment<3>(3 * i) = h.forces[i];
+  for (double alpha : servo.scales) {
+    const ScaledForces m = ForcesAtServoScale(two, Eigen::Vector3d::Zero(), load, g, K, alpha, servo.pad_compliance);
+    const Eigen::VectorXd fa = m.M * f + m.b;
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d fi = fa.segment<3>(3 * i);
+      const double fn = fi.dot(two[i].normal);
+      EXPECT_GT(fn, 0.0);
+      EXPECT_LE((fi - fn * two[i].normal).norm(), 0.5 * fn) << "inside the cone at alpha " << alpha;
+    }
+    EXPECT_LE((0.1 * fa).cwiseAbs().maxCoeff(), 1.0 + 1e-9) << "torques within the limits at alpha " << alpha;
+  }
+  // The nominal forces need 0.1 x (1 N / (2 mu)) = 0.1 N m of squeeze per finger; at half the
+  // stiffness twice that must be planned, and the doubled servo then pushes 0.4 N m: more than
+  // a 0.3 N m limit.
+  const Eigen::VectorXd tight = Eigen::VectorXd::Constant(6, 0.3);
+  const ServoModel strict{K, {0.5, 2.0}, -tight, tight};
+  EXPECT_TRUE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tight, tight).ok);
+  EXPECT_FALSE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tight, tight, 8, &strict).ok);
+  std::vector<HoldingContact> slippery = two;
+  slippery[0].mu = 0.0;
+  EXPECT_THROW(SolveHoldingForces(slippery, Eigen::Vector3d::Zero(), load, g, -lim, lim, 8, &servo), Error)
+      << "the model needs sticking contacts";
 }
 
 TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {

@@ -46,6 +46,8 @@ def test_plan_grasp_equals_the_cli_for_the_default_run(tmp_path):
     k = np.array(list(py["servo_stiffness"].values()))
     tau = k * (py["squeeze"]["q"] - py["q"])
     assert np.abs(tau).max() > 0.01 and all(w["squeeze_q"].shape == (16,) for w in py["trajectory"])
+    assert [c["stiffness_scale"] for c in py["servo_scales"]] == [0.5, 2]
+    assert all(c["holds"] and 0 < c["displacement"] < 0.05 for c in py["servo_scales"])
     assert as_json_values(without_timings(py)) == cli
     # The planned grasp, evaluated: the same minimum TVMMP along the lift.
     contacts = np.array([c["position"] for c in py["contacts"] if c["finger"] is not None])

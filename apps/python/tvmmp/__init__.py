@@ -145,7 +145,9 @@ def plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=Non
     "contacts" (position, normal in the world, holding_force [N]), "approach_path" (n, M),
     "pregrasp", "grasp" and "squeeze" (each {"joint_angles", "q", "wrist_pose" for a free hand}:
     what a position-controlled hand executes; every trajectory waypoint has its "squeeze_q"),
-    "servo_stiffness" ({name: N m/rad}, what the squeeze targets assume), "alternatives",
+    "servo_stiffness" ({name: N m/rad}, what the squeeze targets assume), "servo_scales" (what
+    the targets do with servos 0.5 and 2 times as stiff: "holds", "displacement" [m],
+    "rotation" [rad]), "alternatives",
     "candidates", "refinement", "timings" [s], "notes".
 
     object, task, hand: a name from data_dir/configs/{objects,tasks,hands} or a file path (an

@@ -25,6 +25,7 @@
 #include "tvmmp/metric/grasp_system.h"
 #include "tvmmp/planner/object.h"
 #include "tvmmp/planner/rejection.h"
+#include "tvmmp/planner/servo.h"
 #include "tvmmp/planner/task.h"
 
 namespace tvmmp::planner {
@@ -203,9 +204,14 @@ struct PlanResult {
   /// What a position-controlled hand executes: the pre-grasp (the approach path's first
   /// waypoint), the grasp (q, base), then `squeeze`: servo targets [rad or m] that press the
   /// fingertips with the forces holding the object's weight deepest inside the friction
-  /// pyramids within half the torque limits (servo.h), for servos of stiffness
+  /// pyramids within half the torque limits, and at half and twice the stiffness too where the
+  /// torque limits allow (servo.h), for servos of stiffness
   /// `servo_stiffness` [N m/rad or N/m, per q entry]. Every waypoint has its own (ProfilePoint).
   Eigen::VectorXd squeeze, servo_stiffness;
+  /// The squeeze targets run by servos softer and stiffer than `servo_stiffness`
+  /// (SqueezeOptions::stiffness_scales, 0.5 and 2): whether the contact forces stay inside the
+  /// friction cones and the torque limits, and how far the object settles (servo.h).
+  std::vector<ServoScaleCheck> servo_scales;
   std::vector<Eigen::VectorXd> approach_path;        ///< joint waypoints, open pose to grasp
   std::vector<Eigen::Isometry3d> approach_base;      ///< wrist poses along it (free hands)
   GraspSystem system;           ///< the start-pose grasp, as scored
