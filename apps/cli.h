@@ -6,9 +6,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdint>
-
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -40,11 +39,9 @@ int RunMain(Body&& body) {
 /// Reads `args`: "-h"/"--help" prints `usage` and sets *help; an option the handler accepts
 /// may take its value through the `value` callback; an unknown option is an Error naming
 /// `tool`; everything else is returned as a positional argument.
-using OptionHandler = std::function<bool(const std::string& option,
-                                         const std::function<std::string()>& value)>;
-inline std::vector<std::string> ParseOptions(const std::vector<std::string>& args,
-                                             const std::string& tool, const char* usage,
-                                             const OptionHandler& handler, bool* help) {
+using OptionHandler = std::function<bool(const std::string& option, const std::function<std::string()>& value)>;
+inline std::vector<std::string> ParseOptions(const std::vector<std::string>& args, const std::string& tool,
+                                             const char* usage, const OptionHandler& handler, bool* help) {
   std::vector<std::string> positional;
   *help = false;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -60,8 +57,7 @@ inline std::vector<std::string> ParseOptions(const std::vector<std::string>& arg
     }
     if (handler(a, value)) continue;
     if (!a.empty() && a[0] == '-') {
-      throw Error(tool + ": unknown option '" + a + "' (see " + tool.substr(0, tool.find(' ')) +
-                  " --help)");
+      throw Error(tool + ": unknown option '" + a + "' (see " + tool.substr(0, tool.find(' ')) + " --help)");
     }
     positional.push_back(a);
   }
@@ -123,12 +119,13 @@ inline void RefuseOverlaps(const std::string& tool, const std::vector<std::pair<
     for (size_t j = 0; j < i; ++j) {
       if (outputs[j].second.empty() || outputs[j].second == "-") continue;
       const OutputTarget u = ResolveOutput(outputs[j].second);
-      const bool same = fs::exists(t.path, ec) && fs::exists(u.path, ec)
-                            ? fs::equivalent(t.path, u.path, ec)
-                            : fs::weakly_canonical(fs::absolute(t.path), ec) == fs::weakly_canonical(fs::absolute(u.path), ec);
+      const bool same =
+          fs::exists(t.path, ec) && fs::exists(u.path, ec)
+              ? fs::equivalent(t.path, u.path, ec)
+              : fs::weakly_canonical(fs::absolute(t.path), ec) == fs::weakly_canonical(fs::absolute(u.path), ec);
       if (same) {
-        throw Error(tool + ": " + outputs[j].first + " and " + outputs[i].first + " name the same file (" + outputs[i].second +
-                    "); give each output its own path");
+        throw Error(tool + ": " + outputs[j].first + " and " + outputs[i].first + " name the same file (" +
+                    outputs[i].second + "); give each output its own path");
       }
     }
   }
@@ -161,8 +158,8 @@ class StagedFiles {
     // A device or pipe is written into at Commit(), from a temporary file elsewhere (the
     // writers may rename their own temporary files, which must never replace a device).
     const std::filesystem::path dir = out.direct ? std::filesystem::temp_directory_path() : t.parent_path();
-    const std::filesystem::path tmp =
-        dir / ("." + t.filename().string() + ".part" + std::to_string(::getpid()) + "_" + std::to_string(files_.size()) + t.extension().string());
+    const std::filesystem::path tmp = dir / ("." + t.filename().string() + ".part" + std::to_string(::getpid()) + "_" +
+                                             std::to_string(files_.size()) + t.extension().string());
     files_.emplace_back(tmp.string(), t.string());
     direct_.push_back(out.direct);
     return tmp.string();
@@ -196,8 +193,8 @@ class StagedFiles {
   }
 
  private:
-  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, target)
-  std::vector<bool> direct_;  // per staged file: a device or pipe
+  std::vector<std::pair<std::string, std::string>> files_;   // (temporary, target)
+  std::vector<bool> direct_;                                 // per staged file: a device or pipe
   std::vector<std::pair<std::string, std::string>> staged_;  // ("output", target) as given
   std::vector<std::string> inputs_;
 };
@@ -248,10 +245,12 @@ inline long long IntegerIn(const std::string& tool, const std::string& option, c
   if (ok) {
     errno = 0;
     v = std::strtoull(digits.c_str(), nullptr, 10);
-    ok = errno == 0 && (negative ? lo < 0 && v <= static_cast<unsigned long long>(-lo) : v <= hi && static_cast<long long>(v) >= lo);
+    ok = errno == 0 &&
+         (negative ? lo < 0 && v <= static_cast<unsigned long long>(-lo) : v <= hi && static_cast<long long>(v) >= lo);
   }
   if (!ok) {
-    throw Error(tool + ": " + option + " '" + text + "': expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw Error(tool + ": " + option + " '" + text + "': expected a whole number in [" + std::to_string(lo) + ", " +
+                std::to_string(hi) + "]");
   }
   return negative ? -static_cast<long long>(v) : static_cast<long long>(v);
 }
@@ -262,7 +261,8 @@ inline std::uint64_t SeedIn(const std::string& tool, const std::string& text) {
   const bool ok = !digits.empty() && digits.size() <= 20 && digits.find_first_not_of("0123456789") == std::string::npos;
   errno = 0;
   const unsigned long long v = ok ? std::strtoull(digits.c_str(), nullptr, 10) : 0;
-  if (!ok || errno != 0) throw Error(tool + ": --seed '" + text + "': expected a whole number in [0, 18446744073709551615]");
+  if (!ok || errno != 0)
+    throw Error(tool + ": --seed '" + text + "': expected a whole number in [0, 18446744073709551615]");
   return static_cast<std::uint64_t>(v);
 }
 

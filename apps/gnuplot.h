@@ -2,12 +2,13 @@
 // script into a folder and run gnuplot there.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli.h"
@@ -59,10 +60,12 @@ inline std::string GnuplotTriangles(const std::vector<const geometry::NamedMesh*
 
 /// Runs gnuplot in a scratch folder beside `png` with the data files given (name, text) and a
 /// script that writes 'out.png', then moves the image to `png`.
-inline void GnuplotPng(const std::string& tool, const std::string& png, const std::vector<std::pair<std::string, std::string>>& data,
-                       const std::string& script, const std::string& size = "900,700") {
-  const std::filesystem::path dir = std::filesystem::path(png).parent_path() /
-                                    ("." + std::filesystem::path(png).filename().string() + ".gnuplot" + std::to_string(::getpid()));
+inline void GnuplotPng(const std::string& tool, const std::string& png,
+                       const std::vector<std::pair<std::string, std::string>>& data, const std::string& script,
+                       const std::string& size = "900,700") {
+  const std::filesystem::path dir =
+      std::filesystem::path(png).parent_path() /
+      ("." + std::filesystem::path(png).filename().string() + ".gnuplot" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   try {
     for (const auto& d : data) WriteTextFile(dir / d.first, d.second);

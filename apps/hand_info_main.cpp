@@ -17,11 +17,11 @@
 namespace {
 
 using namespace tvmmp;
+using apps::GnuplotPng;
+using apps::GnuplotTriangles;
 using apps::JsonArray;
 using apps::JsonNumber;
 using apps::JsonString;
-using apps::GnuplotPng;
-using apps::GnuplotTriangles;
 using apps::RequireGnuplot;
 
 const char* kUsage =
@@ -48,7 +48,8 @@ std::string Polygon(const OperatingRange& r) {
 }
 
 // The hand at q in its root frame: links, tip spheres and their end directions, the palm's normal.
-void HandPng(const geometry::Hand& hand, const geometry::PalmFrame& palm, const Eigen::VectorXd& q, const std::string& png) {
+void HandPng(const geometry::Hand& hand, const geometry::PalmFrame& palm, const Eigen::VectorXd& q,
+             const std::string& png) {
   const geometry::HandState s = geometry::ForwardKinematics(hand, q, Eigen::Isometry3d::Identity());
   auto along = [](const Eigen::Vector3d& axis, const Eigen::Vector3d& origin) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -63,7 +64,8 @@ void HandPng(const geometry::Hand& hand, const geometry::PalmFrame& palm, const 
       geometry::AppendMesh(geometry::ShapeMesh(c.shape, 16), s.link_pose[l] * c.origin, &links);
     }
   }
-  if (links.vertices.cols() > 0) size = (links.vertices.rowwise().maxCoeff() - links.vertices.rowwise().minCoeff()).norm();
+  if (links.vertices.cols() > 0)
+    size = (links.vertices.rowwise().maxCoeff() - links.vertices.rowwise().minCoeff()).norm();
   const double rod_length = std::max(0.01, 0.15 * size);
   geometry::LinkShape rod;
   rod.type = geometry::LinkShape::Type::kCylinder;
@@ -77,19 +79,25 @@ void HandPng(const geometry::Hand& hand, const geometry::PalmFrame& palm, const 
     geometry::AppendMesh(geometry::ShapeMesh(ball, 12), along(Eigen::Vector3d::UnitZ(), c), &tips);
     // The finger's end direction: from its last own joint to the tip centre.
     const Eigen::Vector3d d = c - s.joint_origin[hand.dof_joint[f.own_dofs.back()]];
-    if (d.norm() > 1e-9) geometry::AppendMesh(geometry::ShapeMesh(rod, 8), along(d, c + 0.5 * rod_length * d.normalized()), &frames);
+    if (d.norm() > 1e-9)
+      geometry::AppendMesh(geometry::ShapeMesh(rod, 8), along(d, c + 0.5 * rod_length * d.normalized()), &frames);
   }
-  geometry::AppendMesh(geometry::ShapeMesh(rod, 8), along(palm.normal, palm.face + 0.5 * rod_length * palm.normal), &palm_mesh);
+  geometry::AppendMesh(geometry::ShapeMesh(rod, 8), along(palm.normal, palm.face + 0.5 * rod_length * palm.normal),
+                       &palm_mesh);
   const geometry::NamedMesh L{"links", links.vertices, links.triangles}, T{"tips", tips.vertices, tips.triangles},
       F{"frames", frames.vertices, frames.triangles}, P{"palm", palm_mesh.vertices, palm_mesh.triangles};
-  std::vector<std::pair<std::string, std::string>> data = {
-      {"links.dat", GnuplotTriangles({&L})}, {"tips.dat", GnuplotTriangles({&T, &F})}, {"palm.dat", GnuplotTriangles({&P})}};
+  std::vector<std::pair<std::string, std::string>> data = {{"links.dat", GnuplotTriangles({&L})},
+                                                           {"tips.dat", GnuplotTriangles({&T, &F})},
+                                                           {"palm.dat", GnuplotTriangles({&P})}};
   std::ostringstream gp;
   gp << "set title \"" << hand.name << " (" << hand.fingers.size() << " fingers, " << hand.num_dofs()
-     << " actuated joints), root frame\\nlinks blue, tip spheres and the fingers' end directions red, palm normal green\" noenhanced\n"
-     << "set view equal xyz\nset view 60, 30\nset pm3d depthorder\nset pm3d lighting primary 0.5 specular 0.1\nunset colorbox\n"
+     << " actuated joints), root frame\\nlinks blue, tip spheres and the fingers' end directions red, palm normal "
+        "green\" noenhanced\n"
+     << "set view equal xyz\nset view 60, 30\nset pm3d depthorder\nset pm3d lighting primary 0.5 specular 0.1\nunset "
+        "colorbox\n"
      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\nset key off\n"
-     << "splot 'links.dat' with polygons fs solid 1.0 fc rgb '#4f7cac', 'tips.dat' with polygons fs solid 1.0 fc rgb '#d62728', "
+     << "splot 'links.dat' with polygons fs solid 1.0 fc rgb '#4f7cac', 'tips.dat' with polygons fs solid 1.0 fc rgb "
+        "'#d62728', "
      << "'palm.dat' with polygons fs solid 1.0 fc rgb '#2ca02c'\n";
   GnuplotPng("hand-info", png, data, gp.str());
 }
@@ -123,7 +131,8 @@ int Run(const std::vector<std::string>& args) {
     }
     std::vector<double> v;
     std::stringstream ss(q_text);
-    for (std::string item; std::getline(ss, item, ',');) v.push_back(apps::NumberIn("hand-info", "--q", item, -1e3, 1e3));
+    for (std::string item; std::getline(ss, item, ',');)
+      v.push_back(apps::NumberIn("hand-info", "--q", item, -1e3, 1e3));
     if (static_cast<int>(v.size()) != hand.num_dofs()) {
       throw Error("hand-info: --q has " + std::to_string(v.size()) + " values, the hand has " +
                   std::to_string(hand.num_dofs()) + " joints");
@@ -148,26 +157,31 @@ int Run(const std::vector<std::string>& args) {
   for (const auto& l : hand.links) mass += l.mass;
   std::ostringstream o;
   if (json) {
-    o << "{\"name\": " << JsonString(hand.name) << ", \"mount\": " << JsonString(hand.mount == geometry::Mount::kFree ? "free" : "fixed")
+    o << "{\"name\": " << JsonString(hand.name)
+      << ", \"mount\": " << JsonString(hand.mount == geometry::Mount::kFree ? "free" : "fixed")
       << ", \"links\": " << hand.links.size() << ", \"mass\": " << JsonNumber(mass) << ", \"joints\": [";
     for (int i = 0; i < hand.num_dofs(); ++i) {
       const auto& j = hand.dof(i);
-      o << (i ? ", " : "") << "{\"name\": " << JsonString(j.name) << ", \"type\": " << JsonString(geometry::ToString(j.type))
-        << ", \"lower\": " << JsonNumber(j.lower) << ", \"upper\": " << JsonNumber(j.upper)
-        << ", \"range\": " << JsonString(j.range_source) << ", \"q\": " << JsonNumber(q[i])
-        << ", \"gravity_torque\": " << JsonNumber(g[i]) << ", \"servo_stiffness\": " << JsonNumber(hand.ServoStiffness(i)) << "}";
+      o << (i ? ", " : "") << "{\"name\": " << JsonString(j.name)
+        << ", \"type\": " << JsonString(geometry::ToString(j.type)) << ", \"lower\": " << JsonNumber(j.lower)
+        << ", \"upper\": " << JsonNumber(j.upper) << ", \"range\": " << JsonString(j.range_source)
+        << ", \"q\": " << JsonNumber(q[i]) << ", \"gravity_torque\": " << JsonNumber(g[i])
+        << ", \"servo_stiffness\": " << JsonNumber(hand.ServoStiffness(i)) << "}";
     }
     o << "], \"fingers\": [";
     for (size_t f = 0; f < hand.fingers.size(); ++f) {
       const auto& fi = hand.fingers[f];
-      o << (f ? ", " : "") << "{\"name\": " << JsonString(fi.name) << ", \"link\": " << JsonString(hand.links[fi.tip_link].name)
-        << ", \"joints\": " << fi.dofs.size() << ", \"own_joints\": " << fi.own_dofs.size() << ", \"point\": " << JsonArray(fi.tip_point)
-        << ", \"radius\": " << JsonNumber(fi.tip_radius) << ", \"tip\": " << JsonArray(s.link_pose[fi.tip_link] * fi.tip_point) << "}";
+      o << (f ? ", " : "") << "{\"name\": " << JsonString(fi.name)
+        << ", \"link\": " << JsonString(hand.links[fi.tip_link].name) << ", \"joints\": " << fi.dofs.size()
+        << ", \"own_joints\": " << fi.own_dofs.size() << ", \"point\": " << JsonArray(fi.tip_point)
+        << ", \"radius\": " << JsonNumber(fi.tip_radius)
+        << ", \"tip\": " << JsonArray(s.link_pose[fi.tip_link] * fi.tip_point) << "}";
     }
     o << "], \"coupled_joints\": [";
     for (size_t k = 0; k < coupled.size(); ++k) {
       const auto& j = *coupled[k];
-      o << (k ? ", " : "") << "{\"name\": " << JsonString(j.name) << ", \"actuator_joint\": " << JsonString(hand.dof(j.dof).name)
+      o << (k ? ", " : "") << "{\"name\": " << JsonString(j.name)
+        << ", \"actuator_joint\": " << JsonString(hand.dof(j.dof).name)
         << ", \"multiplier\": " << JsonNumber(j.multiplier) << ", \"offset\": " << JsonNumber(j.offset) << "}";
     }
     o << "], \"palm\": ";
@@ -190,21 +204,22 @@ int Run(const std::vector<std::string>& args) {
         << hand.ServoStiffness(i) << "\n";
     }
     for (const auto* j : coupled) {
-      o << "coupled  " << j->name << "  q = " << j->multiplier << " q_" << hand.dof(j->dof).name << (j->offset < 0 ? " - " : " + ")
-        << std::abs(j->offset) << "\n";
+      o << "coupled  " << j->name << "  q = " << j->multiplier << " q_" << hand.dof(j->dof).name
+        << (j->offset < 0 ? " - " : " + ") << std::abs(j->offset) << "\n";
     }
     const std::vector<geometry::TipModel> tips = geometry::TipModels(hand);
     for (size_t f = 0; f < hand.fingers.size(); ++f) {
       const geometry::Finger& fi = hand.fingers[f];
       const Eigen::Vector3d tip = s.link_pose[fi.tip_link] * fi.tip_point;
-      o << "finger   " << fi.name << "  tip on " << hand.links[fi.tip_link].name << " point (" << fi.tip_point.x() << ", "
-        << fi.tip_point.y() << ", " << fi.tip_point.z() << ") radius " << fi.tip_radius << ", at (" << tip.x() << ", " << tip.y()
-        << ", " << tip.z() << ")  " << fi.dofs.size() << " joints (" << fi.own_dofs.size() << " its own)  "
-        << tips[f].parts.size() - 1 << " points of its tip link outside the sphere\n";
+      o << "finger   " << fi.name << "  tip on " << hand.links[fi.tip_link].name << " point (" << fi.tip_point.x()
+        << ", " << fi.tip_point.y() << ", " << fi.tip_point.z() << ") radius " << fi.tip_radius << ", at (" << tip.x()
+        << ", " << tip.y() << ", " << tip.z() << ")  " << fi.dofs.size() << " joints (" << fi.own_dofs.size()
+        << " its own)  " << tips[f].parts.size() - 1 << " points of its tip link outside the sphere\n";
     }
-    if (has_palm) o << "palm     " << hand.links[palm.link].name << "  faces (" << palm.normal.x() << ", " << palm.normal.y() << ", "
-      << palm.normal.z() << "), fingers along (" << palm.finger_dir.x() << ", " << palm.finger_dir.y() << ", " << palm.finger_dir.z()
-      << ") in the root frame (parallel " << palm.parallel << ")\n";
+    if (has_palm)
+      o << "palm     " << hand.links[palm.link].name << "  faces (" << palm.normal.x() << ", " << palm.normal.y()
+        << ", " << palm.normal.z() << "), fingers along (" << palm.finger_dir.x() << ", " << palm.finger_dir.y() << ", "
+        << palm.finger_dir.z() << ") in the root frame (parallel " << palm.parallel << ")\n";
     for (const auto& n : hand.notes) o << "note     " << n << "\n";
   }
   std::cout << o.str();

@@ -2,11 +2,10 @@
 // implementations can be compared number by number; non-finite numbers become null).
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "tvmmp/utf8.h"
 
@@ -36,10 +35,18 @@ inline std::string JsonString(const std::string& s) {
       continue;
     }
     switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];

@@ -84,18 +84,17 @@ int Run(const std::vector<std::string>& args) {
   std::ostringstream o;
   if (json) {
     o << "{\"vertices\": " << p.vertices << ", \"triangles\": " << p.triangles
-      << ", \"degenerate_dropped\": " << report.degenerate_dropped
-      << ", \"area\": " << JsonNumber(p.area) << ", \"closed\": " << (p.closed ? "true" : "false")
-      << ", \"volume\": " << JsonNumber(p.volume)
+      << ", \"degenerate_dropped\": " << report.degenerate_dropped << ", \"area\": " << JsonNumber(p.area)
+      << ", \"closed\": " << (p.closed ? "true" : "false") << ", \"volume\": " << JsonNumber(p.volume)
       << ", \"center_of_mass\": " << (p.oriented ? JsonArray(p.center_of_mass) : "null")
       << ", \"bbox_min\": " << JsonArray(p.bbox_min) << ", \"bbox_max\": " << JsonArray(p.bbox_max)
-      << ", \"oriented\": " << (p.oriented ? "true" : "false")
-      << ", \"welded_vertices\": " << report.welded_vertices
+      << ", \"oriented\": " << (p.oriented ? "true" : "false") << ", \"welded_vertices\": " << report.welded_vertices
       << ", \"source_meshes\": " << report.source_meshes
       << ", \"sharp_edges\": " << (sharp_edges >= 0 ? std::to_string(sharp_edges) : "null")
       << ", \"near_sharp_edge_area_fraction\": " << (sharp_edges >= 0 ? JsonNumber(near_sharp) : "null")
       << ", \"sharp_edge_margin\": " << JsonNumber(margin) << ", \"contact_patch_radius\": " << JsonNumber(patch)
-      << ", \"collision_triangles\": " << collision_triangles << ", \"collision_deviation\": " << JsonNumber(collision_deviation) << "}\n";
+      << ", \"collision_triangles\": " << collision_triangles
+      << ", \"collision_deviation\": " << JsonNumber(collision_deviation) << "}\n";
   } else {
     auto vec = [](const Eigen::Vector3d& v) {
       char buf[96];
@@ -120,16 +119,16 @@ int Run(const std::vector<std::string>& args) {
     o << "  bounding box        " << vec(p.bbox_min) << " .. " << vec(p.bbox_max) << " m\n";
     if (sharp_edges >= 0) {
       std::snprintf(buf, sizeof(buf), "%.1f %%", 100.0 * near_sharp);
-      o << "  sharp edges         " << sharp_edges << " (judged over a " << 1e3 * patch << " mm contact patch); "
-        << buf << " of the area within " << 1e3 * margin << " mm of one\n";
+      o << "  sharp edges         " << sharp_edges << " (judged over a " << 1e3 * patch << " mm contact patch); " << buf
+        << " of the area within " << 1e3 * margin << " mm of one\n";
     }
     if (copy) {
       std::snprintf(buf, sizeof(buf), "%.3g", 1e3 * copy->deviation);
-      o << "  collision copy      " << collision_triangles << " triangles (vertices clustered on a " << 1e3 * copy->cell << " mm grid, within "
-        << buf << " mm of the surface)\n";
+      o << "  collision copy      " << collision_triangles << " triangles (vertices clustered on a " << 1e3 * copy->cell
+        << " mm grid, within " << buf << " mm of the surface)\n";
     } else if (p.triangles > geometry::kCollisionCopyAbove) {
-      o << "  collision copy      none within " << 1e3 * geometry::kCollisionCopyDeviation << " mm: collision queries use all " << p.triangles
-        << " triangles\n";
+      o << "  collision copy      none within " << 1e3 * geometry::kCollisionCopyDeviation
+        << " mm: collision queries use all " << p.triangles << " triangles\n";
     }
   }
   std::cout << o.str() << std::flush;

@@ -70,8 +70,7 @@ Case1 BuildCase1(const Hand& hand, bool s_point) {
   }
   if (s < 0) throw Error("Case 1: F1's elbow would be below the base plane");
 
-  std::vector<IkTarget> targets = {Tangent(OnLink(hand, "f1_link2", s, c1), n1),
-                                   OnLink(hand, "f3_link1", 0.025, c3a),
+  std::vector<IkTarget> targets = {Tangent(OnLink(hand, "f1_link2", s, c1), n1), OnLink(hand, "f3_link1", 0.025, c3a),
                                    Tangent(OnLink(hand, "f3_link2", 0.075, c3b), (center - c3b).normalized())};
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(hand.num_dofs());
   q0.segment<4>(0) << 0, 0.6, 1.2, 0;
@@ -115,7 +114,9 @@ Case2 BuildCase2(const Hand& hand, const Case2Options& o, const Eigen::VectorXd&
   Eigen::Vector3d p[4] = {Eigen::Vector3d(-0.077, 0, 0.036) + up, Eigen::Vector3d(0.033, 0.083, 0.14),
                           Eigen::Vector3d(0.097, 0, 0.074) + up, Eigen::Vector3d(0.033, -0.083, 0.14)};
   const char* links[4] = {"f1_link3", "f2_link2", "f3_link3", "f4_link2"};
-  const auto on_ball = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return center + kRadius * (x - center).normalized(); };
+  const auto on_ball = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+    return center + kRadius * (x - center).normalized();
+  };
   Eigen::VectorXd q = q_start;
   geometry::IkResult ik;
   for (int pass = 0; pass < (o.lift == 0.0 ? 1 : 6); ++pass) {
@@ -141,7 +142,8 @@ Case2 BuildCase2(const Hand& hand, const Case2Options& o, const Eigen::VectorXd&
   g.object_pose.translation() = center;
   for (int f = 0; f < 4; ++f) {
     const bool side = f == 1 || f == 3;
-    g.contacts.push_back(Touch("f" + std::to_string(f + 1), links[f], p[f], center, side ? o.side : ContactState::kF, o.mu));
+    g.contacts.push_back(
+        Touch("f" + std::to_string(f + 1), links[f], p[f], center, side ? o.side : ContactState::kF, o.mu));
   }
   if (o.lift == 0.0) {
     g.contacts.push_back(geometry::EnvironmentContact("base", Eigen::Vector3d::Zero()));

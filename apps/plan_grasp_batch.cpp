@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <cerrno>
@@ -18,8 +19,6 @@
 #include <set>
 #include <sstream>
 #include <thread>
-
-#include <yaml-cpp/yaml.h>
 
 #include "cli.h"
 #include "plan_grasp_run.h"
@@ -60,7 +59,7 @@ struct Entry {
   std::string object_text;  // as in the manifest
   PlanJob job;              // paths resolved
   std::uint64_t seed = 1;
-  std::string prefix;       // how its line starts in the output
+  std::string prefix;  // how its line starts in the output
 };
 
 // A manifest path is relative to the manifest's folder; a name (no '/', no extension) is left
@@ -98,20 +97,23 @@ std::vector<Entry> ReadManifest(const std::string& path) {
       if (n["seed"]) e.seed = static_cast<std::uint64_t>(yaml::Integer(n["seed"], "seed", 0, 9000000000000000LL));
       if (n["scale"]) {
         e.job.scale = yaml::Number(n["scale"], "scale");
-        if (!(e.job.scale >= 1e-6 && e.job.scale <= 1e6)) yaml::Fail("scale", "'" + n["scale"].Scalar() + "' is not a number in [1e-06, 1e+06]");
+        if (!(e.job.scale >= 1e-6 && e.job.scale <= 1e6))
+          yaml::Fail("scale", "'" + n["scale"].Scalar() + "' is not a number in [1e-06, 1e+06]");
       }
     } catch (const Error& err) {
       throw Error(where + ": " + err.what());
     }
-    e.prefix = "{\"entry\": {\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ",";
+    e.prefix =
+        "{\"entry\": {\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ",";
     out.push_back(e);
   }
   return out;
 }
 
 std::string EntryJson(const Entry& e) {
-  return "{\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) + ", \"task\": " + JsonString(e.job.task) +
-         ", \"hand\": " + JsonString(e.job.hand) + ", \"seed\": " + std::to_string(e.seed) + ", \"scale\": " + JsonNumber(e.job.scale) + "}";
+  return "{\"index\": " + std::to_string(e.index) + ", \"object\": " + JsonString(e.object_text) +
+         ", \"task\": " + JsonString(e.job.task) + ", \"hand\": " + JsonString(e.job.hand) +
+         ", \"seed\": " + std::to_string(e.seed) + ", \"scale\": " + JsonNumber(e.job.scale) + "}";
 }
 
 // The entries already in `out` (complete lines); a partial last line (a killed write) is cut.
@@ -179,7 +181,8 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
             i = n = -1;
           }
           if (n < 1 || i < 0 || i >= n) {
-            throw Error("plan-grasp batch: --shard '" + v + "': expected i/n, whole numbers with 0 <= i < n <= 1000000");
+            throw Error("plan-grasp batch: --shard '" + v +
+                        "': expected i/n, whole numbers with 0 <= i < n <= 1000000");
           }
           shard_i = i;
           shard_n = n;
@@ -222,7 +225,8 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   // (the lock goes with the process, also when it is killed).
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd);
-    throw Error("plan-grasp batch: " + out + " is being written by another plan-grasp batch (locked); wait for it or use another --out");
+    throw Error("plan-grasp batch: " + out +
+                " is being written by another plan-grasp batch (locked); wait for it or use another --out");
   }
   const std::set<int> done = DoneEntries(out, mine);
   std::vector<const Entry*> todo;
@@ -251,11 +255,13 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         const PlanOutcome o = RunJob(job, data, opt);
         if (o.result.status == planner::PlanStatus::kUnreachable) {
           kind = "unreachable";
-          line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"unreachable\", \"reason\": " +
-                 JsonString(o.result.reason) + "}\n";
+          line = "{\"entry\": " + EntryJson(e) +
+                 ", \"status\": \"error\", \"error\": \"unreachable\", \"reason\": " + JsonString(o.result.reason) +
+                 "}\n";
         } else {
           kind = o.result.ok() ? "" : "no_grasp";
-          line = "{\"entry\": " + EntryJson(e) + ", " + ResultJson(o.result, o.hand, o.object, o.task, simulate > 0 ? &o.simulations : nullptr).substr(1);
+          line = "{\"entry\": " + EntryJson(e) + ", " +
+                 ResultJson(o.result, o.hand, o.object, o.task, simulate > 0 ? &o.simulations : nullptr).substr(1);
           if (o.result.ok() && !scene_dir.empty()) {
             const std::string stem = (fs::path(scene_dir) / (std::to_string(e.index) + "_" + o.object.name)).string();
             try {
@@ -267,20 +273,22 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
               files.Commit();
             } catch (const Error& err) {
               kind = "output";
-              line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"output\", \"reason\": " +
-                     JsonString(err.what()) + "}\n";
+              line = "{\"entry\": " + EntryJson(e) +
+                     ", \"status\": \"error\", \"error\": \"output\", \"reason\": " + JsonString(err.what()) + "}\n";
             }
           }
         }
       } catch (const Error& err) {
         kind = "input";
-        line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"input\", \"reason\": " + JsonString(err.what()) + "}\n";
+        line = "{\"entry\": " + EntryJson(e) +
+               ", \"status\": \"error\", \"error\": \"input\", \"reason\": " + JsonString(err.what()) + "}\n";
       } catch (const std::exception& err) {
         // Anything else (a YAML type yaml-cpp cannot convert, memory): this entry's error line,
         // not the end of the batch.
         kind = "input";
         line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"input\", \"reason\": " +
-               JsonString(std::string("entry ") + std::to_string(e.index) + " (" + e.object_text + "): " + err.what()) + "}\n";
+               JsonString(std::string("entry ") + std::to_string(e.index) + " (" + e.object_text + "): " + err.what()) +
+               "}\n";
       }
       std::lock_guard<std::mutex> lock(mutex);
       if (kind.empty()) {
@@ -306,8 +314,9 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   }
   char time[32];
   std::snprintf(time, sizeof time, "%.1f s", seconds);
-  std::cerr << "plan-grasp batch: " << mine.size() << " entries (shard " << shard_i << "/" << shard_n << "): " << ok << " ok, " << n_failed
-            << " failed" << (reasons.empty() ? "" : " (" + reasons + ")") << ", " << done.size() << " skipped, " << time << "\n";
+  std::cerr << "plan-grasp batch: " << mine.size() << " entries (shard " << shard_i << "/" << shard_n << "): " << ok
+            << " ok, " << n_failed << " failed" << (reasons.empty() ? "" : " (" + reasons + ")") << ", " << done.size()
+            << " skipped, " << time << "\n";
   return 0;
 }
 

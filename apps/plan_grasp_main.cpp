@@ -94,40 +94,67 @@ std::vector<std::string> JoinOptionalCounts(std::vector<std::string> args) {
 int Run(const std::vector<std::string>& raw) {
   const std::vector<std::string> args = JoinOptionalCounts(raw);
   const std::string data = DataDir();
-  std::string object_arg = data + "/meshes/ball.obj", task_arg = "lift", hand_arg = "paper_hand", out, instance, scene, scene_png,
-              profile_png;
+  std::string object_arg = data + "/meshes/ball.obj", task_arg = "lift", hand_arg = "paper_hand", out, instance, scene,
+              scene_png, profile_png;
   planner::PlannerOptions opt;
   int simulate = 0;
   bool help = false;
   const auto pos = apps::ParseOptions(
       args, "plan-grasp", kUsage,
       [&](const std::string& a, const std::function<std::string()>& value) {
-        if (a == "--object") object_arg = value();
-        else if (a == "--task") task_arg = value();
-        else if (a == "--hand") hand_arg = value();
-        else if (a == "--out") out = value();
-        else if (a == "--export-instance") instance = value();
-        else if (a == "--scene") scene = value();
-        else if (a == "--scene-png") scene_png = value();
-        else if (a == "--profile-png") profile_png = value();
-        else if (a == "--seed") opt.seed = apps::SeedIn("plan-grasp", value());
-        else if (a == "--time-limit") opt.time_limit = apps::NumberIn("plan-grasp", a, value(), 0, 1e6);
-        else if (a == "--max-candidates") opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
-        else if (a == "--whole-candidates") opt.search.whole_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
-        else if (a == "--threads") opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
-        else if (a == "--refine-evaluations") opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
-        else if (a == "--ascent-steps") opt.refine.ascent_steps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
-        else if (a == "--refine-starts") opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
-        else if (a == "--profile-candidates") opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
-        else if (a == "--approach-iterations") opt.approach.iterations = opt.approach.free_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
-        else if (a == "--library-iterations") opt.approach.library_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
-        else if (a == "--num-grasps") opt.num_grasps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
-        else if (a == "--simulate") simulate = 8;
-        else if (a.rfind("--simulate=", 0) == 0) simulate = static_cast<int>(apps::IntegerIn("plan-grasp", "--simulate", a.substr(11), 1, 1000));
-        else if (a == "--friction-safety") opt.contact.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);
-        else if (a == "--sharp-edge-margin") opt.contact.sharp_edge_margin = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
-        else if (a == "--link-clearance") opt.contact.link_clearance = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
-        else return false;
+        if (a == "--object")
+          object_arg = value();
+        else if (a == "--task")
+          task_arg = value();
+        else if (a == "--hand")
+          hand_arg = value();
+        else if (a == "--out")
+          out = value();
+        else if (a == "--export-instance")
+          instance = value();
+        else if (a == "--scene")
+          scene = value();
+        else if (a == "--scene-png")
+          scene_png = value();
+        else if (a == "--profile-png")
+          profile_png = value();
+        else if (a == "--seed")
+          opt.seed = apps::SeedIn("plan-grasp", value());
+        else if (a == "--time-limit")
+          opt.time_limit = apps::NumberIn("plan-grasp", a, value(), 0, 1e6);
+        else if (a == "--max-candidates")
+          opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--whole-candidates")
+          opt.search.whole_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
+        else if (a == "--threads")
+          opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
+        else if (a == "--refine-evaluations")
+          opt.refine.evaluations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
+        else if (a == "--ascent-steps")
+          opt.refine.ascent_steps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 1000000));
+        else if (a == "--refine-starts")
+          opt.refine.starts = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
+        else if (a == "--profile-candidates")
+          opt.search.profile_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--approach-iterations")
+          opt.approach.iterations = opt.approach.free_iterations =
+              static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
+        else if (a == "--library-iterations")
+          opt.approach.library_iterations = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
+        else if (a == "--num-grasps")
+          opt.num_grasps = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1000));
+        else if (a == "--simulate")
+          simulate = 8;
+        else if (a.rfind("--simulate=", 0) == 0)
+          simulate = static_cast<int>(apps::IntegerIn("plan-grasp", "--simulate", a.substr(11), 1, 1000));
+        else if (a == "--friction-safety")
+          opt.contact.friction_safety = apps::NumberIn("plan-grasp", a, value(), 0.999999, 100.000001);
+        else if (a == "--sharp-edge-margin")
+          opt.contact.sharp_edge_margin = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
+        else if (a == "--link-clearance")
+          opt.contact.link_clearance = apps::NumberIn("plan-grasp", a, value(), -1e-12, 0.05);
+        else
+          return false;
         return true;
       },
       &help);
@@ -136,8 +163,11 @@ int Run(const std::vector<std::string>& raw) {
   if (::isatty(2)) opt.progress = &std::cerr;
   if (out == "-") out.clear();  // stdout
   // Inputs are never outputs, and no two outputs share a file: refused before planning.
-  const std::vector<std::pair<std::string, std::string>> outputs = {
-      {"--out", out}, {"--export-instance", instance}, {"--scene", scene}, {"--scene-png", scene_png}, {"--profile-png", profile_png}};
+  const std::vector<std::pair<std::string, std::string>> outputs = {{"--out", out},
+                                                                    {"--export-instance", instance},
+                                                                    {"--scene", scene},
+                                                                    {"--scene-png", scene_png},
+                                                                    {"--profile-png", profile_png}};
   apps::RefuseOverlaps("plan-grasp", outputs,
                        {planner::ResolveNamed(object_arg, data + "/configs/objects", "object"),
                         planner::ResolveNamed(task_arg, data + "/configs/tasks", "task"),
@@ -150,11 +180,13 @@ int Run(const std::vector<std::string>& raw) {
   const apps::PlanOutcome outcome = apps::RunJob(job, data, opt);
   const planner::PlanResult& r = outcome.result;
   if (r.status == planner::PlanStatus::kUnreachable) throw Error(r.reason);
-  const std::string json = apps::ResultJson(r, outcome.hand, outcome.object, outcome.task, simulate > 0 ? &outcome.simulations : nullptr);
+  const std::string json =
+      apps::ResultJson(r, outcome.hand, outcome.object, outcome.task, simulate > 0 ? &outcome.simulations : nullptr);
   // No grasp is a result: its JSON (status, reason, candidate counts) is written; the files that
   // need a grasp (instance, scene, PNGs) are not, and stderr says so.
   if (!r.ok() && (!instance.empty() || !scene.empty() || !scene_png.empty() || !profile_png.empty())) {
-    std::cerr << "plan-grasp: no grasp (" << r.reason << "): the JSON result is written; the instance, scene and PNGs asked for are not\n";
+    std::cerr << "plan-grasp: no grasp (" << r.reason
+              << "): the JSON result is written; the instance, scene and PNGs asked for are not\n";
     instance.clear();
     scene.clear();
     scene_png.clear();
@@ -164,7 +196,9 @@ int Run(const std::vector<std::string>& raw) {
   // Everything is computed: write every file beside its target, then move them all into place
   // (all of them or none on an error).
   apps::StagedFiles files;
-  for (const std::string& in : {outcome.object.source, outcome.object.mesh_path, outcome.task.source, outcome.hand.source}) files.Protect(in);
+  for (const std::string& in :
+       {outcome.object.source, outcome.object.mesh_path, outcome.task.source, outcome.hand.source})
+    files.Protect(in);
   if (!instance.empty()) SaveInstance(r.system, files.Stage(instance));
   if (!scene.empty() || !scene_png.empty()) {
     const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(outcome.hand, outcome.object, r);
@@ -190,8 +224,10 @@ int Run(const std::vector<std::string>& raw) {
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && args[0] == "batch") {
-    return tvmmp::apps::RunMain(
-        [&] { return tvmmp::apps::RunBatch(JoinOptionalCounts(std::vector<std::string>(args.begin() + 1, args.end())), DataDir()); });
+    return tvmmp::apps::RunMain([&] {
+      return tvmmp::apps::RunBatch(JoinOptionalCounts(std::vector<std::string>(args.begin() + 1, args.end())),
+                                   DataDir());
+    });
   }
   return tvmmp::apps::RunMain([&] { return Run(args); });
 }

@@ -16,12 +16,12 @@
 #include "cli.h"
 #include "gnuplot.h"
 #include "json_writer.h"
+#include "sim_report_json.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/planner/planner.h"
 #include "tvmmp/planner/scene_export.h"
 #include "tvmmp/sim/simulate.h"
-#include "sim_report_json.h"
 
 namespace tvmmp::apps {
 
@@ -48,8 +48,8 @@ inline PlanOutcome RunJob(const PlanJob& job, const std::string& data, const pla
   PlanOutcome o;
   o.hand = geometry::LoadHand(planner::ResolveNamed(job.hand, data + "/configs/hands", "hand"));
   o.task = planner::LoadTask(planner::ResolveNamed(job.task, data + "/configs/tasks", "task"));
-  o.object = planner::LoadObject(planner::ResolveNamed(job.object, data + "/configs/objects", "object"), data + "/configs/objects",
-                                 job.scale);
+  o.object = planner::LoadObject(planner::ResolveNamed(job.object, data + "/configs/objects", "object"),
+                                 data + "/configs/objects", job.scale);
   planner::PlannerOptions opt = options;
   if (job.simulate > 0) {
     sim::SimOptions so;
@@ -74,7 +74,8 @@ inline std::string PoseJson(const Eigen::Isometry3d& T) {
 /// Joint values as {name: value} in the hand's q order [rad or m].
 inline std::string JointsJson(const geometry::Hand& hand, const Eigen::VectorXd& q) {
   std::string o = "{";
-  for (int i = 0; i < hand.num_dofs() && i < q.size(); ++i) o += (i ? ", " : "") + JsonString(hand.dof(i).name) + ": " + JsonNumber(q[i]);
+  for (int i = 0; i < hand.num_dofs() && i < q.size(); ++i)
+    o += (i ? ", " : "") + JsonString(hand.dof(i).name) + ": " + JsonNumber(q[i]);
   return o + "}";
 }
 
@@ -83,10 +84,12 @@ inline std::string ContactsJson(const std::vector<planner::PlannedContact>& cont
   for (size_t i = 0; i < contacts.size(); ++i) {
     const planner::PlannedContact& c = contacts[i];
     o += std::string(i ? ", " : "") + "{\"finger\": " + (c.environment ? "null" : JsonString(c.finger)) +
-         ", \"link\": " + (c.environment ? JsonString("table") : JsonString(c.link)) + ", \"position\": " + JsonArray(c.position) +
-         ", \"normal\": " + JsonArray(c.normal) + ", \"state\": " + JsonString(ToString(c.state)) +
-         ", \"holding_force\": " + JsonArray(c.holding_force) +
-         (c.environment ? std::string() : ", \"link_point\": " + JsonArray(c.link_point) + ", \"on_tip_sphere\": " + (c.on_tip_sphere ? "true" : "false")) +
+         ", \"link\": " + (c.environment ? JsonString("table") : JsonString(c.link)) +
+         ", \"position\": " + JsonArray(c.position) + ", \"normal\": " + JsonArray(c.normal) +
+         ", \"state\": " + JsonString(ToString(c.state)) + ", \"holding_force\": " + JsonArray(c.holding_force) +
+         (c.environment ? std::string()
+                        : ", \"link_point\": " + JsonArray(c.link_point) +
+                              ", \"on_tip_sphere\": " + (c.on_tip_sphere ? "true" : "false")) +
          "}";
   }
   return o + "]";
@@ -143,8 +146,9 @@ inline std::string FingertipsJson(const geometry::Hand& hand) {
   std::string o = "[";
   for (size_t f = 0; f < hand.fingers.size(); ++f) {
     const geometry::Finger& fi = hand.fingers[f];
-    o += (f ? ", " : "") + std::string("{\"finger\": ") + JsonString(fi.name) + ", \"link\": " + JsonString(hand.links[fi.tip_link].name) +
-         ", \"centre\": " + JsonArray(fi.tip_point) + ", \"radius\": " + JsonNumber(fi.tip_radius) + "}";
+    o += (f ? ", " : "") + std::string("{\"finger\": ") + JsonString(fi.name) +
+         ", \"link\": " + JsonString(hand.links[fi.tip_link].name) + ", \"centre\": " + JsonArray(fi.tip_point) +
+         ", \"radius\": " + JsonNumber(fi.tip_radius) + "}";
   }
   return o + "]";
 }
@@ -158,13 +162,17 @@ inline std::string AbsoluteFile(const std::string& file) {
   return ec ? file : p.lexically_normal().string();
 }
 
-inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand, const planner::ObjectModel& object,
-                       const planner::Task& task, const std::vector<sim::SimReport>* simulations = nullptr) {
+inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand& hand,
+                              const planner::ObjectModel& object, const planner::Task& task,
+                              const std::vector<sim::SimReport>* simulations = nullptr) {
   std::ostringstream o;
-  o << "{\"status\": " << JsonString(r.ok() ? "ok" : "no_grasp") << ", \"reason\": " << (r.ok() ? "null" : JsonString(r.reason))
-    << ", \"seed\": " << r.seed << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(AbsoluteFile(hand.source))
-    << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(AbsoluteFile(object.source)) << ", \"object_scale\": " << JsonNumber(object.scale)
-    << ", \"object_mass\": " << JsonNumber(r.object_mass) << ", \"friction\": " << JsonNumber(r.friction) << ", \"task\": " << JsonString(task.name) << ", \"task_file\": " << JsonString(AbsoluteFile(task.source))
+  o << "{\"status\": " << JsonString(r.ok() ? "ok" : "no_grasp")
+    << ", \"reason\": " << (r.ok() ? "null" : JsonString(r.reason)) << ", \"seed\": " << r.seed
+    << ", \"hand\": " << JsonString(hand.name) << ", \"hand_file\": " << JsonString(AbsoluteFile(hand.source))
+    << ", \"object\": " << JsonString(object.name) << ", \"object_file\": " << JsonString(AbsoluteFile(object.source))
+    << ", \"object_scale\": " << JsonNumber(object.scale) << ", \"object_mass\": " << JsonNumber(r.object_mass)
+    << ", \"friction\": " << JsonNumber(r.friction) << ", \"task\": " << JsonString(task.name)
+    << ", \"task_file\": " << JsonString(AbsoluteFile(task.source))
     << ", \"table_height\": " << JsonNumber(r.table_height) << ", \"object_pose\": " << PoseJson(r.object_pose);
   o << ", \"friction_safety\": " << JsonNumber(r.friction_safety) << ", \"friction_margin\": ";
   if (r.ok()) {
@@ -173,21 +181,26 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   } else {
     o << "null";
   }
-  o << ", \"tvmmp\": " << (r.ok() ? JsonNumber(r.tvmmp) : "null") << ", \"min_tvmmp\": " << (r.ok() ? JsonNumber(r.min_tvmmp) : "null")
+  o << ", \"tvmmp\": " << (r.ok() ? JsonNumber(r.tvmmp) : "null")
+    << ", \"min_tvmmp\": " << (r.ok() ? JsonNumber(r.min_tvmmp) : "null")
     << ", \"ranked_by\": " << (r.ok() ? JsonString(r.ranked_by) : "null");
   o << ", \"profile\": [";
   for (size_t i = 0; i < r.profile.size(); ++i) {
-    o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s) << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";
+    o << (i ? ", " : "") << "{\"s\": " << JsonNumber(r.profile[i].s)
+      << ", \"tvmmp\": " << JsonNumber(r.profile[i].tvmmp) << "}";
   }
   o << "], \"trajectory\": " << TrajectoryJson(hand, r.profile);
-  o << ", \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}") << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null");
+  o << ", \"joint_angles\": " << (r.ok() ? JointsJson(hand, r.q) : "{}")
+    << ", \"wrist_pose\": " << (r.ok() ? PoseJson(r.base) : "null");
   if (r.ok()) {
-    o << TargetsJson(hand, r.q, r.base, r.squeeze, r.approach_path, r.approach_base) << ", \"servo_stiffness\": " << JointsJson(hand, r.servo_stiffness);
+    o << TargetsJson(hand, r.q, r.base, r.squeeze, r.approach_path, r.approach_base)
+      << ", \"servo_stiffness\": " << JointsJson(hand, r.servo_stiffness);
     o << ", \"servo_scales\": [";
     for (size_t i = 0; i < r.servo_scales.size(); ++i) {
       const planner::ServoScaleCheck& c = r.servo_scales[i];
-      o << (i ? ", " : "") << "{\"stiffness_scale\": " << JsonNumber(c.scale) << ", \"holds\": " << (c.holds ? "true" : "false")
-        << ", \"displacement\": " << JsonNumber(c.displacement) << ", \"rotation\": " << JsonNumber(c.rotation) << "}";
+      o << (i ? ", " : "") << "{\"stiffness_scale\": " << JsonNumber(c.scale)
+        << ", \"holds\": " << (c.holds ? "true" : "false") << ", \"displacement\": " << JsonNumber(c.displacement)
+        << ", \"rotation\": " << JsonNumber(c.rotation) << "}";
     }
     o << "]";
   } else {
@@ -198,18 +211,22 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   o << ", \"alternatives\": [";
   for (size_t i = 0; i < r.alternatives.size(); ++i) {
     const planner::PlanResult::Alternative& a = r.alternatives[i];
-    o << (i ? ", " : "") << "{\"tvmmp\": " << JsonNumber(a.tvmmp) << ", \"min_tvmmp\": " << JsonNumber(a.min_tvmmp) << ", \"profile\": [";
+    o << (i ? ", " : "") << "{\"tvmmp\": " << JsonNumber(a.tvmmp) << ", \"min_tvmmp\": " << JsonNumber(a.min_tvmmp)
+      << ", \"profile\": [";
     for (size_t k = 0; k < a.profile.size(); ++k) {
-      o << (k ? ", " : "") << "{\"s\": " << JsonNumber(a.profile[k].s) << ", \"tvmmp\": " << JsonNumber(a.profile[k].tvmmp) << "}";
+      o << (k ? ", " : "") << "{\"s\": " << JsonNumber(a.profile[k].s)
+        << ", \"tvmmp\": " << JsonNumber(a.profile[k].tvmmp) << "}";
     }
     o << "], \"trajectory\": " << TrajectoryJson(hand, a.profile) << ", \"joint_angles\": " << JointsJson(hand, a.q)
-      << ", \"wrist_pose\": " << PoseJson(a.base) << TargetsJson(hand, a.q, a.base, a.squeeze, a.approach_path, a.approach_base)
+      << ", \"wrist_pose\": " << PoseJson(a.base)
+      << TargetsJson(hand, a.q, a.base, a.squeeze, a.approach_path, a.approach_base)
       << ", \"contacts\": " << ContactsJson(a.contacts) << ApproachJson(hand, a.approach_path, a.approach_base) << "}";
   }
   o << "]";
   o << ", \"candidates\": {\"sampled\": " << r.sampled << ", \"scored\": " << r.scored << ", \"rejected\": {";
   size_t k = 0;
-  for (const auto& kv : r.rejected) o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;
+  for (const auto& kv : r.rejected)
+    o << (k++ ? ", " : "") << JsonString(planner::ToString(kv.first)) << ": " << kv.second;
   o << "}, \"whole_grasp\": {\"sampled\": " << r.whole_sampled << ", \"valid\": " << r.whole_valid << "}";
   o << ", \"stopped_by\": " << JsonString(planner::ToString(r.stopped_by)) << "}";
   o << ", \"refinement\": {\"before\": " << JsonNumber(r.refine_before) << ", \"after\": " << JsonNumber(r.refine_after)
@@ -218,12 +235,14 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   if (simulations) {
     // plan-grasp --simulate: the returned grasp's simulation, and every grasp simulated.
     o << ", \"simulation\": "
-      << (r.check >= 0 && r.check < static_cast<int>(simulations->size()) ? SimReportJson((*simulations)[r.check]) : "null")
+      << (r.check >= 0 && r.check < static_cast<int>(simulations->size()) ? SimReportJson((*simulations)[r.check])
+                                                                          : "null")
       << ", \"simulated\": [";
     for (size_t i = 0; i < r.checks.size(); ++i) {
-      o << (i ? ", " : "") << "{\"min_tvmmp\": " << JsonNumber(r.checks[i].min_tvmmp) << ", \"refined\": " << (r.checks[i].refined ? "true" : "false")
-        << ", \"passed\": " << (r.checks[i].verdict.passed ? "true" : "false") << ", \"summary\": " << JsonString(r.checks[i].verdict.summary)
-        << "}";
+      o << (i ? ", " : "") << "{\"min_tvmmp\": " << JsonNumber(r.checks[i].min_tvmmp)
+        << ", \"refined\": " << (r.checks[i].refined ? "true" : "false")
+        << ", \"passed\": " << (r.checks[i].verdict.passed ? "true" : "false")
+        << ", \"summary\": " << JsonString(r.checks[i].verdict.summary) << "}";
     }
     o << "]";
   }
@@ -241,14 +260,15 @@ inline std::string ResultJson(const planner::PlanResult& r, const geometry::Hand
   return o.str();
 }
 
-
 /// The TVMMP profile along the trajectory as a PNG.
 inline void ProfilePng(const std::string& tool, const std::string& png, const PlanOutcome& o) {
   std::ostringstream csv;
   for (const planner::ProfilePoint& p : o.result.profile) csv << JsonNumber(p.s) << " " << JsonNumber(p.tvmmp) << "\n";
   std::ostringstream gp;
-  gp << "set title \"TVMMP along '" << o.task.name << "': " << o.hand.name << ", " << o.object.name << " (min " << o.result.min_tvmmp
-     << ")\" noenhanced\nset xlabel 's (0: start, 1: end of the trajectory)'\nset ylabel 'TVMMP'\nset grid\nset key off\n"
+  gp << "set title \"TVMMP along '" << o.task.name << "': " << o.hand.name << ", " << o.object.name << " (min "
+     << o.result.min_tvmmp
+     << ")\" noenhanced\nset xlabel 's (0: start, 1: end of the trajectory)'\nset ylabel 'TVMMP'\nset grid\nset key "
+        "off\n"
      << "set yrange [0:*]\nplot 'profile.dat' using 1:2 with linespoints lw 2 pt 7\n";
   GnuplotPng(tool, png, {{"profile.dat", csv.str()}}, gp.str());
 }
@@ -279,14 +299,16 @@ inline std::string SceneSplot(const PlanOutcome& o, const std::vector<geometry::
   }
   geometry::NamedMesh patch{"table", Eigen::Matrix3Xd(3, 4), {{0, 1, 2}, {0, 2, 3}}};
   const double z = o.result.table_height, m = 0.02;
-  patch.vertices << lo.x() - m, hi.x() + m, hi.x() + m, lo.x() - m, lo.y() - m, lo.y() - m, hi.y() + m, hi.y() + m, z, z, z, z;
+  patch.vertices << lo.x() - m, hi.x() + m, hi.x() + m, lo.x() - m, lo.y() - m, lo.y() - m, hi.y() + m, hi.y() + m, z,
+      z, z, z;
   const std::vector<const geometry::NamedMesh*> table = {&patch};
   data->push_back({"table.dat", GnuplotTriangles(table)});
   data->push_back({"object.dat", GnuplotTriangles(object)});
   data->push_back({"hand.dat", GnuplotTriangles(hand)});
   data->push_back({"marks.dat", GnuplotTriangles(marks)});
   return "set view equal xyz\nset view 58, 32\nset pm3d depthorder\nset pm3d lighting primary 0.5 specular 0.1\n"
-         "unset colorbox\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\nset xyplane 0\nset key off\n"
+         "unset colorbox\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\nset xyplane "
+         "0\nset key off\n"
          "set xtics 0.05\nset ytics 0.05\nset ztics 0.05\n"
          "splot 'table.dat' with polygons fs solid 1.0 fc rgb '#eeeeee', "
          "'object.dat' with polygons fs solid 1.0 fc rgb '#e69f00', "
@@ -299,8 +321,8 @@ inline void ScenePng(const std::string& tool, const std::string& png, const Plan
                      const std::vector<geometry::NamedMesh>& scene) {
   std::vector<std::pair<std::string, std::string>> data;
   std::ostringstream gp;
-  gp << "set title \"" << o.hand.name << " grasping " << o.object.name << " for '" << o.task.name << "', TVMMP " << o.result.tvmmp
-     << "\\nhand blue, object orange, contacts and normals red, table grey\" noenhanced\n"
+  gp << "set title \"" << o.hand.name << " grasping " << o.object.name << " for '" << o.task.name << "', TVMMP "
+     << o.result.tvmmp << "\\nhand blue, object orange, contacts and normals red, table grey\" noenhanced\n"
      << SceneSplot(o, scene, &data);
   GnuplotPng(tool, png, data, gp.str());
 }

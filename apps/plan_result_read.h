@@ -25,8 +25,7 @@ struct PlannedGrasp {
 namespace detail {
 
 inline YAML::Node Need(const YAML::Node& n, const std::string& key, const std::string& path) {
-  if (!n[key])
-    throw Error(path + ": " + key + ": missing (is this a plan-grasp result with status ok?)");
+  if (!n[key]) throw Error(path + ": " + key + ": missing (is this a plan-grasp result with status ok?)");
   return n[key];
 }
 
@@ -34,8 +33,7 @@ inline Eigen::Isometry3d ReadPose(const YAML::Node& n, const std::string& field)
   if (!n.IsMap()) yaml::Fail(field, "expected {position, quaternion_xyzw}");
   const VectorXd p = yaml::Vector(n["position"], field + ".position", 3),
                  q = yaml::Vector(n["quaternion_xyzw"], field + ".quaternion_xyzw", 4);
-  if (std::abs(q.norm() - 1.0) > 1e-6)
-    yaml::Fail(field + ".quaternion_xyzw", "not a unit quaternion");
+  if (std::abs(q.norm() - 1.0) > 1e-6) yaml::Fail(field + ".quaternion_xyzw", "not a unit quaternion");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = p;
   T.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
@@ -43,8 +41,7 @@ inline Eigen::Isometry3d ReadPose(const YAML::Node& n, const std::string& field)
 }
 
 // {name: value} in the hand's q order; every joint of the hand must be there.
-inline Eigen::VectorXd ReadJoints(const YAML::Node& n, const geometry::Hand& hand,
-                                  const std::string& field) {
+inline Eigen::VectorXd ReadJoints(const YAML::Node& n, const geometry::Hand& hand, const std::string& field) {
   if (!n.IsMap()) yaml::Fail(field, "expected {joint name: value}");
   Eigen::VectorXd q(hand.num_dofs());
   for (int i = 0; i < hand.num_dofs(); ++i) {
@@ -53,8 +50,8 @@ inline Eigen::VectorXd ReadJoints(const YAML::Node& n, const geometry::Hand& han
     q[i] = yaml::Number(n[name], field + "." + name);
   }
   if (static_cast<int>(n.size()) != hand.num_dofs()) {
-    yaml::Fail(field, std::to_string(n.size()) + " joints, hand '" + hand.name + "' has " +
-                          std::to_string(hand.num_dofs()));
+    yaml::Fail(field,
+               std::to_string(n.size()) + " joints, hand '" + hand.name + "' has " + std::to_string(hand.num_dofs()));
   }
   return q;
 }
@@ -72,15 +69,13 @@ inline PlannedGrasp ReadPlanFiles(const std::string& path) {
     if (!g.json.IsMap()) yaml::Fail("(top level)", "expected a plan-grasp JSON result");
     const std::string status = yaml::String(detail::Need(g.json, "status", path), "status");
     if (status != "ok") {
-      yaml::Fail("status",
-                 "'" + status + "': the result has no grasp to simulate" +
-                     (g.json["reason"] ? " (" + yaml::Show(g.json["reason"]) + ")" : std::string()));
+      yaml::Fail("status", "'" + status + "': the result has no grasp to simulate" +
+                               (g.json["reason"] ? " (" + yaml::Show(g.json["reason"]) + ")" : std::string()));
     }
     g.hand_file = yaml::String(detail::Need(g.json, "hand_file", path), "hand_file");
     g.object_file = yaml::String(detail::Need(g.json, "object_file", path), "object_file");
     g.task_file = yaml::String(detail::Need(g.json, "task_file", path), "task_file");
-    if (g.json["object_scale"])
-      g.object_scale = yaml::Number(g.json["object_scale"], "object_scale");
+    if (g.json["object_scale"]) g.object_scale = yaml::Number(g.json["object_scale"], "object_scale");
   } catch (const Error& e) {
     if (std::string(e.what()).rfind(path, 0) == 0) throw;
     throw Error(path + ": " + e.what());
@@ -100,9 +95,8 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
     r.table_height = yaml::Number(detail::Need(j, "table_height", path), "table_height");
     r.object_pose = detail::ReadPose(detail::Need(j, "object_pose", path), "object_pose");
     r.q = detail::ReadJoints(detail::Need(j, "joint_angles", path), hand, "joint_angles");
-    r.base = hand.mount == geometry::Mount::kFree
-                 ? detail::ReadPose(detail::Need(j, "wrist_pose", path), "wrist_pose")
-                 : hand.base_pose;
+    r.base = hand.mount == geometry::Mount::kFree ? detail::ReadPose(detail::Need(j, "wrist_pose", path), "wrist_pose")
+                                                  : hand.base_pose;
     r.tvmmp = yaml::Number(detail::Need(j, "tvmmp", path), "tvmmp");
     r.min_tvmmp = yaml::Number(detail::Need(j, "min_tvmmp", path), "min_tvmmp");
     const YAML::Node contacts = detail::Need(j, "contacts", path);
@@ -124,17 +118,15 @@ inline void ReadPlanGrasp(const std::string& path, const geometry::Hand& hand, P
       r.contacts.push_back(pc);
     }
     const YAML::Node traj = detail::Need(j, "trajectory", path);
-    if (!traj.IsSequence() || traj.size() == 0)
-      yaml::Fail("trajectory", "expected a list of waypoints");
+    if (!traj.IsSequence() || traj.size() == 0) yaml::Fail("trajectory", "expected a list of waypoints");
     for (size_t i = 0; i < traj.size(); ++i) {
       const std::string f = "trajectory[" + std::to_string(i) + "]";
       planner::ProfilePoint p;
       p.s = yaml::Number(traj[i]["s"], f + ".s");
       p.tvmmp = yaml::Number(traj[i]["tvmmp"], f + ".tvmmp");
       p.object_pose = detail::ReadPose(traj[i]["object_pose"], f + ".object_pose");
-      p.base = hand.mount == geometry::Mount::kFree
-                   ? detail::ReadPose(traj[i]["wrist_pose"], f + ".wrist_pose")
-                   : hand.base_pose;
+      p.base = hand.mount == geometry::Mount::kFree ? detail::ReadPose(traj[i]["wrist_pose"], f + ".wrist_pose")
+                                                    : hand.base_pose;
       p.q = detail::ReadJoints(traj[i]["joint_angles"], hand, f + ".joint_angles");
       if (detail::Given(traj[i]["squeeze_joint_angles"]))
         p.squeeze = detail::ReadJoints(traj[i]["squeeze_joint_angles"], hand, f + ".squeeze_joint_angles");

@@ -22,8 +22,7 @@ inline std::string JsonRows(const std::vector<VectorXd>& rows) {
 inline std::string PolytopeJson(const PolytopeResult& r) {
   std::ostringstream o;
   o << "{\"status\": " << JsonString(ToString(r.status));
-  o << ", \"affine_dimension\": "
-    << (r.affine_dimension >= 0 ? std::to_string(r.affine_dimension) : "null");
+  o << ", \"affine_dimension\": " << (r.affine_dimension >= 0 ? std::to_string(r.affine_dimension) : "null");
   o << ", \"origin\": " << JsonArray(r.origin);
   std::vector<VectorXd> basis;
   for (Eigen::Index i = 0; i < r.basis.rows(); ++i) basis.push_back(r.basis.row(i).transpose());
@@ -38,8 +37,7 @@ inline std::string PolytopeJson(const PolytopeResult& r) {
   o << ", \"volume\": " << JsonNumber(r.volume);
   o << ", \"relative_volume\": " << JsonNumber(r.relative_volume);
   o << ", \"lp_count\": " << r.stats.lp_count;
-  o << ", \"unbounded_direction\": "
-    << (r.unbounded_direction.size() > 0 ? JsonArray(r.unbounded_direction) : "null");
+  o << ", \"unbounded_direction\": " << (r.unbounded_direction.size() > 0 ? JsonArray(r.unbounded_direction) : "null");
   o << ", \"failed_refs\": " << (r.failed_refs >= 0 ? std::to_string(r.failed_refs) : "null");
   o << ", \"reason\": " << (r.reason.empty() ? "null" : JsonString(r.reason));
   o << ", \"tolerance\": " << JsonNumber(r.tolerance);
@@ -50,15 +48,15 @@ inline std::string PolytopeJson(const PolytopeResult& r) {
   o << ", \"rounding_center\": " << JsonArray(r.rounding_center);
   const PolytopeStats& st = r.stats;
   o << ", \"stats\": {\"rounds\": " << st.rounds << ", \"hull_calls\": " << st.hull_calls
-    << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": "
-    << st.grazing_vertices << ", \"hull_confirmed\": " << st.hull_confirmed << ", \"recut_attempts\": " << st.recut_attempts << ", \"rebuilds\": " << st.rebuilds
-    << ", \"merged_vertices\": " << st.merged_vertices << ", \"dropped_vertices\": " << st.dropped_vertices
-    << ", \"rounding_passes\": " << st.rounding_passes
+    << ", \"joggled_hulls\": " << st.joggled_hulls << ", \"grazing_vertices\": " << st.grazing_vertices
+    << ", \"hull_confirmed\": " << st.hull_confirmed << ", \"recut_attempts\": " << st.recut_attempts
+    << ", \"rebuilds\": " << st.rebuilds << ", \"merged_vertices\": " << st.merged_vertices
+    << ", \"dropped_vertices\": " << st.dropped_vertices << ", \"rounding_passes\": " << st.rounding_passes
     << ", \"rounding_aspect\": " << JsonNumber(st.rounding_aspect)
     << ", \"oracle_seconds\": " << JsonNumber(st.oracle_seconds)
-    << ", \"hull_seconds\": " << JsonNumber(st.hull_seconds) << ", \"volume_seconds\": "
-    << JsonNumber(st.volume_seconds) << ", \"total_seconds\": " << JsonNumber(st.total_seconds)
-    << "}}";
+    << ", \"hull_seconds\": " << JsonNumber(st.hull_seconds)
+    << ", \"volume_seconds\": " << JsonNumber(st.volume_seconds)
+    << ", \"total_seconds\": " << JsonNumber(st.total_seconds) << "}}";
   return o.str();
 }
 

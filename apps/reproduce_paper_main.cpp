@@ -93,8 +93,9 @@ std::string CaseJson(const paper::Case1& c, const PolytopeResult& r) {
     << ", \"contacts\": [";
   for (size_t i = 0; i < c.system.contacts.size(); ++i) {
     const Contact& k = c.system.contacts[i];
-    o << (i ? ", " : "") << "{\"name\": " << apps::JsonString(k.name) << ", \"state\": " << apps::JsonString(ToString(k.state))
-      << ", \"position\": " << apps::JsonArray(k.position) << ", \"normal\": " << apps::JsonArray(k.normal) << "}";
+    o << (i ? ", " : "") << "{\"name\": " << apps::JsonString(k.name)
+      << ", \"state\": " << apps::JsonString(ToString(k.state)) << ", \"position\": " << apps::JsonArray(k.position)
+      << ", \"normal\": " << apps::JsonArray(k.normal) << "}";
   }
   o << "], \"tvmp\": " << apps::PolytopeJson(r) << "}";
   return o.str();
@@ -106,10 +107,14 @@ int Run(const std::vector<std::string>& args) {
   const auto pos = apps::ParseOptions(
       args, "reproduce-paper", kUsage,
       [&](const std::string& a, const std::function<std::string()>& value) {
-        if (a == "--out") out_dir = value();
-        else if (a == "--hand") hand_path = value();
-        else if (a == "--no-plots") plots = false;
-        else return false;
+        if (a == "--out")
+          out_dir = value();
+        else if (a == "--hand")
+          hand_path = value();
+        else if (a == "--no-plots")
+          plots = false;
+        else
+          return false;
         return true;
       },
       &help);
@@ -219,8 +224,9 @@ int Run(const std::vector<std::string>& args) {
   const fs::path tmp = fs::path(out_dir) / (".reproduce-paper." + std::to_string(::getpid()));
   fs::create_directories(tmp);
   try {
-    apps::WriteTextFile(tmp / "case1.json", "{\"case1a\": " + case_json[0] + ",\n \"case1b\": " + case_json[1] +
-                                      ",\n \"paper\": {\"case1a_affine_dimension\": 4, \"case1a_relative_volume\": 84.2}}\n");
+    apps::WriteTextFile(tmp / "case1.json",
+                        "{\"case1a\": " + case_json[0] + ",\n \"case1b\": " + case_json[1] +
+                            ",\n \"paper\": {\"case1a_affine_dimension\": 4, \"case1a_relative_volume\": 84.2}}\n");
     apps::WriteTextFile(tmp / "fig8.csv", fig8.str());
     apps::WriteTextFile(tmp / "fig8_vz.csv", fig8vz.str());
     apps::WriteTextFile(tmp / "fig9a.csv", fig9a.str());
@@ -234,32 +240,42 @@ int Run(const std::vector<std::string>& args) {
          << "set xlabel 'z of the ball centre [m]'\nset ylabel 'TVMMP alpha [m/s]'\n"
          << "plot 'fig8.csv' using 1:2 with linespoints title 'N-points at F2, F4 (RVDS pyramid)', "
          << "'' using 1:3 with linespoints dt 2 title 'S-points at F2, F4 (RVDS pyramid)', "
-         << "'fig8_vz.csv' using 1:2 with lines lw 2 title 'N, RVDS +z only', '' using 1:3 with lines dt 3 lw 2 title 'S, RVDS +z only'\n"
+         << "'fig8_vz.csv' using 1:2 with lines lw 2 title 'N, RVDS +z only', '' using 1:3 with lines dt 3 lw 2 title "
+            "'S, RVDS +z only'\n"
          << "set output 'fig9a.png'\nset title 'Fig. 9a: TVMMP against mu (mg = 2 N, N-points)'\nset xlabel 'mu'\n"
-         << "plot 'fig9a.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9a_vz.csv' using 1:2 with linespoints title 'RVDS +z only'\n"
+         << "plot 'fig9a.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9a_vz.csv' using 1:2 with "
+            "linespoints title 'RVDS +z only'\n"
          << "set output 'fig9b.png'\nset title 'Fig. 9b: TVMMP against mg (mu = 0.3, N-points)'\nset xlabel 'mg [N]'\n"
-         << "plot 'fig9b.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9b_vz.csv' using 1:2 with linespoints title 'RVDS +z only'\n"
+         << "plot 'fig9b.csv' using 1:2 with linespoints title 'RVDS pyramid', 'fig9b_vz.csv' using 1:2 with "
+            "linespoints title 'RVDS +z only'\n"
          << "set datafile separator whitespace\nunset key\nset view 60,30\n";
       for (int b = 0; b < 2; ++b) {
         const std::string name = b ? "case1b" : "case1a";
         apps::WriteTextFile(tmp / (name + "_hull.dat"), views[b].data);
-        gp << "set output '" << name << ".png'\nset title 'Case 1" << (b ? "b: TVMP with the S-point" : "a: TVMP, all F-points")
+        gp << "set output '" << name << ".png'\nset title 'Case 1"
+           << (b ? "b: TVMP with the S-point" : "a: TVMP, all F-points")
            << " (projected on its three widest twist axes)'\n"
            << "set xlabel '" << kAxisNames[views[b].axes[0]] << "'\nset ylabel '" << kAxisNames[views[b].axes[1]]
            << "'\nset zlabel '" << kAxisNames[views[b].axes[2]] << "' rotate parallel\n"
-           << "splot '" << name << "_hull.dat' with polygons fs transparent solid 0.35 fc 'skyblue', '' with lines lc 'navy'\n";
+           << "splot '" << name
+           << "_hull.dat' with polygons fs transparent solid 0.35 fc 'skyblue', '' with lines lc 'navy'\n";
       }
       apps::RunGnuplot("reproduce-paper", tmp, gp.str(), "plots.gp", /*keep_script=*/true);
     }
-    for (const auto& entry : fs::directory_iterator(tmp)) fs::rename(entry.path(), fs::path(out_dir) / entry.path().filename());
+    for (const auto& entry : fs::directory_iterator(tmp))
+      fs::rename(entry.path(), fs::path(out_dir) / entry.path().filename());
     fs::remove_all(tmp);
   } catch (...) {
     fs::remove_all(tmp);
     throw;
   }
   std::cout << summary.str() << "Fig. 8, 9 data and plots: " << out_dir << "\n";
-  std::cout << "fig8.csv:\n" << fig8.str() << "fig9a.csv:\n" << fig9a.str() << "fig9b.csv:\n" << fig9b.str()
-            << "fig9a_vz.csv:\n" << fig9avz.str() << "fig9b_vz.csv:\n" << fig9bvz.str();
+  std::cout << "fig8.csv:\n"
+            << fig8.str() << "fig9a.csv:\n"
+            << fig9a.str() << "fig9b.csv:\n"
+            << fig9b.str() << "fig9a_vz.csv:\n"
+            << fig9avz.str() << "fig9b_vz.csv:\n"
+            << fig9bvz.str();
   return 0;
 }
 

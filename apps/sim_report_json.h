@@ -22,13 +22,11 @@ inline std::string SimReportJson(const sim::SimReport& r) {
     << ", \"reason\": " << (r.reason.empty() ? "null" : JsonString(r.reason)) << ", \"phases\": [";
   for (size_t i = 0; i < r.phases.size(); ++i) {
     const sim::PhaseResult& p = r.phases[i];
-    o << (i ? ", " : "") << "{\"name\": " << JsonString(p.name)
-      << ", \"passed\": " << (p.passed ? "true" : "false")
-      << ", \"displacement\": " << JsonNumber(p.displacement)
-      << ", \"rotation\": " << JsonNumber(p.rotation)
+    o << (i ? ", " : "") << "{\"name\": " << JsonString(p.name) << ", \"passed\": " << (p.passed ? "true" : "false")
+      << ", \"displacement\": " << JsonNumber(p.displacement) << ", \"rotation\": " << JsonNumber(p.rotation)
       << ", \"final_displacement\": " << JsonNumber(p.final_displacement)
-      << ", \"duration\": " << JsonNumber(p.duration)
-      << ", \"why\": " << (p.why.empty() ? "null" : JsonString(p.why)) << "}";
+      << ", \"duration\": " << JsonNumber(p.duration) << ", \"why\": " << (p.why.empty() ? "null" : JsonString(p.why))
+      << "}";
   }
   o << "], \"tracking_error\": " << JsonNumber(r.tracking_error)
     << ", \"tracking_rotation\": " << JsonNumber(r.tracking_rotation)
@@ -36,11 +34,9 @@ inline std::string SimReportJson(const sim::SimReport& r) {
     << ", \"fingers_in_contact\": " << JsonStrings(r.fingers_in_contact)
     << ", \"other_links_in_contact\": " << JsonStrings(r.other_links_in_contact)
     << ", \"contact_model_error\": " << JsonNumber(r.contact_model_error)
-    << ", \"object_convex\": " << (r.object_convex ? "true" : "false")
-    << ", \"object_pieces\": " << r.object_pieces
+    << ", \"object_convex\": " << (r.object_convex ? "true" : "false") << ", \"object_pieces\": " << r.object_pieces
     << ", \"simulated_seconds\": " << JsonNumber(r.simulated_seconds)
-    << ", \"wall_seconds\": " << JsonNumber(r.wall_seconds)
-    << ", \"notes\": " << JsonStrings(r.notes) << "}";
+    << ", \"wall_seconds\": " << JsonNumber(r.wall_seconds) << ", \"notes\": " << JsonStrings(r.notes) << "}";
   return o.str();
 }
 

@@ -51,9 +51,9 @@ void SimPng(const std::string& png, const apps::PlanOutcome& final_state, const 
             const sim::SimOptions& o) {
   std::vector<std::pair<std::string, std::string>> data;
   std::ostringstream plot;
-  plot << "set multiplot layout 1,2 title \"" << final_state.hand.name << " holding "
-       << final_state.object.name << " for '" << final_state.task.name
-       << "' in MuJoCo: " << (rep.passed ? "passed" : "FAILED: " + rep.reason) << "\" noenhanced\n"
+  plot << "set multiplot layout 1,2 title \"" << final_state.hand.name << " holding " << final_state.object.name
+       << " for '" << final_state.task.name << "' in MuJoCo: " << (rep.passed ? "passed" : "FAILED: " + rep.reason)
+       << "\" noenhanced\n"
        << "set title \"the object's distance from its reference (task: from its planned pose)\" "
           "noenhanced\n"
        << "set xlabel 'time in the phase [s]'\nset ylabel 'displacement [mm]'\nset grid\nset key "
@@ -75,8 +75,8 @@ void SimPng(const std::string& png, const apps::PlanOutcome& final_state, const 
     }
     const std::string file = "phase" + std::to_string(p) + ".dat";
     data.push_back({file, d.str()});
-    plot << (p ? ", " : "") << "'" << file << "' using 1:2 with lines lw 2 title '"
-         << rep.phases[p].name << (rep.phases[p].passed ? "" : " (failed)") << "'";
+    plot << (p ? ", " : "") << "'" << file << "' using 1:2 with lines lw 2 title '" << rep.phases[p].name
+         << (rep.phases[p].passed ? "" : " (failed)") << "'";
   }
   plot << ", " << 1e3 * o.max_displacement << " with lines dt 2 lc rgb 'black' title 'tolerance'\n";
   std::vector<geometry::NamedMesh> scene =
@@ -125,8 +125,7 @@ int Run(const std::vector<std::string>& args) {
         else if (a == "--servo-scale")
           options.servo_scale = apps::NumberIn("simulate-grasp", a, value(), 0, 100);
         else if (a == "--noslip")
-          options.model.noslip_iterations =
-              static_cast<int>(apps::IntegerIn("simulate-grasp", a, value(), 0, 1000));
+          options.model.noslip_iterations = static_cast<int>(apps::IntegerIn("simulate-grasp", a, value(), 0, 1000));
         else if (a == "--friction-scale")
           options.friction_scale = apps::NumberIn("simulate-grasp", a, value(), 0, 100);
         else
@@ -135,8 +134,7 @@ int Run(const std::vector<std::string>& args) {
       },
       &help);
   if (help) return 0;
-  if (pos.size() != 1)
-    throw Error("simulate-grasp: expected one plan-grasp result file (see simulate-grasp --help)");
+  if (pos.size() != 1) throw Error("simulate-grasp: expected one plan-grasp result file (see simulate-grasp --help)");
   const std::string data = apps::DataDir(TVMMP_DATA_DIR);
   apps::PlannedGrasp g = apps::ReadPlanFiles(pos[0]);
   const geometry::Hand hand = geometry::LoadHand(Locate(g.hand_file, pos[0]));
@@ -147,12 +145,12 @@ int Run(const std::vector<std::string>& args) {
   // Inputs are never outputs; the outputs appear together, after the simulation, or not at all.
   apps::StagedFiles files;
   for (const std::string& in : {pos[0], hand.source, task.source, object.source, object.mesh_path}) files.Protect(in);
-  apps::RefuseOverlaps("simulate-grasp", {{"--mjcf", mjcf}, {"--png", png}}, {pos[0], hand.source, task.source, object.source, object.mesh_path});
+  apps::RefuseOverlaps("simulate-grasp", {{"--mjcf", mjcf}, {"--png", png}},
+                       {pos[0], hand.source, task.source, object.source, object.mesh_path});
   if (!mjcf.empty()) {
     const planner::PlanResult& r = g.result;
-    apps::WriteTextFile(
-        files.Stage(mjcf),
-        sim::BuildMjcf(hand, object, r.object_mass, r.friction, r.table_height, options.model).xml);
+    apps::WriteTextFile(files.Stage(mjcf),
+                        sim::BuildMjcf(hand, object, r.object_mass, r.friction, r.table_height, options.model).xml);
   }
   if (!png.empty()) apps::RequireGnuplot("simulate-grasp");
   const sim::SimReport rep = sim::SimulateGrasp(hand, object, task, g.result, options);
@@ -168,20 +166,19 @@ int Run(const std::vector<std::string>& args) {
   if (json) {
     std::cout << apps::SimReportJson(rep) << "\n";
   } else {
-    std::cout << (rep.passed ? "PASSED" : "FAILED") << (rep.passed ? "" : ": " + rep.reason)
-              << "\n";
+    std::cout << (rep.passed ? "PASSED" : "FAILED") << (rep.passed ? "" : ": " + rep.reason) << "\n";
     for (const sim::PhaseResult& p : rep.phases) {
-      std::printf("  %-14s %-6s moved %.4f m (end %.4f m), turned %.3f rad, %.2f s%s%s\n",
-                  p.name.c_str(), p.passed ? "ok" : "FAIL", p.displacement, p.final_displacement,
-                  p.rotation, p.duration, p.why.empty() ? "" : ": ", p.why.c_str());
+      std::printf("  %-14s %-6s moved %.4f m (end %.4f m), turned %.3f rad, %.2f s%s%s\n", p.name.c_str(),
+                  p.passed ? "ok" : "FAIL", p.displacement, p.final_displacement, p.rotation, p.duration,
+                  p.why.empty() ? "" : ": ", p.why.c_str());
     }
-    std::printf("  deepest hand-object contact %.5f m; fingertip contact model error %.5f m\n",
-                rep.max_penetration, rep.contact_model_error);
+    std::printf("  deepest hand-object contact %.5f m; fingertip contact model error %.5f m\n", rep.max_penetration,
+                rep.contact_model_error);
     std::string f, l;
     for (const std::string& s : rep.fingers_in_contact) f += " " + s;
     for (const std::string& s : rep.other_links_in_contact) l += " " + s;
-    std::printf("  touching at the end: fingers%s; other links%s\n",
-                f.empty() ? " none" : f.c_str(), l.empty() ? " none" : l.c_str());
+    std::printf("  touching at the end: fingers%s; other links%s\n", f.empty() ? " none" : f.c_str(),
+                l.empty() ? " none" : l.c_str());
     std::printf("  %.2f s simulated in %.2f s\n", rep.simulated_seconds, rep.wall_seconds);
     for (const std::string& n : rep.notes) std::printf("  note: %s\n", n.c_str());
   }

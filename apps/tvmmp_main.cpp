@@ -81,9 +81,8 @@ std::string MeasureTable(const std::string& file, const MeasureResult& r) {
   std::snprintf(buf, sizeof(buf), "    %5s %5s  %-10s  %s\n", "refs", "rvds", "status", "alpha");
   o << buf;
   for (const PairResult& p : r.pairs) {
-    std::snprintf(buf, sizeof(buf), "    %5s %5d  %-10s  %s\n",
-                  r.robust ? "all" : std::to_string(p.refs).c_str(), p.rvds, ToString(p.status),
-                  Fixed(p.alpha).c_str());
+    std::snprintf(buf, sizeof(buf), "    %5s %5d  %-10s  %s\n", r.robust ? "all" : std::to_string(p.refs).c_str(),
+                  p.rvds, ToString(p.status), Fixed(p.alpha).c_str());
     o << buf;
   }
   if (!r.distribution.empty()) {
@@ -130,7 +129,6 @@ int Measure(const std::vector<std::string>& args) {
   return 0;
 }
 
-
 std::string PolytopeTable(const std::string& file, const PolytopeResult& r) {
   std::ostringstream o;
   o << file << "\n";
@@ -166,8 +164,8 @@ std::string PolytopeTable(const std::string& file, const PolytopeResult& r) {
   std::snprintf(buf, sizeof(buf),
                 "  LPs               %d in %d rounds; oracle %.3f s, hulls %.3f s, volume %.3f s, "
                 "total %.3f s\n",
-                r.stats.lp_count, r.stats.rounds, r.stats.oracle_seconds, r.stats.hull_seconds,
-                r.stats.volume_seconds, r.stats.total_seconds);
+                r.stats.lp_count, r.stats.rounds, r.stats.oracle_seconds, r.stats.hull_seconds, r.stats.volume_seconds,
+                r.stats.total_seconds);
   o << buf;
   return o.str();
 }
@@ -180,8 +178,8 @@ std::vector<int> ParseAxes(const std::string& text, int D) {
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
     if (item.empty() || *end != '\0' || v < 0 || v >= D) {
-      throw Error("tvmmp polytope: --axes '" + text + "': expected three axes in 0.." +
-                  std::to_string(D - 1) + ", e.g. 0,1,2");
+      throw Error("tvmmp polytope: --axes '" + text + "': expected three axes in 0.." + std::to_string(D - 1) +
+                  ", e.g. 0,1,2");
     }
     axes.push_back(static_cast<int>(v));
   }
@@ -200,10 +198,14 @@ int Polytope(const std::vector<std::string>& args) {
       [&](const std::string& a, const std::function<std::string()>& value) {
         if (a == "--json") return json = true;
         if (a == "--rounded") return options.rounded = true;
-        if (a == "--obj") obj = value();
-        else if (a == "--axes") axes_text = value();
-        else if (a == "--tolerance") options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0, true);
-        else return false;
+        if (a == "--obj")
+          obj = value();
+        else if (a == "--axes")
+          axes_text = value();
+        else if (a == "--tolerance")
+          options.tolerance = apps::NumberIn("tvmmp polytope", a, value(), 0.0, 1.0, true);
+        else
+          return false;
         return true;
       },
       &help);
@@ -224,8 +226,7 @@ int Polytope(const std::vector<std::string>& args) {
     try {
       mesh = HullMesh(projected);
     } catch (const Error& e) {
-      throw Error(obj + ": the polytope projected on axes " + axes_text + ": " + e.what() +
-                  "; choose other --axes");
+      throw Error(obj + ": the polytope projected on axes " + axes_text + ": " + e.what() + "; choose other --axes");
     }
     apps::StagedFiles staged;
     staged.Protect(files[0]);
@@ -251,7 +252,6 @@ int main(int argc, char** argv) {
     args.erase(args.begin());
     if (command == "measure") return Measure(args);
     if (command == "polytope") return Polytope(args);
-    throw Error("tvmmp: unknown command '" + command +
-                "' (expected measure or polytope; see tvmmp --help)");
+    throw Error("tvmmp: unknown command '" + command + "' (expected measure or polytope; see tvmmp --help)");
   });
 }

@@ -1,17 +1,17 @@
 // Every third-party library the project depends on links and answers a trivial call, so a
 // broken install shows up here before it shows up in a module.
-#include <gtest/gtest.h>
-
-#include <assimp/Importer.hpp>
 #include <assimp/version.h>
 #include <ccd/ccd.h>
 #include <fcl/fcl.h>
 #include <glpk.h>
+#include <gtest/gtest.h>
 #include <libqhullcpp/Qhull.h>
 #include <nlopt.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/config.h>
 #include <yaml-cpp/yaml.h>
+
+#include <assimp/Importer.hpp>
 
 TEST(Dependencies, Glpk) { EXPECT_EQ(std::string(glp_version()).substr(0, 1), "5"); }
 

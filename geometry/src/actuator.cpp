@@ -1,10 +1,10 @@
 #include "tvmmp/geometry/actuator.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
-#include <yaml-cpp/yaml.h>
 
 #include "tvmmp/error.h"
 #include "tvmmp/yaml_fields.h"
@@ -69,8 +69,9 @@ Actuator ReadActuator(const std::string& path) {
   if (!m || !m.IsMap()) throw Error(path + ": motor: missing (a map of datasheet values)");
   try {
     yaml::CheckKeys(root, "", {"format", "motor", "gear_ratio", "efficiency"});
-    yaml::CheckKeys(m, "motor", {"name", "no_load_speed_rpm", "nominal_torque_mNm", "stall_torque_mNm", "speed_torque_gradient_rpm_per_mNm",
-                                 "max_permissible_speed_rpm"});
+    yaml::CheckKeys(m, "motor",
+                    {"name", "no_load_speed_rpm", "nominal_torque_mNm", "stall_torque_mNm",
+                     "speed_torque_gradient_rpm_per_mNm", "max_permissible_speed_rpm"});
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
@@ -97,7 +98,8 @@ Actuator ReadActuator(const std::string& path) {
   if (std::abs(a.motor.gradient_rpm_per_mNm / line_gradient - 1.0) > 0.2) {
     char msg[256];
     std::snprintf(msg, sizeof msg,
-                  ": motor.speed_torque_gradient_rpm_per_mNm: %g contradicts no_load_speed_rpm / stall_torque_mNm = %g (more than 20%% apart)",
+                  ": motor.speed_torque_gradient_rpm_per_mNm: %g contradicts no_load_speed_rpm / stall_torque_mNm = %g "
+                  "(more than 20%% apart)",
                   a.motor.gradient_rpm_per_mNm, line_gradient);
     throw Error(path + msg);
   }

@@ -1,10 +1,10 @@
 #include "tvmmp/geometry/collision.h"
 
+#include <fcl/fcl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fcl/fcl.h>
 
 #include "tvmmp/error.h"
 
@@ -12,18 +12,21 @@ namespace tvmmp::geometry {
 
 const char* ToString(PairState s) {
   switch (s) {
-    case PairState::kApart: return "apart";
-    case PairState::kContact: return "contact";
-    case PairState::kPenetrating: return "penetrating";
+    case PairState::kApart:
+      return "apart";
+    case PairState::kContact:
+      return "contact";
+    case PairState::kPenetrating:
+      return "penetrating";
   }
   return "apart";
 }
 
 struct CollisionWorld::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-  std::vector<LinkShape> shapes;                // primitives: for the table query
+  std::vector<LinkShape> shapes;                                // primitives: for the table query
   std::vector<std::shared_ptr<const Eigen::Matrix3Xd>> points;  // meshes: vertices, else null
-  std::vector<double> table;                    // height, NaN for other bodies
+  std::vector<double> table;                                    // height, NaN for other bodies
   // Reused between queries: the planner asks thousands of times per second.
   fcl::DistanceRequestd distance_request;
   fcl::DistanceResultd distance_result;
@@ -31,8 +34,8 @@ struct CollisionWorld::Impl {
   fcl::CollisionRequestd overlap_request;    // Collide: yes or no, so FCL stops at the first
   fcl::CollisionResultd collision_result;
 
-  int Add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const Eigen::Isometry3d& pose,
-          const LinkShape& shape, std::shared_ptr<const Eigen::Matrix3Xd> vertices,
+  int Add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const Eigen::Isometry3d& pose, const LinkShape& shape,
+          std::shared_ptr<const Eigen::Matrix3Xd> vertices,
           double table_height = std::numeric_limits<double>::quiet_NaN()) {
     objects.push_back(std::make_unique<fcl::CollisionObjectd>(geometry, pose));
     objects.back()->computeAABB();
@@ -56,7 +59,8 @@ struct CollisionWorld::Impl {
     const LinkShape& s = shapes[id];
     const Eigen::Vector3d axis = R.col(2);
     switch (s.type) {
-      case LinkShape::Type::kSphere: return c + s.radius * down;
+      case LinkShape::Type::kSphere:
+        return c + s.radius * down;
       case LinkShape::Type::kCapsule: {
         const Eigen::Vector3d end = c + (axis.z() > 0 ? -0.5 : 0.5) * s.length * axis;
         return end + s.radius * down;
@@ -72,7 +76,8 @@ struct CollisionWorld::Impl {
         for (int k = 0; k < 3; ++k) corner += (R(2, k) > 0 ? -0.5 : 0.5) * s.size[k] * R.col(k);
         return corner;
       }
-      case LinkShape::Type::kMesh: break;
+      case LinkShape::Type::kMesh:
+        break;
     }
     return c;
   }
@@ -145,19 +150,18 @@ MeshModel::MeshModel(const TriangleMesh& mesh)
     : bvh_(BuildBvh(mesh)), vertices_(std::make_shared<const Eigen::Matrix3Xd>(mesh.vertices)) {}
 
 int CollisionWorld::AddMesh(const MeshModel& model, const Eigen::Isometry3d& pose) {
-  return impl_->Add(std::static_pointer_cast<fcl::BVHModel<fcl::OBBRSSd>>(model.bvh_), pose, LinkShape(), model.vertices_);
+  return impl_->Add(std::static_pointer_cast<fcl::BVHModel<fcl::OBBRSSd>>(model.bvh_), pose, LinkShape(),
+                    model.vertices_);
 }
 
 int CollisionWorld::AddMesh(const TriangleMesh& mesh, const Eigen::Isometry3d& pose) {
-  return impl_->Add(BuildBvh(mesh), pose, LinkShape(),
-                    std::make_shared<const Eigen::Matrix3Xd>(mesh.vertices));
+  return impl_->Add(BuildBvh(mesh), pose, LinkShape(), std::make_shared<const Eigen::Matrix3Xd>(mesh.vertices));
 }
 
 int CollisionWorld::AddLink(const LinkShape& s, const Eigen::Isometry3d& pose) {
   auto positive = [](double v, const char* what) {
     if (!(v > 0.0) || !std::isfinite(v)) {
-      throw Error(std::string("collision world: link ") + what + " " + std::to_string(v) +
-                  " must be positive");
+      throw Error(std::string("collision world: link ") + what + " " + std::to_string(v) + " must be positive");
     }
   };
   switch (s.type) {
@@ -176,8 +180,7 @@ int CollisionWorld::AddLink(const LinkShape& s, const Eigen::Isometry3d& pose) {
       for (int k = 0; k < 3; ++k) positive(s.size[k], "box size");
       return impl_->Add(std::make_shared<fcl::Boxd>(s.size), pose, s, nullptr);
     case LinkShape::Type::kMesh:
-      return impl_->Add(BuildBvh(s.mesh), pose, LinkShape(),
-                        std::make_shared<const Eigen::Matrix3Xd>(s.mesh.vertices));
+      return impl_->Add(BuildBvh(s.mesh), pose, LinkShape(), std::make_shared<const Eigen::Matrix3Xd>(s.mesh.vertices));
   }
   throw Error("collision world: unknown link shape");
 }
@@ -186,8 +189,8 @@ int CollisionWorld::AddTable(double height) {
   if (!std::isfinite(height)) throw Error("collision world: table height must be finite");
   // FCL's distance has no half-space entries for every shape: the table's queries are
   // computed here exactly from each body's lowest point.
-  return impl_->Add(std::make_shared<fcl::Halfspaced>(fcl::Vector3d::UnitZ(), height),
-                    Eigen::Isometry3d::Identity(), LinkShape(), nullptr, height);
+  return impl_->Add(std::make_shared<fcl::Halfspaced>(fcl::Vector3d::UnitZ(), height), Eigen::Isometry3d::Identity(),
+                    LinkShape(), nullptr, height);
 }
 
 void CollisionWorld::SetPose(int id, const Eigen::Isometry3d& pose) {

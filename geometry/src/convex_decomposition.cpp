@@ -20,8 +20,7 @@ struct Box {
 
 // The vertices of the polyhedron solid ∩ box (see the header), from the triangles `tris` (those
 // that may overlap the box); *inside gets the ones that do.
-Eigen::Matrix3Xd CellPoints(const Surface& s, const Box& b, const std::vector<int>& tris,
-                            std::vector<int>* inside) {
+Eigen::Matrix3Xd CellPoints(const Surface& s, const Box& b, const std::vector<int>& tris, std::vector<int>* inside) {
   const TriangleMesh& m = s.mesh();
   std::vector<Eigen::Vector3d> pts;
   const double eps = 1e-12 * std::max(1.0, (b.hi - b.lo).norm());
@@ -41,19 +40,15 @@ Eigen::Matrix3Xd CellPoints(const Surface& s, const Box& b, const std::vector<in
   inside->clear();
   for (int ti : tris) {
     const Eigen::Vector3i& t = m.triangles[ti];
-    const Eigen::Vector3d p0 = m.vertices.col(t[0]), p1 = m.vertices.col(t[1]),
-                          p2 = m.vertices.col(t[2]);
+    const Eigen::Vector3d p0 = m.vertices.col(t[0]), p1 = m.vertices.col(t[1]), p2 = m.vertices.col(t[2]);
     const Eigen::Vector3d tlo = p0.cwiseMin(p1).cwiseMin(p2), thi = p0.cwiseMax(p1).cwiseMax(p2);
-    if ((tlo.array() > b.hi.array() + eps).any() || (thi.array() < b.lo.array() - eps).any())
-      continue;
+    if ((tlo.array() > b.hi.array() + eps).any() || (thi.array() < b.lo.array() - eps).any()) continue;
     inside->push_back(ti);
     // The triangle clipped to the box (Sutherland-Hodgman against its six planes).
     std::vector<Eigen::Vector3d> poly = {p0, p1, p2}, next;
     for (int k = 0; k < 3 && !poly.empty(); ++k) {
       for (int side = 0; side < 2 && !poly.empty(); ++side) {
-        auto in = [&](const Eigen::Vector3d& x) {
-          return side == 0 ? x[k] >= b.lo[k] - eps : x[k] <= b.hi[k] + eps;
-        };
+        auto in = [&](const Eigen::Vector3d& x) { return side == 0 ? x[k] >= b.lo[k] - eps : x[k] <= b.hi[k] + eps; };
         const double plane = side == 0 ? b.lo[k] : b.hi[k];
         next.clear();
         for (size_t i = 0; i < poly.size(); ++i) {
@@ -122,9 +117,7 @@ Piece MakePiece(const Surface& s, const Box& b, const std::vector<int>& tris, bo
     p.vertices.col(static_cast<Eigen::Index>(i)) = pts.col(hull.vertices[i]);
   // How far the hull reaches out of the solid: at every facet's centre and halfway from it to
   // each of the facet's vertices and to the midpoints of pairs of them.
-  auto outside = [&](const Eigen::Vector3d& x) {
-    return s.Inside(x) ? 0.0 : (x - s.Closest(x).position).norm();
-  };
+  auto outside = [&](const Eigen::Vector3d& x) { return s.Inside(x) ? 0.0 : (x - s.Closest(x).position).norm(); };
   p.hull_volume = hull.volume;
   if (!excess) return p;
   // Every facet fanned into triangles from its centre, each sampled on a barycentric grid.
@@ -137,13 +130,11 @@ Piece MakePiece(const Surface& s, const Box& b, const std::vector<int>& tris, bo
     e1 = (e1 - e1.dot(nrm) * nrm).normalized();
     const Eigen::Vector3d e2 = nrm.cross(e1);
     std::vector<std::pair<double, int>> ring;
-    for (int v : f.vertices)
-      ring.push_back({std::atan2((pts.col(v) - c).dot(e2), (pts.col(v) - c).dot(e1)), v});
+    for (int v : f.vertices) ring.push_back({std::atan2((pts.col(v) - c).dot(e2), (pts.col(v) - c).dot(e1)), v});
     std::sort(ring.begin(), ring.end());
     const int N = 3;
     for (size_t i = 0; i < ring.size(); ++i) {
-      const Eigen::Vector3d a = pts.col(ring[i].second),
-                            z = pts.col(ring[(i + 1) % ring.size()].second);
+      const Eigen::Vector3d a = pts.col(ring[i].second), z = pts.col(ring[(i + 1) % ring.size()].second);
       for (int u = 0; u <= N; ++u) {
         for (int v = 0; u + v <= N; ++v) {
           if (u + v == 0) continue;  // the hull's vertices are on the surface
@@ -163,8 +154,7 @@ ConvexDecomposition DecomposeConvex(const Surface& surface, const ConvexDecompos
     throw Error("convex decomposition: tolerance and max_pieces must be positive");
   const TriangleMesh& m = surface.mesh();
   const Eigen::Vector3d pad = Eigen::Vector3d::Constant(
-      1e-9 *
-      std::max(1.0, (m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff()).norm()));
+      1e-9 * std::max(1.0, (m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff()).norm()));
   const Box all{m.vertices.rowwise().minCoeff() - pad, m.vertices.rowwise().maxCoeff() + pad};
   auto worse = [](const Piece& a, const Piece& b) { return a.excess < b.excess; };
   std::priority_queue<Piece, std::vector<Piece>, decltype(worse)> open(worse);
@@ -193,8 +183,7 @@ ConvexDecomposition DecomposeConvex(const Surface& surface, const ConvexDecompos
       for (double f : {0.25, 0.5, 0.75}) {
         Box a = p.box, b = p.box;
         a.hi[k] = b.lo[k] = p.box.lo[k] + f * size[k];
-        const Piece pa = MakePiece(surface, a, p.tris, false),
-                    pb = MakePiece(surface, b, p.tris, false);
+        const Piece pa = MakePiece(surface, a, p.tris, false), pb = MakePiece(surface, b, p.tris, false);
         const double volume = pa.hull_volume + pb.hull_volume;
         if (volume < best) {
           best = volume;

@@ -14,9 +14,12 @@ namespace tvmmp::geometry {
 
 const char* ToString(JointType t) {
   switch (t) {
-    case JointType::kRevolute: return "revolute";
-    case JointType::kPrismatic: return "prismatic";
-    case JointType::kFixed: return "fixed";
+    case JointType::kRevolute:
+      return "revolute";
+    case JointType::kPrismatic:
+      return "prismatic";
+    case JointType::kFixed:
+      return "fixed";
   }
   return "?";
 }
@@ -70,8 +73,7 @@ double LargestTorque(const OperatingRange& range) {
 
 double TorqueLimit(const OperatingRange& range, bool positive, double qdot) {
   const bool same = (qdot >= 0) == positive;
-  const Quadrant q =
-      positive ? (same ? Quadrant::kPP : Quadrant::kPM) : (same ? Quadrant::kMM : Quadrant::kMP);
+  const Quadrant q = positive ? (same ? Quadrant::kPP : Quadrant::kPM) : (same ? Quadrant::kMM : Quadrant::kMP);
   const OperatingRange::Polygon& P = range.polygon(q);
   const double w = std::abs(qdot);
   double best = 0.0;
@@ -81,8 +83,7 @@ double TorqueLimit(const OperatingRange& range, bool positive, double qdot) {
     const Vector2d& b = P[(i + 1) % P.size()];
     const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
     if (w < lo || w > hi) continue;
-    const double t =
-        hi > lo ? a.x() + (b.x() - a.x()) * (w - a.y()) / (b.y() - a.y()) : std::max(a.x(), b.x());
+    const double t = hi > lo ? a.x() + (b.x() - a.x()) * (w - a.y()) / (b.y() - a.y()) : std::max(a.x(), b.x());
     best = std::max(best, t);
     any = true;
   }
@@ -190,7 +191,8 @@ void Hand::Finalize() {
     if (!std::isfinite(l.mass) || l.mass < 0.0) {
       throw Error(where + ": link '" + l.name + "': mass " + std::to_string(l.mass) + " must be >= 0");
     }
-    if (!l.com.allFinite() || !l.inertia.allFinite()) throw Error(where + ": link '" + l.name + "': non-finite inertial");
+    if (!l.com.allFinite() || !l.inertia.allFinite())
+      throw Error(where + ": link '" + l.name + "': non-finite inertial");
   }
   names.clear();
   for (HandLink& l : links) l.parent_joint = -1;
@@ -209,7 +211,8 @@ void Hand::Finalize() {
       if (!std::isfinite(n) || n < 1e-9) throw Error(w + ": axis must be a non-zero vector");
       jt.axis /= n;
       // A coupled joint may come without limits (its master's apply): infinite ones.
-      const bool open = !jt.mimic.empty() && std::isinf(jt.lower) && std::isinf(jt.upper) && jt.lower < 0 && jt.upper > 0;
+      const bool open =
+          !jt.mimic.empty() && std::isinf(jt.lower) && std::isinf(jt.upper) && jt.lower < 0 && jt.upper > 0;
       if (!open && (!std::isfinite(jt.lower) || !std::isfinite(jt.upper) || jt.lower > jt.upper)) {
         std::ostringstream s;
         s << w << ": limits [" << jt.lower << ", " << jt.upper << "] must be finite with lower <= upper";
@@ -240,7 +243,8 @@ void Hand::Finalize() {
       frontier.push_back(joints[j].child_link);
     }
   }
-  if (order.size() != joints.size()) throw Error(where + ": the joints do not form one tree from '" + links[0].name + "'");
+  if (order.size() != joints.size())
+    throw Error(where + ": the joints do not form one tree from '" + links[0].name + "'");
   // Keep the file's order where it is already parents-first (so dof order is the file's order).
   bool file_order_ok = true;
   {
@@ -281,24 +285,27 @@ void Hand::Finalize() {
   for (HandJoint& jt : joints) {
     if (jt.mimic.empty()) continue;
     const std::string w = where + ": joint '" + jt.name + "'";
-    if (!std::isfinite(jt.mimic_multiplier) || !std::isfinite(jt.mimic_offset)) throw Error(w + ": non-finite mimic multiplier or offset");
+    if (!std::isfinite(jt.mimic_multiplier) || !std::isfinite(jt.mimic_offset))
+      throw Error(w + ": non-finite mimic multiplier or offset");
     double m = 1.0, c = 0.0;
     const HandJoint* k = &jt;
     for (size_t steps = 0; !k->mimic.empty(); ++steps) {
       const auto it = joint_index.find(k->mimic);
-      if (it == joint_index.end()) throw Error(where + ": joint '" + k->name + "' follows '" + k->mimic + "', which is not a joint of the hand");
+      if (it == joint_index.end())
+        throw Error(where + ": joint '" + k->name + "' follows '" + k->mimic + "', which is not a joint of the hand");
       if (steps > joints.size()) throw Error(w + ": its mimic chain closes a loop");
       c += m * k->mimic_offset;
       m *= k->mimic_multiplier;
       k = &joints[it->second];
-      if (k->type == JointType::kFixed) throw Error(where + ": joint '" + jt.name + "' follows the fixed joint '" + k->name + "'");
+      if (k->type == JointType::kFixed)
+        throw Error(where + ": joint '" + jt.name + "' follows the fixed joint '" + k->name + "'");
     }
     jt.dof = k->dof;
     jt.multiplier = m;
     jt.offset = c;
     std::ostringstream s;
-    s << "joint '" << jt.name << "' is coupled to '" << k->name << "': q = " << m << " q_" << k->name << (c < 0 ? " - " : " + ")
-      << std::abs(c) << " (one actuator, spec section 8)";
+    s << "joint '" << jt.name << "' is coupled to '" << k->name << "': q = " << m << " q_" << k->name
+      << (c < 0 ? " - " : " + ") << std::abs(c) << " (one actuator, spec section 8)";
     AddNote(s.str());
   }
   // The actuated coordinate's limits keep every joint it drives within that joint's limits.
@@ -317,13 +324,13 @@ void Hand::Finalize() {
       const double new_lo = std::max(master.lower, lo), new_hi = std::min(master.upper, hi);
       if (!(new_lo <= new_hi)) {
         std::ostringstream s;
-        s << where << ": joint '" << jt.name << "' cannot stay within its limits [" << jt.lower << ", " << jt.upper << "] for any value of '"
-          << master.name << "' within [" << master.lower << ", " << master.upper << "]";
+        s << where << ": joint '" << jt.name << "' cannot stay within its limits [" << jt.lower << ", " << jt.upper
+          << "] for any value of '" << master.name << "' within [" << master.lower << ", " << master.upper << "]";
         throw Error(s.str());
       }
       std::ostringstream s;
-      s << "joint '" << master.name << "' limited to [" << new_lo << ", " << new_hi << "] (was [" << master.lower << ", " << master.upper
-        << "]) so that the coupled joint '" << jt.name << "' stays within its limits";
+      s << "joint '" << master.name << "' limited to [" << new_lo << ", " << new_hi << "] (was [" << master.lower
+        << ", " << master.upper << "]) so that the coupled joint '" << jt.name << "' stays within its limits";
       AddNote(s.str());
       master.lower = new_lo;
       master.upper = new_hi;
@@ -336,7 +343,8 @@ void Hand::Finalize() {
     if (!finger_names.insert(f.name).second) throw Error(where + ": finger '" + f.name + "' is defined twice");
   }
   for (Finger& f : fingers) {
-    if (f.tip_link < 0 || f.tip_link >= static_cast<int>(links.size())) throw Error(where + ": finger '" + f.name + "' has no tip link");
+    if (f.tip_link < 0 || f.tip_link >= static_cast<int>(links.size()))
+      throw Error(where + ": finger '" + f.name + "' has no tip link");
     f.dofs = ChainDofs(f.tip_link);
     if (f.dofs.empty()) throw Error(where + ": finger '" + f.name + "' has no movable joint");
     for (int d : f.dofs) ++sharing[d];
@@ -347,7 +355,8 @@ void Hand::Finalize() {
       if (sharing[d] == 1) f.own_dofs.push_back(d);
     }
     if (f.own_dofs.empty()) {
-      throw Error(where + ": finger '" + f.name + "' has no joint of its own (every joint on its chain moves another finger too)");
+      throw Error(where + ": finger '" + f.name +
+                  "' has no joint of its own (every joint on its chain moves another finger too)");
     }
   }
   if (!base_pose.matrix().allFinite()) throw Error(where + ": non-finite base pose");
@@ -362,7 +371,8 @@ void Hand::Finalize() {
     }
   }
   for (const Finger& f : fingers) {
-    if (!std::isfinite(f.tip_radius) || f.tip_radius < 0.0) throw Error(where + ": finger '" + f.name + "': radius must be >= 0");
+    if (!std::isfinite(f.tip_radius) || f.tip_radius < 0.0)
+      throw Error(where + ": finger '" + f.name + "': radius must be >= 0");
   }
 }
 
@@ -396,7 +406,8 @@ MatrixXd PointJacobian(const Hand& hand, const HandState& state, int link, const
   for (int j = hand.links.at(link).parent_joint; j >= 0; j = hand.links[hand.joints[j].parent_link].parent_joint) {
     const HandJoint& jt = hand.joints[j];
     // A coupled joint adds its motion, scaled, to its actuator's column: J M (spec section 8).
-    if (jt.type == JointType::kRevolute) J.col(jt.dof) += jt.multiplier * state.joint_axis[j].cross(point_world - state.joint_origin[j]);
+    if (jt.type == JointType::kRevolute)
+      J.col(jt.dof) += jt.multiplier * state.joint_axis[j].cross(point_world - state.joint_origin[j]);
     if (jt.type == JointType::kPrismatic) J.col(jt.dof) += jt.multiplier * state.joint_axis[j];
   }
   return J;
@@ -520,8 +531,8 @@ IkResult SolveIk(const Hand& hand, const Eigen::Isometry3d& base, const std::vec
   for (size_t k = 0; k < targets.size(); ++k) {
     const IkTarget& t = targets[k];
     if (t.link < 0 || t.link >= static_cast<int>(hand.links.size())) {
-      throw Error("IK target " + std::to_string(k) + ": link index " + std::to_string(t.link) + " is not a link of hand '" +
-                  hand.name + "'");
+      throw Error("IK target " + std::to_string(k) + ": link index " + std::to_string(t.link) +
+                  " is not a link of hand '" + hand.name + "'");
     }
     if (!t.target.allFinite() || !t.point.allFinite() || !t.object_normal.allFinite() || !std::isfinite(t.offset)) {
       throw Error("IK target " + std::to_string(k) + " (link '" + hand.links[t.link].name + "'): non-finite value");
@@ -594,12 +605,13 @@ IkResult SolveIk(const Hand& hand, const Eigen::Isometry3d& base, const std::vec
   if (!res.reached && ev.worst >= 0) {
     const IkTarget& t = targets[ev.worst];
     std::ostringstream s;
-    s << "target " << ev.worst << " (link '" << hand.links[t.link].name << "') out of reach: "
-      << ev.position_error << " m from the target";
+    s << "target " << ev.worst << " (link '" << hand.links[t.link].name << "') out of reach: " << ev.position_error
+      << " m from the target";
     if (t.tangent || t.align) s << ", " << ev.angle_error << " rad off the normal";
     std::string at_limit;
     for (int i : hand.ChainDofs(t.link)) {
-      if (res.q[i] <= lo[i] + 1e-9 || res.q[i] >= hi[i] - 1e-9) at_limit += (at_limit.empty() ? "" : ", ") + hand.dof(i).name;
+      if (res.q[i] <= lo[i] + 1e-9 || res.q[i] >= hi[i] - 1e-9)
+        at_limit += (at_limit.empty() ? "" : ", ") + hand.dof(i).name;
     }
     if (!at_limit.empty()) s << " (at a joint limit: " << at_limit << ")";
     if (ev.floor_error > options.position_tolerance) s << "; a link " << ev.floor_error << " m below the floor";

@@ -19,7 +19,6 @@ std::string Vec(const Eigen::Vector3d& v) {
   return s.str();
 }
 
-
 // The rounded end of one collision shape along unit `d` (link frame): the centre and radius of
 // the sphere that fits the shape's surface at its farthest point along d.
 struct TipSphere {
@@ -111,7 +110,9 @@ std::vector<Finger> InferFingers(const Hand& hand, std::vector<std::string>* why
       continue;
     }
     if (geometry_link < 0 || distal_joint < 0) {
-      if (why) why->push_back("link '" + leaf_name + "' is not a fingertip: its finger has no collision geometry below its last joint");
+      if (why)
+        why->push_back("link '" + leaf_name +
+                       "' is not a fingertip: its finger has no collision geometry below its last joint");
       continue;
     }
     // The finger's direction at its end: from the distal joint to the tip link's geometry.
@@ -127,10 +128,13 @@ std::vector<Finger> InferFingers(const Hand& hand, std::vector<std::string>* why
     Eigen::Vector3d d = centroid - joint_local;
     if (d.norm() < 1e-6) {
       // Geometry centred on the joint: the direction the chain runs in at the open pose.
-      d = T.inverse().linear() * (s.joint_origin[distal_joint] - s.link_pose[hand.joints[distal_joint].parent_link].translation());
+      d = T.inverse().linear() *
+          (s.joint_origin[distal_joint] - s.link_pose[hand.joints[distal_joint].parent_link].translation());
     }
     if (d.norm() < 1e-9) {
-      if (why) why->push_back("link '" + leaf_name + "' is not a fingertip: no direction from joint '" + hand.joints[distal_joint].name + "'");
+      if (why)
+        why->push_back("link '" + leaf_name + "' is not a fingertip: no direction from joint '" +
+                       hand.joints[distal_joint].name + "'");
       continue;
     }
     d.normalize();
@@ -149,8 +153,8 @@ std::vector<Finger> InferFingers(const Hand& hand, std::vector<std::string>* why
       std::ostringstream m;
       m << "finger '" << f.name << "': tip on link '" << hand.links[geometry_link].name << "'"
         << (geometry_link != static_cast<int>(leaf) ? " (the leaf has no collision geometry)" : "") << ", point "
-        << Vec(f.tip_point) << ", radius " << f.tip_radius << " m: the end of its collision geometry farthest from joint '"
-        << hand.joints[distal_joint].name << "'";
+        << Vec(f.tip_point) << ", radius " << f.tip_radius
+        << " m: the end of its collision geometry farthest from joint '" << hand.joints[distal_joint].name << "'";
       why->push_back(m.str());
     }
   }
@@ -170,7 +174,8 @@ PalmFrame InferPalm(const Hand& hand) {
   }
   const HandState sm = ForwardKinematics(hand, mid, Eigen::Isometry3d::Identity());
   const HandState so = ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());
-  Eigen::Vector3d grasp_center = Eigen::Vector3d::Zero(), bases = Eigen::Vector3d::Zero(), tips = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grasp_center = Eigen::Vector3d::Zero(), bases = Eigen::Vector3d::Zero(),
+                  tips = Eigen::Vector3d::Zero();
   for (const Finger& f : hand.fingers) {
     grasp_center += sm.link_pose[f.tip_link] * f.tip_point;
     bases += so.joint_origin[hand.dof_joint[f.own_dofs.front()]];
@@ -186,7 +191,8 @@ PalmFrame InferPalm(const Hand& hand) {
   // How parallel the open fingers are: |mean of their unit directions|, 1 for parallel fingers.
   Eigen::Vector3d mean_dir = Eigen::Vector3d::Zero();
   for (const Finger& f : hand.fingers) {
-    const Eigen::Vector3d u = so.link_pose[f.tip_link] * f.tip_point - so.joint_origin[hand.dof_joint[f.own_dofs.front()]];
+    const Eigen::Vector3d u =
+        so.link_pose[f.tip_link] * f.tip_point - so.joint_origin[hand.dof_joint[f.own_dofs.front()]];
     if (u.norm() > 1e-9) mean_dir += u.normalized() / F;
   }
   p.parallel = mean_dir.norm();
@@ -212,7 +218,8 @@ PalmFrame InferPalm(const Hand& hand) {
     }
   }
   p.face = bases + (front - bases.dot(p.normal)) * p.normal;
-  for (const Finger& f : hand.fingers) p.reach = std::max(p.reach, (so.link_pose[f.tip_link] * f.tip_point - p.face).dot(p.normal));
+  for (const Finger& f : hand.fingers)
+    p.reach = std::max(p.reach, (so.link_pose[f.tip_link] * f.tip_point - p.face).dot(p.normal));
   return p;
 }
 

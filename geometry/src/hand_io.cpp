@@ -1,18 +1,18 @@
 // Hand files: URDF through liburdfdom, and the project's `tvmmp-hand/1` YAML (inline links and
 // joints, or a URDF plus the actuators of its joints).
+#include <console_bridge/console.h>
+#include <fnmatch.h>
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fnmatch.h>
-#include <limits>
 #include <filesystem>
-#include <sstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
-
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
-#include <yaml-cpp/yaml.h>
+#include <sstream>
 
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/actuator.h"
@@ -37,9 +37,10 @@ std::string Resolve(const std::string& base_file, const std::string& relative) {
 Eigen::Isometry3d Pose(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
   // URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() = xyz;
   return T;
 }
@@ -51,8 +52,9 @@ void CheckMeshScale(const Eigen::Vector3d& scale, const std::string& what) {
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(scale[a]) || std::abs(scale[a]) < 1e-9) {
       std::ostringstream s;
-      s << what << ": mesh scale [" << scale[0] << ", " << scale[1] << ", " << scale[2] << "] is " << scale[a] << " along " << kAxis[a]
-        << (std::isfinite(scale[a]) ? " (a flat shape)" : "") << "; every component must be a finite, non-zero factor";
+      s << what << ": mesh scale [" << scale[0] << ", " << scale[1] << ", " << scale[2] << "] is " << scale[a]
+        << " along " << kAxis[a] << (std::isfinite(scale[a]) ? " (a flat shape)" : "")
+        << "; every component must be a finite, non-zero factor";
       throw Error(s.str());
     }
   }
@@ -88,8 +90,8 @@ void AssignRange(HandJoint* j, const std::map<std::string, std::pair<Actuator, b
     if (it == actuators.end()) {
       std::string known;
       for (const auto& kv : actuators) known += (known.empty() ? "" : ", ") + kv.first;
-      throw Error(where + ": joint '" + j->name + "' names the unknown actuator '" + j->actuator + "' (known: " +
-                  (known.empty() ? "none" : known) + ")");
+      throw Error(where + ": joint '" + j->name + "' names the unknown actuator '" + j->actuator +
+                  "' (known: " + (known.empty() ? "none" : known) + ")");
     }
     const bool short_term = it->second.second;
     j->range = short_term ? it->second.first.ShortTerm() : it->second.first.Continuous();
@@ -98,8 +100,9 @@ void AssignRange(HandJoint* j, const std::map<std::string, std::pair<Actuator, b
   }
   if (!(j->effort > 0.0) || !(j->velocity > 0.0) || !std::isfinite(j->effort) || !std::isfinite(j->velocity)) {
     std::ostringstream s;
-    s << where << ": joint '" << j->name << "' has no actuator and no usable limits (effort " << j->effort << ", velocity " << j->velocity
-      << "); supply them in a tvmmp-hand/1 file wrapping the URDF: joint_actuators: {\"" << j->name
+    s << where << ": joint '" << j->name << "' has no actuator and no usable limits (effort " << j->effort
+      << ", velocity " << j->velocity << "); supply them in a tvmmp-hand/1 file wrapping the URDF: joint_actuators: {\""
+      << j->name
       << "\": {effort: N_m, velocity: rad_per_s}} or an actuator from configs/actuators/ (configs/hands/README.md)";
     throw Error(s.str());
   }
@@ -131,7 +134,8 @@ Eigen::Vector3d V(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
 
 Eigen::Isometry3d Pose(const urdf::Pose& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  T.linear() =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
   T.translation() = V(p.position);
   return T;
 }
@@ -152,15 +156,17 @@ Hand LoadUrdf(const std::string& path) {
   std::error_code size_error;
   const std::uintmax_t bytes = fs::file_size(path, size_error);
   if (!size_error && bytes > kMaxBytes) {
-    throw Error(path + ": " + std::to_string(bytes) + " bytes, more than a URDF may have (" + std::to_string(kMaxBytes >> 20) + " MiB)");
+    throw Error(path + ": " + std::to_string(bytes) + " bytes, more than a URDF may have (" +
+                std::to_string(kMaxBytes >> 20) + " MiB)");
   }
   const std::string text = yaml::ReadText(path, "URDF file");
-  if (const std::string bad = utf8::Describe(text); !bad.empty()) throw Error(path + ": " + bad + " (a URDF is UTF-8 XML)");
+  if (const std::string bad = utf8::Describe(text); !bad.empty())
+    throw Error(path + ": " + bad + " (a URDF is UTF-8 XML)");
   const int depth = XmlDepth(text);
   if (depth < 0) throw Error(path + ": not a valid URDF: a tag is not closed");
   if (depth > kMaxDepth) {
-    throw Error(path + ": not a valid URDF: elements nested " + std::to_string(depth) + " deep (a URDF nests a few levels; at most " +
-                std::to_string(kMaxDepth) + ")");
+    throw Error(path + ": not a valid URDF: elements nested " + std::to_string(depth) +
+                " deep (a URDF nests a few levels; at most " + std::to_string(kMaxDepth) + ")");
   }
   static std::mutex mutex;  // console_bridge's handler is global
   urdf::ModelInterfaceSharedPtr model;
@@ -199,7 +205,8 @@ Hand LoadUrdf(const std::string& path) {
       if (!std::isfinite(hl.mass) || !(hl.mass > 0.0) || hl.mass > 1000.0) {
         std::ostringstream m;
         m << hl.mass;
-        throw Error(what + ": inertial mass read as " + m.str() + " kg: expected a positive finite mass, at most 1000 kg (liburdfdom reads 'nan' as 0)");
+        throw Error(what + ": inertial mass read as " + m.str() +
+                    " kg: expected a positive finite mass, at most 1000 kg (liburdfdom reads 'nan' as 0)");
       }
       const auto& inertia = *l->inertial;
       for (const double v : {inertia.ixx, inertia.ixy, inertia.ixz, inertia.iyy, inertia.iyz, inertia.izz,
@@ -236,7 +243,8 @@ Hand LoadUrdf(const std::string& path) {
         case urdf::Geometry::MESH: {
           const auto me = std::static_pointer_cast<urdf::Mesh>(c->geometry);
           lc.shape.type = LinkShape::Type::kMesh;
-          lc.shape.mesh = LoadLinkMesh(MeshPath(path, me->filename, what + " collision"), V(me->scale), what + " collision");
+          lc.shape.mesh =
+              LoadLinkMesh(MeshPath(path, me->filename, what + " collision"), V(me->scale), what + " collision");
           break;
         }
       }
@@ -269,9 +277,15 @@ Hand LoadUrdf(const std::string& path) {
     j.origin = Pose(uj->parent_to_joint_origin_transform);
     j.axis = V(uj->axis);
     switch (uj->type) {
-      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
-      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
-      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+      case urdf::Joint::REVOLUTE:
+        j.type = JointType::kRevolute;
+        break;
+      case urdf::Joint::PRISMATIC:
+        j.type = JointType::kPrismatic;
+        break;
+      case urdf::Joint::FIXED:
+        j.type = JointType::kFixed;
+        break;
       case urdf::Joint::CONTINUOUS:
         throw Error(what + " is continuous (no limits); a hand joint needs lower and upper limits");
       default:
@@ -296,7 +310,8 @@ Hand LoadUrdf(const std::string& path) {
       j.velocity = uj->limits->velocity;
       if (!(j.lower < j.upper)) {
         std::ostringstream s;
-        s << what << ": limits lower " << j.lower << " and upper " << j.upper << " leave no motion (missing <limit lower upper>?)";
+        s << what << ": limits lower " << j.lower << " and upper " << j.upper
+          << " leave no motion (missing <limit lower upper>?)";
         throw Error(s.str());
       }
     }
@@ -368,7 +383,8 @@ LinkCollision YamlCollision(const YAML::Node& n, const std::string& field, const
   if (const YAML::Node s = n["mesh"]) {
     CheckKeys(s, field + ".mesh", {"file", "scale"});
     c.shape.type = LinkShape::Type::kMesh;
-    const Eigen::Vector3d scale = s["scale"] ? Eigen::Vector3d(Vector(s["scale"], field + ".mesh.scale", 3)) : Eigen::Vector3d::Ones();
+    const Eigen::Vector3d scale =
+        s["scale"] ? Eigen::Vector3d(Vector(s["scale"], field + ".mesh.scale", 3)) : Eigen::Vector3d::Ones();
     c.shape.mesh = LoadLinkMesh(Resolve(file, Text(s["file"], field + ".mesh.file")), scale, field + ".mesh");
     ++kinds;
   }
@@ -393,7 +409,8 @@ std::map<std::string, std::pair<Actuator, bool>> YamlActuators(const YAML::Node&
     const std::string field = "actuators." + name;
     CheckKeys(kv.second, field, {"file", "range"});
     const std::string range = kv.second["range"] ? Text(kv.second["range"], field + ".range") : "continuous";
-    if (range != "continuous" && range != "short_term") Fail(field + ".range", "'" + range + "': expected continuous or short_term");
+    if (range != "continuous" && range != "short_term")
+      Fail(field + ".range", "'" + range + "': expected continuous or short_term");
     out[name] = {LoadActuator(Resolve(file, Text(kv.second["file"], field + ".file"))), range == "short_term"};
   }
   return out;
@@ -442,9 +459,11 @@ void YamlServo(const YAML::Node& n, Hand* hand) {
 
 Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<std::string>* notes) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, links, joints (or urdf)");
-  CheckKeys(root, "", {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf",
-                       "joint_actuators", "couplings", "open_pose", "table_height", "servo"});
-  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-hand/1") Fail("format", "expected 'tvmmp-hand/1'");
+  CheckKeys(root, "",
+            {"format", "name", "mount", "base", "actuators", "links", "joints", "fingers", "urdf", "joint_actuators",
+             "couplings", "open_pose", "table_height", "servo"});
+  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-hand/1")
+    Fail("format", "expected 'tvmmp-hand/1'");
   const auto actuators = YamlActuators(root["actuators"], file);
   Hand hand;
   if (root["urdf"]) {
@@ -498,7 +517,8 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
     if (root["joint_actuators"]) Fail("joint_actuators", "only with urdf (inline joints name their actuator)");
     if (root["couplings"]) Fail("couplings", "only with urdf (inline joints state their mimic)");
     const YAML::Node links = root["links"], joints = root["joints"];
-    if (!links || !links.IsSequence() || links.size() == 0) Fail("links", "expected a non-empty list (the first is the root)");
+    if (!links || !links.IsSequence() || links.size() == 0)
+      Fail("links", "expected a non-empty list (the first is the root)");
     if (!joints || !joints.IsSequence()) Fail("joints", "expected a list");
     for (size_t i = 0; i < links.size(); ++i) {
       const std::string field = "links[" + std::to_string(i) + "]";
@@ -516,7 +536,8 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
       }
       if (const YAML::Node c = l["collision"]) {
         if (!c.IsSequence()) Fail(f + ".collision", "expected a list");
-        for (size_t k = 0; k < c.size(); ++k) hl.collision.push_back(YamlCollision(c[k], f + ".collision[" + std::to_string(k) + "]", file));
+        for (size_t k = 0; k < c.size(); ++k)
+          hl.collision.push_back(YamlCollision(c[k], f + ".collision[" + std::to_string(k) + "]", file));
       }
       if (hand.FindLink(hl.name) >= 0) Fail(f + ".name", "'" + hl.name + "' is defined twice");
       hand.links.push_back(std::move(hl));
@@ -524,16 +545,21 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
     for (size_t i = 0; i < joints.size(); ++i) {
       const std::string field = "joints[" + std::to_string(i) + "]";
       const YAML::Node n = joints[i];
-      CheckKeys(n, field, {"name", "type", "parent", "child", "xyz", "rpy", "axis", "lower", "upper", "effort", "velocity",
-                           "actuator", "mimic"});
+      CheckKeys(n, field,
+                {"name", "type", "parent", "child", "xyz", "rpy", "axis", "lower", "upper", "effort", "velocity",
+                 "actuator", "mimic"});
       HandJoint j;
       j.name = Text(n["name"], field + ".name");
       const std::string f = field + " (" + j.name + ")";
       const std::string type = Text(n["type"], f + ".type");
-      if (type == "revolute") j.type = JointType::kRevolute;
-      else if (type == "prismatic") j.type = JointType::kPrismatic;
-      else if (type == "fixed") j.type = JointType::kFixed;
-      else Fail(f + ".type", "'" + type + "': expected revolute, prismatic or fixed");
+      if (type == "revolute")
+        j.type = JointType::kRevolute;
+      else if (type == "prismatic")
+        j.type = JointType::kPrismatic;
+      else if (type == "fixed")
+        j.type = JointType::kFixed;
+      else
+        Fail(f + ".type", "'" + type + "': expected revolute, prismatic or fixed");
       for (const char* end : {"parent", "child"}) {
         const std::string link = Text(n[end], f + "." + end);
         const int l = hand.FindLink(link);
@@ -547,13 +573,15 @@ Hand ParseHandYaml(const YAML::Node& root, const std::string& file, std::vector<
         if (!n["lower"] || !n["upper"]) Fail(f, "a " + type + " joint needs limits lower and upper");
         j.lower = Number(n["lower"], f + ".lower");
         j.upper = Number(n["upper"], f + ".upper");
-        if (!(j.lower < j.upper)) Fail(f, "lower " + n["lower"].Scalar() + " must be below upper " + n["upper"].Scalar());
+        if (!(j.lower < j.upper))
+          Fail(f, "lower " + n["lower"].Scalar() + " must be below upper " + n["upper"].Scalar());
         if (n["effort"]) j.effort = Positive(n["effort"], f + ".effort");
         if (n["velocity"]) j.velocity = Positive(n["velocity"], f + ".velocity");
         if (n["actuator"]) j.actuator = Text(n["actuator"], f + ".actuator");
         if (const YAML::Node m = n["mimic"]) {
           YamlMimic(m, f + ".mimic", &j);
-          if (n["actuator"] || n["effort"] || n["velocity"]) Fail(f + ".mimic", "a coupled joint has no actuator of its own");
+          if (n["actuator"] || n["effort"] || n["velocity"])
+            Fail(f + ".mimic", "a coupled joint has no actuator of its own");
         }
       }
       hand.joints.push_back(j);
@@ -590,8 +618,8 @@ Hand LoadHand(const std::string& path) {
     if (ext == ".urdf" || ext == ".URDF") {
       hand = LoadUrdf(path);
       hand.mount = Mount::kFree;
-      notes.push_back("mounted free (a bare URDF): the planner chooses the pose of the root link '" + hand.links[0].name +
-                      "'; a tvmmp-hand/1 file wrapping the URDF can say mount: fixed");
+      notes.push_back("mounted free (a bare URDF): the planner chooses the pose of the root link '" +
+                      hand.links[0].name + "'; a tvmmp-hand/1 file wrapping the URDF can say mount: fixed");
       for (HandJoint& j : hand.joints) AssignRange(&j, {}, "hand '" + hand.name + "'", &notes);
     } else {
       hand = ParseHandYaml(yaml::LoadFile(path, "hand file"), path, &notes);
@@ -603,8 +631,9 @@ Hand LoadHand(const std::string& path) {
       hand.fingers = InferFingers(hand, &why);
       for (const std::string& w : why) hand.notes.push_back(w);
       if (hand.fingers.empty()) {
-        hand.notes.push_back("no fingertips found (no leaf link with a movable joint of its own and collision geometry): it loads for "
-                             "kinematics, but plans only with fingers: named in a tvmmp-hand/1 file");
+        hand.notes.push_back(
+            "no fingertips found (no leaf link with a movable joint of its own and collision geometry): it loads for "
+            "kinematics, but plans only with fingers: named in a tvmmp-hand/1 file");
       } else {
         hand.Finalize();
       }

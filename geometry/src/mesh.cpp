@@ -1,20 +1,20 @@
 #include "tvmmp/geometry/mesh.h"
 
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cctype>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 
 #include "ray_triangle.h"
 #include "tvmmp/error.h"
@@ -34,20 +34,23 @@ std::string Num(double v) {
 // Every triangle of every mesh of the node tree, in world coordinates: an explicit stack, not
 // recursion (a file may nest its nodes thousands deep). Throws Error naming the face that
 // indexes a vertex its mesh does not have.
-void Collect(const std::string& path, const aiScene* scene, long long max_triangles, std::vector<Eigen::Vector3d>* points,
-             std::vector<Eigen::Vector3i>* triangles, int* meshes) {
+void Collect(const std::string& path, const aiScene* scene, long long max_triangles,
+             std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3i>* triangles, int* meshes) {
   std::vector<std::pair<const aiNode*, aiMatrix4x4>> todo = {{scene->mRootNode, aiMatrix4x4()}};
   while (!todo.empty()) {
     const auto [node, parent] = todo.back();
     todo.pop_back();
     const aiMatrix4x4 transform = parent * node->mTransformation;
     for (unsigned m = 0; m < node->mNumMeshes; ++m) {
-      if (node->mMeshes[m] >= scene->mNumMeshes) throw Error(path + ": a node names mesh " + std::to_string(node->mMeshes[m]) + " of " + std::to_string(scene->mNumMeshes));
+      if (node->mMeshes[m] >= scene->mNumMeshes)
+        throw Error(path + ": a node names mesh " + std::to_string(node->mMeshes[m]) + " of " +
+                    std::to_string(scene->mNumMeshes));
       const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
       if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
       ++*meshes;
       if (static_cast<long long>(triangles->size()) + mesh->mNumFaces > max_triangles) {
-        throw Error(path + ": more than " + std::to_string(max_triangles) + " triangles, the most a mesh may have (planning takes about 300 MB per " +
+        throw Error(path + ": more than " + std::to_string(max_triangles) +
+                    " triangles, the most a mesh may have (planning takes about 300 MB per " +
                     "million); simplify the scan first");
       }
       const int base = static_cast<int>(points->size());
@@ -60,8 +63,8 @@ void Collect(const std::string& path, const aiScene* scene, long long max_triang
         if (face.mNumIndices != 3) continue;  // points and lines
         for (int k = 0; k < 3; ++k) {
           if (face.mIndices[k] >= mesh->mNumVertices) {
-            throw Error(path + ": face " + std::to_string(f) + " indexes vertex " + std::to_string(face.mIndices[k]) + " of a mesh with " +
-                        std::to_string(mesh->mNumVertices) + " vertices");
+            throw Error(path + ": face " + std::to_string(f) + " indexes vertex " + std::to_string(face.mIndices[k]) +
+                        " of a mesh with " + std::to_string(mesh->mNumVertices) + " vertices");
           }
         }
         triangles->emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
@@ -77,8 +80,9 @@ void Collect(const std::string& path, const aiScene* scene, long long max_triang
 // element, end_header) and a body with every row of every element (lists of 1 or more). assimp
 // 5.2's PLY reader loops forever on some malformed headers and aborts on short bodies.
 void CheckPly(const std::string& path, std::istream& in) {
-  static const std::map<std::string, int> kTypes = {{"char", 1},  {"uchar", 1},  {"short", 2}, {"ushort", 2}, {"int", 4},    {"uint", 4},
-                                                    {"float", 4}, {"double", 8}, {"int8", 1},  {"uint8", 1},  {"int16", 2},  {"uint16", 2},
+  static const std::map<std::string, int> kTypes = {{"char", 1},  {"uchar", 1},  {"short", 2},   {"ushort", 2},
+                                                    {"int", 4},   {"uint", 4},   {"float", 4},   {"double", 8},
+                                                    {"int8", 1},  {"uint8", 1},  {"int16", 2},   {"uint16", 2},
                                                     {"int32", 4}, {"uint32", 4}, {"float32", 4}, {"float64", 8}};
   struct Property {
     int size = 0, count_size = 0;  // count_size > 0: a list
@@ -114,12 +118,14 @@ void CheckPly(const std::string& path, std::istream& in) {
     } else if (line == "end_header") {
       ended = true;
     } else if (w[0] == "format") {
-      if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") || !format.empty()) {
+      if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
+          !format.empty()) {
         fail(at + shown + ": expected one 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       }
       format = w[1];
     } else if (w[0] == "element") {
-      if (w.size() != 3 || w[2].empty() || w[2].size() > 10 || w[2].find_first_not_of("0123456789") != std::string::npos) {
+      if (w.size() != 3 || w[2].empty() || w[2].size() > 10 ||
+          w[2].find_first_not_of("0123456789") != std::string::npos) {
         fail(at + shown + ": expected 'element NAME COUNT' with a whole COUNT");
       }
       elements.push_back({w[1], std::stoull(w[2]), {}});
@@ -171,7 +177,8 @@ void CheckPly(const std::string& path, std::istream& in) {
             items = std::stoull(token);
           }
           for (unsigned long long k = 0; k < items; ++k) {
-            if (!(words >> token)) fail("body: " + row() + ": fewer values than its properties need (one row per line)");
+            if (!(words >> token))
+              fail("body: " + row() + ": fewer values than its properties need (one row per line)");
           }
         } else {
           if (p.count_size > 0) {
@@ -181,7 +188,8 @@ void CheckPly(const std::string& path, std::istream& in) {
             pos += static_cast<unsigned long long>(p.count_size);
             items = 0;
             for (int k = 0; k < p.count_size; ++k) items = (items << 8) | b[little ? p.count_size - 1 - k : k];
-            if (p.count_type[0] != 'u' && (b[little ? p.count_size - 1 : 0] & 0x80)) fail("body: " + row() + ": a negative list length");
+            if (p.count_type[0] != 'u' && (b[little ? p.count_size - 1 : 0] & 0x80))
+              fail("body: " + row() + ": a negative list length");
           }
           pos += items * static_cast<unsigned long long>(p.size);
           if (pos > end) fail("body: the file ends in " + row());
@@ -217,7 +225,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
     constexpr std::uintmax_t kMaxBytes = std::uintmax_t{256} << 20;
     const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
     if (!ec && bytes > kMaxBytes) {
-      throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the " + std::to_string(kMaxBytes >> 20) + " MiB a mesh may have (simplify it first)");
+      throw Error(path + ": " + std::to_string(bytes >> 20) + " MiB, over the " + std::to_string(kMaxBytes >> 20) +
+                  " MiB a mesh may have (simplify it first)");
     }
     // An XML mesh (COLLADA, X3D, ...): assimp parses its scene graph recursively, so the nesting
     // is bounded before it does (real files nest tens of levels).
@@ -225,7 +234,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
     probe.read(head, sizeof head);
     const std::string start(head, static_cast<size_t>(probe.gcount()));
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (start.compare(0, 3, "ply") == 0 || ext == ".ply") {
       // Checked against the PLY grammar before assimp reads it (CheckPly).
       probe.clear();
@@ -241,8 +251,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
       constexpr int kMaxDepth = 256;
       const int depth = XmlDepth(text.str());
       if (depth > kMaxDepth) {
-        throw Error(path + ": XML elements nested " + std::to_string(depth) + " deep, more than a mesh may have (" + std::to_string(kMaxDepth) +
-                    ")");
+        throw Error(path + ": XML elements nested " + std::to_string(depth) + " deep, more than a mesh may have (" +
+                    std::to_string(kMaxDepth) + ")");
       }
     }
   }
@@ -251,7 +261,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_ValidateDataStructure);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     const std::string why = importer.GetErrorString();
-    if (why.find("contains no faces") != std::string::npos) throw Error(path + ": the file has no triangles (" + why + ")");
+    if (why.find("contains no faces") != std::string::npos)
+      throw Error(path + ": the file has no triangles (" + why + ")");
     throw Error(path + ": assimp cannot read the mesh: " + why);
   }
   std::vector<Eigen::Vector3d> points;
@@ -270,8 +281,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& o, MeshLoa
   }
   const double diag = (hi - lo).norm();
   if (diag > o.max_size || diag < o.min_size) {
-    throw Error(path + ": bounding-box diagonal " + Num(diag) + " m after scale " + Num(o.scale) +
-                " is outside [" + Num(o.min_size) + ", " + Num(o.max_size) + "] m; " +
+    throw Error(path + ": bounding-box diagonal " + Num(diag) + " m after scale " + Num(o.scale) + " is outside [" +
+                Num(o.min_size) + ", " + Num(o.max_size) + "] m; " +
                 (diag > o.max_size ? "a millimetre file? try --scale 0.001"
                                    : "a file in kilometres or a speck? check --scale"));
   }
@@ -329,12 +340,13 @@ MeshProperties Analyze(const TriangleMesh& mesh) {
   // Directed edge counts: closed when every undirected edge has two triangles, oriented when
   // they traverse it in opposite directions.
   // (Sorted 64-bit keys: a std::map of a million-triangle scan's 4 million edges took seconds.)
-  const auto key = [](int a, int b) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 | static_cast<std::uint32_t>(b); };
+  const auto key = [](int a, int b) {
+    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 | static_cast<std::uint32_t>(b);
+  };
   std::vector<std::uint64_t> directed;
   directed.reserve(3 * mesh.triangles.size());
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d a = mesh.vertices.col(t[0]), b = mesh.vertices.col(t[1]),
-                          c = mesh.vertices.col(t[2]);
+    const Eigen::Vector3d a = mesh.vertices.col(t[0]), b = mesh.vertices.col(t[1]), c = mesh.vertices.col(t[2]);
     p.area += 0.5 * (b - a).cross(c - a).norm();
     for (int e = 0; e < 3; ++e) directed.push_back(key(t[e], t[(e + 1) % 3]));
   }
@@ -344,7 +356,8 @@ MeshProperties Analyze(const TriangleMesh& mesh) {
     std::size_t j = i;
     while (j < directed.size() && directed[j] == directed[i]) ++j;
     const std::uint64_t e = directed[i];
-    const auto back = std::equal_range(directed.begin(), directed.end(), key(static_cast<int>(e & 0xffffffffu), static_cast<int>(e >> 32)));
+    const auto back = std::equal_range(directed.begin(), directed.end(),
+                                       key(static_cast<int>(e & 0xffffffffu), static_cast<int>(e >> 32)));
     const std::size_t count = j - i, reverse = static_cast<std::size_t>(back.second - back.first);
     if (count + reverse != 2) closed = false;
     if (count != 1) oriented = false;
@@ -395,7 +408,8 @@ int OrientShells(TriangleMesh* mesh) {
     parent[find(t[2])] = find(t[0]);
   }
   std::map<int, std::vector<int>> shells;  // root -> triangles
-  for (size_t i = 0; i < mesh->triangles.size(); ++i) shells[find(mesh->triangles[i][0])].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < mesh->triangles.size(); ++i)
+    shells[find(mesh->triangles[i][0])].push_back(static_cast<int>(i));
   if (shells.size() < 2) return 0;  // one shell: Analyze's and Surface's global rule applies
   const Eigen::Matrix3Xd& V = mesh->vertices;
   auto volume = [&](const std::vector<int>& tris) {

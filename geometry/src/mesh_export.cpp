@@ -1,11 +1,11 @@
 #include "tvmmp/geometry/mesh_export.h"
 
+#include <assimp/scene.h>
+
+#include <assimp/Exporter.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <assimp/Exporter.hpp>
-#include <assimp/scene.h>
 
 #include "tvmmp/error.h"
 
@@ -32,7 +32,7 @@ void WriteMeshes(const std::string& path, const std::vector<NamedMesh>& meshes) 
   auto scene = std::make_unique<aiScene>();
   scene->mRootNode = new aiNode("root");
   scene->mNumMaterials = 1;
-  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene->mNumMeshes = static_cast<unsigned>(meshes.size());
   scene->mMeshes = new aiMesh*[meshes.size()]();
   scene->mRootNode->mNumChildren = static_cast<unsigned>(meshes.size());
@@ -49,8 +49,7 @@ void WriteMeshes(const std::string& path, const std::vector<NamedMesh>& meshes) 
     mesh->mNumVertices = static_cast<unsigned>(nv);
     mesh->mVertices = new aiVector3D[nv];
     for (int i = 0; i < nv; ++i) {
-      mesh->mVertices[i] = aiVector3D(static_cast<ai_real>(in.vertices(0, i)),
-                                      static_cast<ai_real>(in.vertices(1, i)),
+      mesh->mVertices[i] = aiVector3D(static_cast<ai_real>(in.vertices(0, i)), static_cast<ai_real>(in.vertices(1, i)),
                                       static_cast<ai_real>(in.vertices(2, i)));
     }
     mesh->mNumFaces = static_cast<unsigned>(in.triangles.size());
@@ -62,8 +61,8 @@ void WriteMeshes(const std::string& path, const std::vector<NamedMesh>& meshes) 
       for (int c = 0; c < 3; ++c) {
         const int v = in.triangles[f][c];
         if (v < 0 || v >= nv) {
-          throw Error(path + ": mesh '" + in.name + "' triangle " + std::to_string(f) +
-                      " has vertex index " + std::to_string(v) + " out of range");
+          throw Error(path + ": mesh '" + in.name + "' triangle " + std::to_string(f) + " has vertex index " +
+                      std::to_string(v) + " out of range");
         }
         face.mIndices[c] = static_cast<unsigned>(v);
       }
@@ -75,7 +74,8 @@ void WriteMeshes(const std::string& path, const std::vector<NamedMesh>& meshes) 
     scene->mRootNode->mChildren[m] = node;
   }
   const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / ("." + target.filename().string() + ".part" + target.extension().string());
+  const std::filesystem::path tmp =
+      target.parent_path() / ("." + target.filename().string() + ".part" + target.extension().string());
   Assimp::Exporter exporter;
   if (exporter.Export(scene.get(), format, tmp.string()) != AI_SUCCESS) {
     std::remove(tmp.string().c_str());

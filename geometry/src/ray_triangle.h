@@ -2,9 +2,8 @@
 // orientation and the convex decomposition. Internal to tvmmp::geometry.
 #pragma once
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace tvmmp::geometry {
 

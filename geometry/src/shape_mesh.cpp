@@ -67,13 +67,15 @@ TriangleMesh ShapeMesh(const LinkShape& s, int segments) {
       Cap(s.radius, 0.5 * s.length, true, steps, &profile);
       return Revolve(profile, segments);
     case LinkShape::Type::kCylinder:
-      profile = {{0.0, -0.5 * s.length}, {s.radius, -0.5 * s.length}, {s.radius, 0.5 * s.length}, {0.0, 0.5 * s.length}};
+      profile = {
+          {0.0, -0.5 * s.length}, {s.radius, -0.5 * s.length}, {s.radius, 0.5 * s.length}, {0.0, 0.5 * s.length}};
       return Revolve(profile, segments);
     case LinkShape::Type::kBox: {
       TriangleMesh m;
       m.vertices.resize(3, 8);
       for (int k = 0; k < 8; ++k) {
-        m.vertices.col(k) = 0.5 * Eigen::Vector3d(k & 1 ? s.size.x() : -s.size.x(), k & 2 ? s.size.y() : -s.size.y(), k & 4 ? s.size.z() : -s.size.z());
+        m.vertices.col(k) = 0.5 * Eigen::Vector3d(k & 1 ? s.size.x() : -s.size.x(), k & 2 ? s.size.y() : -s.size.y(),
+                                                  k & 4 ? s.size.z() : -s.size.z());
       }
       // Faces -x, +x, -y, +y, -z, +z, each as two triangles, outward.
       const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};

@@ -1,7 +1,6 @@
 #include "tvmmp/geometry/simplify.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,9 +9,9 @@
 #include <unordered_set>
 #include <vector>
 
+#include "closest_on_triangle.h"
 #include "tvmmp/error.h"
 #include "tvmmp/metric/point_grid.h"
-#include "closest_on_triangle.h"
 
 namespace tvmmp::geometry {
 namespace {
@@ -48,14 +47,16 @@ struct Quadric {
 
 struct TriangleHash {
   std::size_t operator()(const std::array<int, 3>& t) const {
-    return static_cast<std::size_t>(t[0]) * 1000003u ^ static_cast<std::size_t>(t[1]) * 10007u ^ static_cast<std::size_t>(t[2]);
+    return static_cast<std::size_t>(t[0]) * 1000003u ^ static_cast<std::size_t>(t[1]) * 10007u ^
+           static_cast<std::size_t>(t[2]);
   }
 };
 
 }  // namespace
 
 ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
-  if (!(cell > 0) || !std::isfinite(cell)) throw Error("ClusterVertices: cell " + std::to_string(cell) + " m must be a positive length");
+  if (!(cell > 0) || !std::isfinite(cell))
+    throw Error("ClusterVertices: cell " + std::to_string(cell) + " m must be a positive length");
   ClusteredMesh result;
   result.cell = cell;
   const Eigen::Index nv = mesh.vertices.cols();
@@ -66,7 +67,8 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
   const Eigen::Vector3d lo = mesh.vertices.rowwise().minCoeff();
   const auto cell_of = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d g = ((p - lo) / cell).array().floor();
-    return std::array<long long, 3>{static_cast<long long>(g[0]), static_cast<long long>(g[1]), static_cast<long long>(g[2])};
+    return std::array<long long, 3>{static_cast<long long>(g[0]), static_cast<long long>(g[1]),
+                                    static_cast<long long>(g[2])};
   };
   std::unordered_map<std::array<long long, 3>, int, CellKeyHash> index;
   std::vector<int> cluster(static_cast<std::size_t>(nv));
@@ -89,14 +91,17 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
     const double area2 = c.norm();
     if (!(area2 > 0)) continue;
     const Eigen::Vector3d n = c / area2;
-    for (int k = 0; k < 3; ++k) quadrics[static_cast<std::size_t>(cluster[static_cast<std::size_t>(t[k])])].AddPlane(n, -n.dot(p0), 0.5 * area2);
+    for (int k = 0; k < 3; ++k)
+      quadrics[static_cast<std::size_t>(cluster[static_cast<std::size_t>(t[k])])].AddPlane(n, -n.dot(p0), 0.5 * area2);
   }
   Eigen::Matrix3Xd rep(3, static_cast<Eigen::Index>(quadrics.size()));
   for (std::size_t q = 0; q < quadrics.size(); ++q) {
     Eigen::Vector3d x = quadrics[q].Representative();
     const Eigen::Vector3d cell_lo =
-        lo + cell * Eigen::Vector3d(static_cast<double>(keys[q][0]), static_cast<double>(keys[q][1]), static_cast<double>(keys[q][2]));
-    if ((x - cell_lo).minCoeff() < -0.5 * cell || (x - cell_lo).maxCoeff() > 1.5 * cell) x = quadrics[q].sum / quadrics[q].count;
+        lo + cell * Eigen::Vector3d(static_cast<double>(keys[q][0]), static_cast<double>(keys[q][1]),
+                                    static_cast<double>(keys[q][2]));
+    if ((x - cell_lo).minCoeff() < -0.5 * cell || (x - cell_lo).maxCoeff() > 1.5 * cell)
+      x = quadrics[q].sum / quadrics[q].count;
     rep.col(static_cast<Eigen::Index>(q)) = x;
   }
   // The copy's triangles, each once, and the triangles at each representative.
@@ -104,7 +109,8 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
   std::vector<std::array<int, 3>> kept_triangles;
   std::vector<std::vector<int>> at(quadrics.size());
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3i c(cluster[static_cast<std::size_t>(t[0])], cluster[static_cast<std::size_t>(t[1])], cluster[static_cast<std::size_t>(t[2])]);
+    const Eigen::Vector3i c(cluster[static_cast<std::size_t>(t[0])], cluster[static_cast<std::size_t>(t[1])],
+                            cluster[static_cast<std::size_t>(t[2])]);
     if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;
     // One rotation per triangle, so that (a, b, c), (b, c, a) and (c, a, b) are one key.
     const int m = c[0] < c[1] ? (c[0] < c[2] ? 0 : 2) : (c[1] < c[2] ? 1 : 2);
@@ -118,7 +124,8 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
   // than the worst so far, which it cannot raise.
   const auto distance_at = [&](int q, const Eigen::Vector3d& p, double best) {
     for (const int t : at[static_cast<std::size_t>(q)]) {
-      const Eigen::Vector3d a = rep.col(kept_triangles[t][0]), b = rep.col(kept_triangles[t][1]), c = rep.col(kept_triangles[t][2]);
+      const Eigen::Vector3d a = rep.col(kept_triangles[t][0]), b = rep.col(kept_triangles[t][1]),
+                            c = rep.col(kept_triangles[t][2]);
       const Eigen::Vector3d w = ClosestOnTriangle(p, a, b, c);
       best = std::min(best, (w[0] * a + w[1] * b + w[2] * c - p).norm());
     }
@@ -158,7 +165,8 @@ ClusteredMesh ClusterVertices(const TriangleMesh& mesh, double cell) {
   return result;
 }
 
-std::optional<ClusteredMesh> CollisionCopy(const TriangleMesh& mesh, const Surface& surface, int target, double max_deviation) {
+std::optional<ClusteredMesh> CollisionCopy(const TriangleMesh& mesh, const Surface& surface, int target,
+                                           double max_deviation) {
   if (static_cast<int>(mesh.triangles.size()) <= kCollisionCopyAbove) return std::nullopt;
   // A cell of side h meets a surface of area A in about A / h^2 cells, each a vertex of the
   // copy with about two triangles; cells cut by the surface obliquely add more: h = sqrt(2.5 A

@@ -1,11 +1,10 @@
 #include "tvmmp/geometry/surface.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
-
-#include <Eigen/Geometry>
 
 #include "closest_on_triangle.h"
 #include "ray_triangle.h"
@@ -16,11 +15,9 @@ namespace tvmmp::geometry {
 namespace {
 
 // Squared distance from p to triangle t of `mesh`; *w gets the closest point's weights.
-double TriangleDistance2(const TriangleMesh& mesh, int t, const Eigen::Vector3d& p,
-                         Eigen::Vector3d* w) {
+double TriangleDistance2(const TriangleMesh& mesh, int t, const Eigen::Vector3d& p, Eigen::Vector3d* w) {
   const Eigen::Vector3i& tri = mesh.triangles[t];
-  const Eigen::Vector3d a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]),
-                        c = mesh.vertices.col(tri[2]);
+  const Eigen::Vector3d a = mesh.vertices.col(tri[0]), b = mesh.vertices.col(tri[1]), c = mesh.vertices.col(tri[2]);
   *w = ClosestOnTriangle(p, a, b, c);
   return ((*w)[0] * a + (*w)[1] * b + (*w)[2] * c - p).squaredNorm();
 }
@@ -46,8 +43,7 @@ Surface::Surface(const TriangleMesh& mesh, double patch_radius) : mesh_(mesh), p
   double total = 0.0;
   for (int i = 0; i < nt; ++i) {
     const Eigen::Vector3i& t = mesh_.triangles[i];
-    const Eigen::Vector3d a = mesh_.vertices.col(t[0]), b = mesh_.vertices.col(t[1]),
-                          c = mesh_.vertices.col(t[2]);
+    const Eigen::Vector3d a = mesh_.vertices.col(t[0]), b = mesh_.vertices.col(t[1]), c = mesh_.vertices.col(t[2]);
     const Eigen::Vector3d n = (b - a).cross(c - a);
     face_normals_.col(i) = n.normalized();
     total += 0.5 * n.norm();
@@ -145,8 +141,10 @@ void Surface::FindSharpEdges() {
     const Eigen::Vector3d a = mesh_.vertices.col(sharp_edges_[e].first), b = mesh_.vertices.col(sharp_edges_[e].second);
     const Eigen::Vector3d l = a.cwiseMin(b) / cell_, h = a.cwiseMax(b) / cell_;
     for (long long i = static_cast<long long>(std::floor(l.x())); i <= static_cast<long long>(std::floor(h.x())); ++i) {
-      for (long long j = static_cast<long long>(std::floor(l.y())); j <= static_cast<long long>(std::floor(h.y())); ++j) {
-        for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z())); ++k) {
+      for (long long j = static_cast<long long>(std::floor(l.y())); j <= static_cast<long long>(std::floor(h.y()));
+           ++j) {
+        for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z()));
+             ++k) {
           edge_grid_[CellKey(i, j, k)].push_back(static_cast<int>(e));
         }
       }
@@ -192,7 +190,8 @@ bool Surface::SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, dou
     c -= c.dot(u) * u;
     return c.normalized();
   };
-  if ((into(t1) - into(t2)).norm() < 1.0) return true;  // a fold whose normals turn by over 120 degrees: sharp at any scale
+  if ((into(t1) - into(t2)).norm() < 1.0)
+    return true;  // a fold whose normals turn by over 120 degrees: sharp at any scale
   // Across the edge in its mean tangent plane, towards t1's side.
   const Eigen::Vector3d edge_normal = (face_normals_.col(t1) + face_normals_.col(t2)).normalized();
   Eigen::Vector3d across = u.cross(edge_normal);
@@ -266,7 +265,8 @@ int Surface::Build(int begin, int end) {
     const Eigen::Vector3i& tri = mesh_.triangles[t];
     return mesh_.vertices(axis, tri[0]) + mesh_.vertices(axis, tri[1]) + mesh_.vertices(axis, tri[2]);
   };
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, [&](int a, int b) { return key(a) < key(b); });
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) { return key(a) < key(b); });
   const int left = Build(begin, mid);
   const int right = Build(mid, end);
   nodes_[id].first = left;
@@ -279,11 +279,12 @@ SurfacePoint Surface::At(int t, const Eigen::Vector3d& w) const {
   SurfacePoint s;
   s.triangle = t;
   s.barycentric = w;
-  s.position = w[0] * mesh_.vertices.col(tri[0]) + w[1] * mesh_.vertices.col(tri[1]) +
-               w[2] * mesh_.vertices.col(tri[2]);
+  s.position =
+      w[0] * mesh_.vertices.col(tri[0]) + w[1] * mesh_.vertices.col(tri[1]) + w[2] * mesh_.vertices.col(tri[2]);
   s.face_normal = face_normals_.col(t);
-  s.normal = (w[0] * vertex_normals_.col(tri[0]) + w[1] * vertex_normals_.col(tri[1]) +
-              w[2] * vertex_normals_.col(tri[2])).normalized();
+  s.normal =
+      (w[0] * vertex_normals_.col(tri[0]) + w[1] * vertex_normals_.col(tri[1]) + w[2] * vertex_normals_.col(tri[2]))
+          .normalized();
   return s;
 }
 
@@ -293,15 +294,14 @@ std::vector<SurfacePoint> Surface::Sample(int n, std::mt19937_64& rng) const {
   out.reserve(std::max(n, 0));
   for (int i = 0; i < n; ++i) {
     const double pick = u(rng) * area();
-    const int t = static_cast<int>(std::lower_bound(cumulative_.begin(), cumulative_.end(), pick) -
-                                   cumulative_.begin());
+    const int t =
+        static_cast<int>(std::lower_bound(cumulative_.begin(), cumulative_.end(), pick) - cumulative_.begin());
     double r1 = u(rng), r2 = u(rng);
     if (r1 + r2 > 1.0) {  // uniform on the triangle
       r1 = 1.0 - r1;
       r2 = 1.0 - r2;
     }
-    out.push_back(At(std::min(t, static_cast<int>(cumulative_.size()) - 1),
-                     Eigen::Vector3d(1.0 - r1 - r2, r1, r2)));
+    out.push_back(At(std::min(t, static_cast<int>(cumulative_.size()) - 1), Eigen::Vector3d(1.0 - r1 - r2, r1, r2)));
   }
   return out;
 }
@@ -375,11 +375,13 @@ double Surface::SharpEdgeDistance(const Eigen::Vector3d& p, double within) const
   const Eigen::Vector3d l = (p.array() - within).matrix() / cell_, h = (p.array() + within).matrix() / cell_;
   for (long long i = static_cast<long long>(std::floor(l.x())); i <= static_cast<long long>(std::floor(h.x())); ++i) {
     for (long long j = static_cast<long long>(std::floor(l.y())); j <= static_cast<long long>(std::floor(h.y())); ++j) {
-      for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z())); ++k) {
+      for (long long k = static_cast<long long>(std::floor(l.z())); k <= static_cast<long long>(std::floor(h.z()));
+           ++k) {
         const auto it = edge_grid_.find(CellKey(i, j, k));
         if (it == edge_grid_.end()) continue;
         for (int e : it->second) {  // hash collisions only add candidates: the distance is exact
-          const Eigen::Vector3d a = mesh_.vertices.col(sharp_edges_[e].first), b = mesh_.vertices.col(sharp_edges_[e].second);
+          const Eigen::Vector3d a = mesh_.vertices.col(sharp_edges_[e].first),
+                                b = mesh_.vertices.col(sharp_edges_[e].second);
           const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300), 0.0, 1.0);
           best = std::min(best, (a + t * (b - a) - p).norm());
         }
@@ -434,7 +436,9 @@ void Surface::RayHits(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
   Descend(enters, [&](int i) {
     const Eigen::Vector3i& t = mesh_.triangles[i];
     double d = 0.0;
-    if (RayCrossesTriangle(origin, dir, mesh_.vertices.col(t[0]), mesh_.vertices.col(t[1]), mesh_.vertices.col(t[2]), &d) && d < *max) {
+    if (RayCrossesTriangle(origin, dir, mesh_.vertices.col(t[0]), mesh_.vertices.col(t[1]), mesh_.vertices.col(t[2]),
+                           &d) &&
+        d < *max) {
       hit(i, d);
     }
     return false;

@@ -19,7 +19,8 @@ namespace {
 void SampleTriangles(const TriangleMesh& mesh, const Eigen::Isometry3d& origin, double spacing,
                      std::vector<Eigen::Vector3d>* out) {
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d a = origin * mesh.vertices.col(t[0]), b = origin * mesh.vertices.col(t[1]), c = origin * mesh.vertices.col(t[2]);
+    const Eigen::Vector3d a = origin * mesh.vertices.col(t[0]), b = origin * mesh.vertices.col(t[1]),
+                          c = origin * mesh.vertices.col(t[2]);
     const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
     const int n = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
     for (int i = 0; i <= n; ++i) {

@@ -1,16 +1,15 @@
 #include "tvmmp/metric/convex_hull.h"
 
-#include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <memory>
-#include <cmath>
-#include <sstream>
-#include <string>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <string>
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
 }
@@ -41,7 +40,8 @@ ConvexHull RunQhull(const MatrixXd& points, const char* options, bool volume) {
   auto qh = std::make_unique<qhT>();
   qh_zero(qh.get(), messages);
   std::string command = std::string("qhull ") + options;
-  const int code = qh_new_qhull(qh.get(), k, n, const_cast<coordT*>(points.data()), False, command.data(), nullptr, messages);
+  const int code =
+      qh_new_qhull(qh.get(), k, n, const_cast<coordT*>(points.data()), False, command.data(), nullptr, messages);
   ConvexHull hull;
   if (code == 0) {
     std::vector<char> is_vertex(n, 0);
@@ -83,8 +83,8 @@ void CheckPoints(const MatrixXd& points) {
   const int k = static_cast<int>(points.rows());
   if (k < 2 || k > 8) throw Error("convex hull: dimension " + std::to_string(k) + " not in 2..8");
   if (points.cols() < k + 1) {
-    throw Error("convex hull: " + std::to_string(points.cols()) + " points cannot span " +
-                std::to_string(k) + " dimensions");
+    throw Error("convex hull: " + std::to_string(points.cols()) + " points cannot span " + std::to_string(k) +
+                " dimensions");
   }
   if (!points.allFinite()) throw Error("convex hull: a point has a NaN or infinite coordinate");
 }
@@ -93,8 +93,8 @@ void CheckPoints(const MatrixXd& points) {
 Error QhullFailure(const MatrixXd& points, const QhullError& e) {
   std::string what = e.message;
   while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
-  return Error("convex hull of " + std::to_string(points.cols()) + " points in " +
-               std::to_string(points.rows()) + "-D failed: " + what.substr(0, what.find('\n')));
+  return Error("convex hull of " + std::to_string(points.cols()) + " points in " + std::to_string(points.rows()) +
+               "-D failed: " + what.substr(0, what.find('\n')));
 }
 
 }  // namespace
@@ -125,7 +125,8 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
   // on a set 300 times longer than thick a 1e-11 joggle had moved the sum by 9e-9 (2e-13 here).
   const VectorXd mean = points.rowwise().mean();
   const MatrixXd centred = points.colwise() - mean;
-  const Eigen::SelfAdjointEigenSolver<MatrixXd> moment(centred * centred.transpose() / static_cast<double>(points.cols()));
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> moment(centred * centred.transpose() /
+                                                       static_cast<double>(points.cols()));
   const VectorXd spread = moment.eigenvalues();
   if (!(spread.minCoeff() > 1e-28 * spread.maxCoeff())) {
     throw Error("convex hull: the points do not span " + std::to_string(k) + " dimensions");
@@ -146,8 +147,8 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
   double volume = 0.0;
   for (const HullFacet& f : hull.facets) {
     if (static_cast<int>(f.vertices.size()) != k) {
-      throw Error("convex hull: a joggled facet has " + std::to_string(f.vertices.size()) +
-                  " vertices, not " + std::to_string(k));
+      throw Error("convex hull: a joggled facet has " + std::to_string(f.vertices.size()) + " vertices, not " +
+                  std::to_string(k));
     }
     for (int j = 0; j < k; ++j) M.col(j) = white.col(f.vertices[static_cast<size_t>(j)]);
     volume += std::abs(M.determinant()) / factorial;
@@ -218,9 +219,8 @@ TriangleMesh3 HullMesh(const Matrix3Xd& points, double rank_tolerance) {
     }
     return mesh;
   }
-  throw Error(std::string("hull mesh: the points span only a ") +
-              (rank == 1 ? "segment" : "single point") + " (rank " + std::to_string(rank) +
-              "), nothing to mesh");
+  throw Error(std::string("hull mesh: the points span only a ") + (rank == 1 ? "segment" : "single point") + " (rank " +
+              std::to_string(rank) + "), nothing to mesh");
 }
 
 }  // namespace tvmmp

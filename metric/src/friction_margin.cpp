@@ -7,10 +7,8 @@
 
 namespace tvmmp {
 
-double RequiredFriction(const GraspSystem& system, double mu_max, double tolerance,
-                        MeasureWorkspace* workspace) {
-  if (!(mu_max > 0) || !(tolerance > 0))
-    throw Error("required friction: mu_max and tolerance must be positive");
+double RequiredFriction(const GraspSystem& system, double mu_max, double tolerance, MeasureWorkspace* workspace) {
+  if (!(mu_max > 0) || !(tolerance > 0)) throw Error("required friction: mu_max and tolerance must be positive");
   // Holding does not depend on the direction to move in: one non-zero RVDS vertex is enough,
   // one LP per REFS vertex.
   GraspSystem s = system;

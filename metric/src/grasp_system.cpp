@@ -1,11 +1,10 @@
 #include "tvmmp/metric/grasp_system.h"
 
+#include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <cmath>
 #include <set>
 #include <sstream>
-
-#include <Eigen/Geometry>
-#include <Eigen/QR>
 
 #include "tvmmp/error.h"
 
@@ -13,10 +12,14 @@ namespace tvmmp {
 
 const char* ToString(ContactState s) {
   switch (s) {
-    case ContactState::kF: return "F";
-    case ContactState::kN: return "N";
-    case ContactState::kS: return "S";
-    case ContactState::kD: return "D";
+    case ContactState::kF:
+      return "F";
+    case ContactState::kN:
+      return "N";
+    case ContactState::kS:
+      return "S";
+    case ContactState::kD:
+      return "D";
   }
   return "?";
 }
@@ -29,9 +32,7 @@ ContactState ParseContactState(const std::string& s) {
   throw Error("unknown contact state '" + s + "' (expected F, N, S or D)");
 }
 
-const char* ToString(FrictionCone c) {
-  return c == FrictionCone::kCircumscribed ? "circumscribed" : "inscribed";
-}
+const char* ToString(FrictionCone c) { return c == FrictionCone::kCircumscribed ? "circumscribed" : "inscribed"; }
 
 int GraspSystem::num_slip_points() const {
   int n = 0;
@@ -58,22 +59,20 @@ std::string Vec(const VectorXd& v) {
 }
 
 // A number GLPK can take: finite, not subnormal, within +-kMaxMagnitude.
-bool Usable(double x) {
-  return std::isfinite(x) && std::fpclassify(x) != FP_SUBNORMAL && std::abs(x) <= kMaxMagnitude;
-}
+bool Usable(double x) { return std::isfinite(x) && std::fpclassify(x) != FP_SUBNORMAL && std::abs(x) <= kMaxMagnitude; }
 
 void CheckFinite(const std::string& field, const MatrixXd& m) {
   for (int i = 0; i < m.rows(); ++i) {
     for (int j = 0; j < m.cols(); ++j) {
       if (!std::isfinite(m(i, j))) {
         std::ostringstream s;
-        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j)
-          << "; every number must be finite";
+        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j) << "; every number must be finite";
         throw Error(s.str());
       }
       if (std::fpclassify(m(i, j)) == FP_SUBNORMAL) {
         std::ostringstream s;
-        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j) << ", a subnormal number (GLPK aborts on them); write 0";
+        s << field << ": entry (" << i << ", " << j << ") is " << m(i, j)
+          << ", a subnormal number (GLPK aborts on them); write 0";
         throw Error(s.str());
       }
       if (std::abs(m(i, j)) > kMaxMagnitude) {
@@ -88,8 +87,7 @@ void CheckFinite(const std::string& field, const MatrixXd& m) {
 
 void CheckSize(const std::string& field, const VectorXd& v, int n) {
   if (v.size() != n) {
-    throw Error(field + ": expected " + std::to_string(n) + " numbers, got " +
-                std::to_string(v.size()));
+    throw Error(field + ": expected " + std::to_string(n) + " numbers, got " + std::to_string(v.size()));
   }
   CheckFinite(field, v);
 }
@@ -132,8 +130,7 @@ MatrixXd GraspBlock(const VectorXd& p_i, const VectorXd& p_O) {
   return g;
 }
 
-MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides,
-                         FrictionCone cone) {
+MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides, FrictionCone cone) {
   const int d = static_cast<int>(normal.size());
   if (d == 2) {  // exact in the plane: (+-t - mu n)^T f <= 0
     MatrixXd v(2, 2);
@@ -146,8 +143,7 @@ MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, doubl
   MatrixXd v(sides, 3);
   for (int k = 0; k < sides; ++k) {
     const double th = 2.0 * M_PI * k / sides;
-    v.row(k) = std::cos(th) * tangents.row(0) + std::sin(th) * tangents.row(1) -
-               mu_eff * normal.transpose();
+    v.row(k) = std::cos(th) * tangents.row(0) + std::sin(th) * tangents.row(1) - mu_eff * normal.transpose();
   }
   return v;
 }
@@ -196,9 +192,8 @@ void GraspSystem::Finalize() {
     c.normal /= norm;
     if (c.state == ContactState::kF || c.state == ContactState::kS) {
       if (!Usable(c.mu) || c.mu < 0.0) {
-        throw Error(field + ".mu: " + std::to_string(c.mu) +
-                    " is not a friction coefficient >= 0 (state " + ToString(c.state) +
-                    " needs one)");
+        throw Error(field + ".mu: " + std::to_string(c.mu) + " is not a friction coefficient >= 0 (state " +
+                    ToString(c.state) + " needs one)");
       }
     }
     if (c.environment) {
@@ -209,15 +204,14 @@ void GraspSystem::Finalize() {
     }
     if (c.jacobian.rows() != d || c.jacobian.cols() != M) {
       throw Error(field + ".jacobian: expected " + std::to_string(d) + " x " + std::to_string(M) +
-                  " (d rows, one column per joint), got " + std::to_string(c.jacobian.rows()) +
-                  " x " + std::to_string(c.jacobian.cols()));
+                  " (d rows, one column per joint), got " + std::to_string(c.jacobian.rows()) + " x " +
+                  std::to_string(c.jacobian.cols()));
     }
     CheckFinite(field + ".jacobian", c.jacobian);
     if (c.tangents.size() != 0) {
       if (c.tangents.rows() != d - 1 || c.tangents.cols() != d) {
-        throw Error(field + ".tangents: expected " + std::to_string(d - 1) + " rows of " +
-                    std::to_string(d) + " numbers, got " + std::to_string(c.tangents.rows()) +
-                    " x " + std::to_string(c.tangents.cols()));
+        throw Error(field + ".tangents: expected " + std::to_string(d - 1) + " rows of " + std::to_string(d) +
+                    " numbers, got " + std::to_string(c.tangents.rows()) + " x " + std::to_string(c.tangents.cols()));
       }
       CheckFinite(field + ".tangents", c.tangents);
       MatrixXd basis(d, d);
@@ -225,8 +219,7 @@ void GraspSystem::Finalize() {
       basis.row(d - 1) = c.normal.transpose();
       const double err = (basis * basis.transpose() - MatrixXd::Identity(d, d)).cwiseAbs().maxCoeff();
       if (err > kUnitTol) {
-        throw Error(field + ".tangents: not orthonormal with the normal (error " +
-                    std::to_string(err) + " > 1e-6)");
+        throw Error(field + ".tangents: not orthonormal with the normal (error " + std::to_string(err) + " > 1e-6)");
       }
     }
     if (c.state == ContactState::kS) {
@@ -235,12 +228,10 @@ void GraspSystem::Finalize() {
       const MatrixXd t = ContactTangents(c, d);
       const double tangential = (t * c.slip).norm();
       if (tangential <= kUnitTol * std::max(c.slip.norm(), 1e-300)) {
-        throw Error(field + ".slip: " + Vec(c.slip) +
-                    " has no tangential component (it lies along the normal)");
+        throw Error(field + ".slip: " + Vec(c.slip) + " has no tangential component (it lies along the normal)");
       }
     } else if (c.slip.size() != 0) {
-      throw Error(field + ".slip: only S-points have a slip direction (state " +
-                  ToString(c.state) + ")");
+      throw Error(field + ".slip: only S-points have a slip direction (state " + ToString(c.state) + ")");
     }
   }
   if (refs.empty()) throw Error("refs: REFS needs at least one vertex (use [0, ...] for no load)");

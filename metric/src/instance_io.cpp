@@ -26,8 +26,7 @@ using yaml::Show;
 using yaml::String;
 using yaml::Vector;
 
-MatrixXd Matrix(const YAML::Node& n, const std::string& field, int rows, int cols,
-                const std::string& shape) {
+MatrixXd Matrix(const YAML::Node& n, const std::string& field, int rows, int cols, const std::string& shape) {
   if (!n.IsSequence() || static_cast<int>(n.size()) != rows) {
     Fail(field, "expected " + std::to_string(rows) + " rows (" + shape + "), got " +
                     (n.IsSequence() ? std::to_string(n.size()) + " rows" : Show(n)));
@@ -88,10 +87,10 @@ OperatingRange Range(const YAML::Node& n, const std::string& field) {
 
 GraspSystem Parse(const YAML::Node& root) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, dimension, joints, contacts, ...");
-  CheckKeys(root, "", {"format", "dimension", "object_origin", "friction_cone_sides", "friction_cone",
-                       "operating_ranges", "joints", "contacts", "refs", "rvds", "rvds_cone"});
-  for (const char* key : {"format", "dimension", "object_origin", "operating_ranges", "joints",
-                          "contacts", "refs"}) {
+  CheckKeys(root, "",
+            {"format", "dimension", "object_origin", "friction_cone_sides", "friction_cone", "operating_ranges",
+             "joints", "contacts", "refs", "rvds", "rvds_cone"});
+  for (const char* key : {"format", "dimension", "object_origin", "operating_ranges", "joints", "contacts", "refs"}) {
     if (!root[key]) Fail(key, "missing");
   }
   const std::string format = root["format"].IsScalar() ? root["format"].Scalar() : Show(root["format"]);
@@ -102,7 +101,8 @@ GraspSystem Parse(const YAML::Node& root) {
   const int d = s.dimension, D = s.twist_dim();
   s.object_origin = Vector(root["object_origin"], "object_origin", d);
   if (root["friction_cone_sides"]) {
-    s.friction_cone_sides = static_cast<int>(Integer(root["friction_cone_sides"], "friction_cone_sides", 3, kMaxFrictionConeSides));
+    s.friction_cone_sides =
+        static_cast<int>(Integer(root["friction_cone_sides"], "friction_cone_sides", 3, kMaxFrictionConeSides));
   }
   if (root["friction_cone"]) {
     const std::string c = String(root["friction_cone"], "friction_cone");
@@ -156,8 +156,7 @@ GraspSystem Parse(const YAML::Node& root) {
     std::string field = "contacts[" + std::to_string(i) + "]";
     if (!n.IsMap()) Fail(field, "expected a map, got " + Show(n));
     if (n["name"]) field += " (" + Show(n["name"]) + ")";
-    CheckKeys(n, field, {"name", "position", "normal", "state", "mu", "jacobian", "tangents", "slip",
-                         "environment"});
+    CheckKeys(n, field, {"name", "position", "normal", "state", "mu", "jacobian", "tangents", "slip", "environment"});
     Contact c;
     if (!n["name"]) Fail(field + ".name", "missing");
     c.name = String(n["name"], field + ".name");
@@ -179,8 +178,8 @@ GraspSystem Parse(const YAML::Node& root) {
     if (n["mu"]) {
       c.mu = Number(n["mu"], field + ".mu");
     } else if (needs_mu) {
-      Fail(field + ".mu", std::string("missing: a contact in state ") + ToString(c.state) +
-                              " needs a friction coefficient");
+      Fail(field + ".mu",
+           std::string("missing: a contact in state ") + ToString(c.state) + " needs a friction coefficient");
     }
     if (c.environment) {
       if (n["jacobian"]) Fail(field + ".jacobian", "an environment contact has no jacobian");
@@ -244,8 +243,8 @@ GraspSystem ParseInstance(const std::string& text, const std::string& source) {
   try {
     return Parse(yaml::Parse(text));
   } catch (const YAML::Exception& e) {
-    throw Error(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
-                ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw Error(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                std::to_string(e.mark.column + 1) + ": " + e.msg);
   } catch (const Error& e) {
     throw Error(source + ": " + e.what());
   }

@@ -21,15 +21,17 @@ struct QuadrantVars {
 };
 // eq. (2): (tau_max, qdot_max) in S++, (tau_max, -qdot_min) in S+-, (-tau_min, qdot_max) in
 // S-+, (-tau_min, -qdot_min) in S--.
-constexpr QuadrantVars kQuadrants[4] = {
-    {0, 0, 1.0, 1.0}, {0, 1, 1.0, -1.0}, {1, 0, -1.0, 1.0}, {1, 1, -1.0, -1.0}};
+constexpr QuadrantVars kQuadrants[4] = {{0, 0, 1.0, 1.0}, {0, 1, 1.0, -1.0}, {1, 0, -1.0, 1.0}, {1, 1, -1.0, -1.0}};
 
 int ForceSize(const Contact& c, int d) {
   switch (c.state) {
-    case ContactState::kF: return d;
+    case ContactState::kF:
+      return d;
     case ContactState::kN:
-    case ContactState::kS: return 1;
-    case ContactState::kD: return 0;
+    case ContactState::kS:
+      return 1;
+    case ContactState::kD:
+      return 0;
   }
   return 0;
 }
@@ -67,8 +69,8 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
   const int nc = static_cast<int>(s.contacts.size());
   const int n_slip = s.num_slip_points();
   if (blocks < 1 || blocks > static_cast<int>(s.refs.size())) {
-    throw Error("LiftedProgram: " + std::to_string(blocks) + " blocks for " +
-                std::to_string(s.refs.size()) + " REFS vertices");
+    throw Error("LiftedProgram: " + std::to_string(blocks) + " blocks for " + std::to_string(s.refs.size()) +
+                " REFS vertices");
   }
   mode_ = mode;
   D_ = D;
@@ -81,8 +83,8 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
   bool uniform = true;
   for (const Joint& j : s.joints) uniform &= s.ranges[j.range].uniform();
   const bool explicit_twist = mode == Mode::kPolytope;
-  std::vector<int> sig = {static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides,
-                          static_cast<int>(s.rvds_cone.size()), uniform};
+  std::vector<int> sig = {
+      static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides, static_cast<int>(s.rvds_cone.size()), uniform};
   // An F-point without friction has one row more (below).
   for (const Contact& c : s.contacts) {
     sig.push_back((static_cast<int>(c.state) * 2 + c.environment) * 2 + (c.state == ContactState::kF && c.mu == 0.0));

@@ -12,10 +12,14 @@ namespace tvmmp {
 
 const char* ToString(LpStatus s) {
   switch (s) {
-    case LpStatus::kOptimal: return "optimal";
-    case LpStatus::kInfeasible: return "infeasible";
-    case LpStatus::kUnbounded: return "unbounded";
-    case LpStatus::kFailed: return "failed";
+    case LpStatus::kOptimal:
+      return "optimal";
+    case LpStatus::kInfeasible:
+      return "infeasible";
+    case LpStatus::kUnbounded:
+      return "unbounded";
+    case LpStatus::kFailed:
+      return "failed";
   }
   return "?";
 }
@@ -49,19 +53,32 @@ GlpkThreadEnvironment& ThreadEnvironment() {
 
 const char* SimplexCode(int ret) {
   switch (ret) {
-    case 0: return "ok";
-    case GLP_EBADB: return "invalid initial basis (GLP_EBADB)";
-    case GLP_ESING: return "singular basis matrix (GLP_ESING)";
-    case GLP_ECOND: return "ill-conditioned basis matrix (GLP_ECOND)";
-    case GLP_EBOUND: return "incorrect bounds (GLP_EBOUND)";
-    case GLP_EFAIL: return "solver failure (GLP_EFAIL)";
-    case GLP_EOBJLL: return "objective lower limit reached (GLP_EOBJLL)";
-    case GLP_EOBJUL: return "objective upper limit reached (GLP_EOBJUL)";
-    case GLP_EITLIM: return "iteration limit exceeded (GLP_EITLIM)";
-    case GLP_ETMLIM: return "time limit exceeded (GLP_ETMLIM)";
-    case GLP_ENOPFS: return "no primal feasible solution (GLP_ENOPFS)";
-    case GLP_ENODFS: return "no dual feasible solution (GLP_ENODFS)";
-    default: return "unknown GLPK error";
+    case 0:
+      return "ok";
+    case GLP_EBADB:
+      return "invalid initial basis (GLP_EBADB)";
+    case GLP_ESING:
+      return "singular basis matrix (GLP_ESING)";
+    case GLP_ECOND:
+      return "ill-conditioned basis matrix (GLP_ECOND)";
+    case GLP_EBOUND:
+      return "incorrect bounds (GLP_EBOUND)";
+    case GLP_EFAIL:
+      return "solver failure (GLP_EFAIL)";
+    case GLP_EOBJLL:
+      return "objective lower limit reached (GLP_EOBJLL)";
+    case GLP_EOBJUL:
+      return "objective upper limit reached (GLP_EOBJUL)";
+    case GLP_EITLIM:
+      return "iteration limit exceeded (GLP_EITLIM)";
+    case GLP_ETMLIM:
+      return "time limit exceeded (GLP_ETMLIM)";
+    case GLP_ENOPFS:
+      return "no primal feasible solution (GLP_ENOPFS)";
+    case GLP_ENODFS:
+      return "no dual feasible solution (GLP_ENODFS)";
+    default:
+      return "unknown GLPK error";
   }
 }
 
@@ -191,7 +208,12 @@ double LinearProgram::row_dual(int i) const { return glp_get_row_dual(lp_, i + 1
 LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
   LpOutcome out;
   const int it0 = glp_get_it_cnt(lp_);
-  struct ItGuard { glp_prob* lp; int it0; LpOutcome* out; ~ItGuard() { out->iterations = glp_get_it_cnt(lp) - it0; } } guard{lp_, it0, &out};
+  struct ItGuard {
+    glp_prob* lp;
+    int it0;
+    LpOutcome* out;
+    ~ItGuard() { out->iterations = glp_get_it_cnt(lp) - it0; }
+  } guard{lp_, it0, &out};
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
@@ -221,9 +243,14 @@ LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
           out.objective = glp_get_obj_val(lp_);
           return true;
         }
-        case GLP_NOFEAS: out.status = LpStatus::kInfeasible; return true;
-        case GLP_UNBND: out.status = LpStatus::kUnbounded; return true;
-        default: break;
+        case GLP_NOFEAS:
+          out.status = LpStatus::kInfeasible;
+          return true;
+        case GLP_UNBND:
+          out.status = LpStatus::kUnbounded;
+          return true;
+        default:
+          break;
       }
       reasons += reasons.empty() ? "" : "; ";
       reasons += "simplex ended without a definite status";
@@ -275,8 +302,12 @@ LpOutcome LinearProgram::Solve(const LpSolveOptions& options) {
         out.status = LpStatus::kOptimal;
         out.objective = glp_get_obj_val(lp_);
         break;
-      case GLP_NOFEAS: out.status = LpStatus::kInfeasible; break;
-      case GLP_UNBND: out.status = LpStatus::kUnbounded; break;
+      case GLP_NOFEAS:
+        out.status = LpStatus::kInfeasible;
+        break;
+      case GLP_UNBND:
+        out.status = LpStatus::kUnbounded;
+        break;
       default:
         out.status = LpStatus::kFailed;
         out.reason = "GLPK exact simplex ended without a definite status";

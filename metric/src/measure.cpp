@@ -11,8 +11,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& options,
-                                MeasureResult* out) {
+void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& options, MeasureResult* out) {
   const int K = static_cast<int>(s.refs.size());
   const int R = static_cast<int>(s.rvds.size());
   bool any_direction = false;
@@ -72,8 +71,7 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
       } else if (o.status == LpStatus::kInfeasible) {
         p.reason = options.robust
                        ? "some REFS vertex cannot be held within the joint torque limits"
-                       : "REFS vertex " + std::to_string(k) +
-                             " cannot be held within the joint torque limits";
+                       : "REFS vertex " + std::to_string(k) + " cannot be held within the joint torque limits";
       } else {
         p.reason = o.reason;
       }
@@ -119,10 +117,9 @@ void MeasureWorkspace::Evaluate(const GraspSystem& s, const MeasureOptions& opti
   if (infeasible != nullptr) {
     out->status = LpStatus::kInfeasible;
     if (!options.robust) out->failed_refs = infeasible->refs;
-    out->reason = out->failed_refs >= 0
-                      ? "REFS vertex " + std::to_string(out->failed_refs) +
-                            " cannot be held within the joint torque limits"
-                      : "the REFS vertices cannot be held together by one joint motion";
+    out->reason = out->failed_refs >= 0 ? "REFS vertex " + std::to_string(out->failed_refs) +
+                                              " cannot be held within the joint torque limits"
+                                        : "the REFS vertices cannot be held together by one joint motion";
     return;
   }
   out->tvmmp = best->alpha;

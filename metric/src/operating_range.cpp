@@ -9,10 +9,14 @@ namespace tvmmp {
 
 const char* ToString(Quadrant q) {
   switch (q) {
-    case Quadrant::kPP: return "pp";
-    case Quadrant::kPM: return "pm";
-    case Quadrant::kMP: return "mp";
-    case Quadrant::kMM: return "mm";
+    case Quadrant::kPP:
+      return "pp";
+    case Quadrant::kPM:
+      return "pm";
+    case Quadrant::kMP:
+      return "mp";
+    case Quadrant::kMM:
+      return "mm";
   }
   return "?";
 }
@@ -38,9 +42,10 @@ void CheckConvexPolygon(const OperatingRange::Polygon& in, OperatingRange::Polyg
   double scale = 0.0;
   for (int i = 0; i < n; ++i) {
     const Vector2d& v = in[i];
-    if (!std::isfinite(v.x()) || !std::isfinite(v.y()) || v.cwiseAbs().maxCoeff() > 1e9 || std::fpclassify(v.x()) == FP_SUBNORMAL ||
-        std::fpclassify(v.y()) == FP_SUBNORMAL) {
-      throw Error("vertex " + std::to_string(i) + " " + Str(v) + " is not a finite number within 1e9 (N m, rad/s), nor subnormal");
+    if (!std::isfinite(v.x()) || !std::isfinite(v.y()) || v.cwiseAbs().maxCoeff() > 1e9 ||
+        std::fpclassify(v.x()) == FP_SUBNORMAL || std::fpclassify(v.y()) == FP_SUBNORMAL) {
+      throw Error("vertex " + std::to_string(i) + " " + Str(v) +
+                  " is not a finite number within 1e9 (N m, rad/s), nor subnormal");
     }
     if (v.x() < 0.0 || v.y() < 0.0) {
       throw Error("vertex " + std::to_string(i) + " " + Str(v) +
@@ -75,8 +80,8 @@ void CheckConvexPolygon(const OperatingRange::Polygon& in, OperatingRange::Polyg
     for (int j = 0; j < n; ++j) {
       const HalfPlane& h = (*half_planes)[j];
       if (h.a.dot(p[i]) > h.c + 1e-9 * std::max(scale, 1.0)) {
-        throw Error("the operating range is not convex: vertex " + Str(p[i]) +
-                    " lies outside the edge from " + Str(p[j]) + " to " + Str(p[(j + 1) % n]));
+        throw Error("the operating range is not convex: vertex " + Str(p[i]) + " lies outside the edge from " +
+                    Str(p[j]) + " to " + Str(p[(j + 1) % n]));
       }
     }
   }

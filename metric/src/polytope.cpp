@@ -1,5 +1,9 @@
 #include "tvmmp/metric/polytope.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -9,11 +13,6 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 
 #include "tvmmp/error.h"
 #include "tvmmp/metric/convex_hull.h"
@@ -32,9 +31,7 @@ constexpr double kAbsoluteFloor = 1e-12;
 // exact polytope, to round-off.
 constexpr double kRoundOff = 1e-10;
 
-double Seconds(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string Format(const VectorXd& v) {
   std::string s = "[";
@@ -70,7 +67,6 @@ struct Plane {
   VectorXd a;  // unit, basis coordinates
   double b;    // a . y <= b, y = basis^T rdot
 };
-
 
 // Number of singular values of A above `threshold`.
 int Rank(const MatrixXd& A, double threshold) {
@@ -142,8 +138,8 @@ struct SimpleVertices {
 SimpleVertices SimpleFromPlanes(const std::vector<Plane>& planes, const VectorXd& c, double merge) {
   const int k = static_cast<int>(c.size());
   if (k > kMaxDim || planes.size() >= 0xffff) {
-    throw Error("outer approximation: " + std::to_string(planes.size()) + " planes in " +
-                std::to_string(k) + "-D is beyond the face lattice's key");
+    throw Error("outer approximation: " + std::to_string(planes.size()) + " planes in " + std::to_string(k) +
+                "-D is beyond the face lattice's key");
   }
   MatrixXd Q(k, static_cast<Eigen::Index>(planes.size()));
   for (size_t i = 0; i < planes.size(); ++i) {
@@ -263,7 +259,9 @@ class SimpleVolume {
 
   SimpleVolume(int k, const std::vector<const VectorXd*>& z, std::vector<PlaneSet> planes_of,
                const std::vector<Plane>& planes)
-      : k_(k), vertices_(k, static_cast<Eigen::Index>(z.size())), planes_of_(std::move(planes_of)),
+      : k_(k),
+        vertices_(k, static_cast<Eigen::Index>(z.size())),
+        planes_of_(std::move(planes_of)),
         normals_(k, static_cast<Eigen::Index>(planes.size())) {
     double size = 0.0;
     for (size_t i = 0; i < z.size(); ++i) {
@@ -444,9 +442,9 @@ class SimpleVolume {
   };
   int k_ = 0;
   double flat2_ = 0.0;  // a face thinner than sqrt(flat2_) in one of its directions is flat
-  MatrixXd vertices_;  // k x n
+  MatrixXd vertices_;   // k x n
   std::vector<PlaneSet> planes_of_;
-  MatrixXd normals_;   // k x planes
+  MatrixXd normals_;  // k x planes
   FaceTable memo_;
   std::vector<Scratch> scratch_;
 };
@@ -646,7 +644,7 @@ class OuterPolytope {
  public:
   struct Vertex {
     VectorXd z;
-    PlaneSet planes;  // the k planes it lies on
+    PlaneSet planes;     // the k planes it lies on
     int generation = 0;  // cuts between it and the starting P_out
     bool alive = true;
     bool confirmed = false;
@@ -665,8 +663,7 @@ class OuterPolytope {
     for (int v = 0; v < static_cast<int>(vertices_.size()); ++v) {
       for (int i = 0; i < k_; ++i) {
         const int p = vertices_[v].planes.p[i];
-        auto [it, inserted] = edges_.try_emplace(vertices_[v].planes.Without(p).Key(),
-                                                 std::array<int, 2>{v, -1});
+        auto [it, inserted] = edges_.try_emplace(vertices_[v].planes.Without(p).Key(), std::array<int, 2>{v, -1});
         if (!inserted) it->second[1] = v;
       }
     }
@@ -676,8 +673,8 @@ class OuterPolytope {
   // and the new ones (generation `generation`) in *removed and *created. False, with P_out
   // unchanged, when the vertices beyond the plane (by more than eps) do not form a consistent
   // cap (round-off on vertices nearly on the plane): another eps, or Build() again.
-  bool Cut(const std::vector<Plane>& planes, int h, int from, int generation, double eps,
-           std::vector<int>* removed, std::vector<int>* created) {
+  bool Cut(const std::vector<Plane>& planes, int h, int from, int generation, double eps, std::vector<int>* removed,
+           std::vector<int>* created) {
     const Plane& H = planes[h];
     removed->clear();
     created->clear();
@@ -713,8 +710,8 @@ class OuterPolytope {
           continue;
         }
         const double s = std::clamp(eu / (eu - beyond(w)), 0.0, 1.0);
-        fresh_.push_back({vertices_[u].z + s * (vertices_[w].z - vertices_[u].z), edge.With(h),
-                          generation, true, false});
+        fresh_.push_back(
+            {vertices_[u].z + s * (vertices_[w].z - vertices_[u].z), edge.With(h), generation, true, false});
         fresh_ends_.resize(fresh_.size());
         fresh_ends_.back() = {u, w};
       }
@@ -791,11 +788,16 @@ class OuterPolytope {
 
 const char* ToString(PolytopeStatus s) {
   switch (s) {
-    case PolytopeStatus::kOk: return "ok";
-    case PolytopeStatus::kInfeasible: return "infeasible";
-    case PolytopeStatus::kUnbounded: return "unbounded";
-    case PolytopeStatus::kLimit: return "limit";
-    case PolytopeStatus::kFailed: return "failed";
+    case PolytopeStatus::kOk:
+      return "ok";
+    case PolytopeStatus::kInfeasible:
+      return "infeasible";
+    case PolytopeStatus::kUnbounded:
+      return "unbounded";
+    case PolytopeStatus::kLimit:
+      return "limit";
+    case PolytopeStatus::kFailed:
+      return "failed";
   }
   return "failed";
 }
@@ -830,8 +832,7 @@ PolytopeResult ComputeTvmp(const GraspSystem& system, const PolytopeOptions& opt
   return workspace.Compute(system, options);
 }
 
-void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
-                                PolytopeResult* out) {
+void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o, PolytopeResult* out) {
   const auto t_start = Clock::now();
   if (!(o.tolerance >= 0.0 && o.tolerance < 1.0)) {
     throw Error("polytope: tolerance " + std::to_string(o.tolerance) + " is not in [0, 1)");
@@ -897,9 +898,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
         ++st.lp_count;
         if (lo.status == LpStatus::kInfeasible) {
           r.failed_refs = k;
-          finish(PolytopeStatus::kInfeasible,
-                 "REFS vertex " + std::to_string(k) + " " + Format(s.refs[k]) +
-                     " cannot be held within the joints' torque limits, so S_ov is empty");
+          finish(PolytopeStatus::kInfeasible, "REFS vertex " + std::to_string(k) + " " + Format(s.refs[k]) +
+                                                  " cannot be held within the joints' torque limits, so S_ov is empty");
           return;
         }
       }
@@ -931,13 +931,13 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
         if (lo.status != LpStatus::kOptimal || !(lo.objective > 0.0) || ray.norm() == 0.0) {
           finish(PolytopeStatus::kFailed, "the support LP along " + Format(c) +
                                               " is unbounded but the recession-cone LP found no "
-                                              "ray (" + ToString(lo.status) + ")");
+                                              "ray (" +
+                                              ToString(lo.status) + ")");
           return;
         }
         r.unbounded_direction = ray.normalized();
         finish(PolytopeStatus::kUnbounded,
-               "S_ov is unbounded: the joints do not limit the object twist along " +
-                   Format(r.unbounded_direction));
+               "S_ov is unbounded: the joints do not limit the object twist along " + Format(r.unbounded_direction));
         return;
       }
       if (sp.lp.status != LpStatus::kOptimal) {
@@ -1107,7 +1107,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // that only touches S_ov at a vertex chops the corners of P_out into vertices that are
   // within tol of S_ov without being its vertices.
   for (const auto& [w, h] : y_planes) planes.push_back(to_z(w, h));
-  const VectorXd x0 = B * centre;  // interior: the centroid of 2 k support points spanning k dims
+  const VectorXd x0 = B * centre;        // interior: the centroid of 2 k support points spanning k dims
   const VectorXd c = VectorXd::Zero(k);  // the same point in z
   // The tolerance in z: relative to the largest distance of a support point from the centre.
   double radius_z = 0.0;
@@ -1237,8 +1237,9 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
     }
     const VectorXd a_y = -(B.transpose() * pi);
     if (!(a_y.norm() > 0.0)) {
-      finish(PolytopeStatus::kFailed, "a gauge LP stopped short of an outer vertex without a "
-                                      "supporting hyperplane (zero duals)");
+      finish(PolytopeStatus::kFailed,
+             "a gauge LP stopped short of an outer vertex without a "
+             "supporting hyperplane (zero duals)");
       return;
     }
     const VectorXd w = a_y.normalized();
@@ -1288,9 +1289,8 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
       continue;
     }
     // The new vertices in the queue, the nearest to v first.
-    std::sort(created.begin(), created.end(), [&](int i, int j) {
-      return (verts[i].z - z).squaredNorm() < (verts[j].z - z).squaredNorm();
-    });
+    std::sort(created.begin(), created.end(),
+              [&](int i, int j) { return (verts[i].z - z).squaredNorm() < (verts[j].z - z).squaredNorm(); });
     queue.insert(queue.end(), created.begin(), created.end());
   }
   const bool converged = limit_reason.empty();
@@ -1314,8 +1314,7 @@ void PolytopeWorkspace::Compute(const GraspSystem& s, const PolytopeOptions& o,
   // combination of points within tol of S_ov, so it is too; distinct vertices this close are
   // not told apart (the hull loses at most this much).
   const double merge = std::max(10.0 * on_cut, 1e-9 * radius_z);
-  const ExtremeSet extreme =
-      ExtremePoints(alive, alive_on, planes, merge, std::max(1e-9 * radius_z, kAbsoluteFloor));
+  const ExtremeSet extreme = ExtremePoints(alive, alive_on, planes, merge, std::max(1e-9 * radius_z, kAbsoluteFloor));
   st.merged_vertices = extreme.merged;
   st.dropped_vertices = extreme.dropped;
   const std::vector<VectorXd>& kept = extreme.points;

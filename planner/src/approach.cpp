@@ -1,14 +1,14 @@
 #include "approach.h"
 
-#include <algorithm>
-#include <cmath>
-#include <chrono>
-
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 
 namespace tvmmp::planner {
 
@@ -24,8 +24,8 @@ namespace {
 // accepts. The default budget: the approaches found take far fewer iterations, and a query that
 // fails uses all of them (300 instead of 1500: the default ball run's approach stage 8.1 s ->
 // 1.7 s with the same grasps on seeds 1-3).
-bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, int budget, double seconds,
-             std::uint64_t seed, const RunClock* clock, og::PathGeometric* out) {
+bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob::State* goal, int budget,
+             double seconds, std::uint64_t seed, const RunClock* clock, og::PathGeometric* out) {
   if (!si->isValid(start) || !si->isValid(goal)) return false;
   // The straight motion first: it is what shortcutting would leave of any path it admits, and
   // one motion check instead of a tree (most reach checks of a finger closing on an object).
@@ -33,7 +33,8 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
     *out = og::PathGeometric(si, start, goal);
     return true;
   }
-  si->getStateSpace()->setStateSamplerAllocator([seed](const ob::StateSpace* sp) { return MakeSeededSampler(sp, seed); });
+  si->getStateSpace()->setStateSamplerAllocator(
+      [seed](const ob::StateSpace* sp) { return MakeSeededSampler(sp, seed); });
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(start, goal);
   auto rrt = std::make_shared<og::RRTConnect>(si);
@@ -42,7 +43,8 @@ bool Connect(const ob::SpaceInformationPtr& si, const ob::State* start, const ob
   int iterations = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerTerminationCondition ptc([&] {
-    return ++iterations > budget || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds ||
+    return ++iterations > budget ||
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 8 * seconds ||
            (clock != nullptr && clock->OutOfTime());
   });
   if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return false;
@@ -91,8 +93,9 @@ bool ApproachPlanner::Plan(const Candidate& c, ApproachPath* out, int* failed_fi
   return p_.free_hand ? PlanFree(c, out) : PlanFixed(c, out, failed_finger);
 }
 
-bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::VectorXd& goal_q,
-                                 std::vector<Eigen::VectorXd>* path, int iterations, std::uint64_t salt) {
+bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
+                                 const Eigen::VectorXd& goal_q, std::vector<Eigen::VectorXd>* path, int iterations,
+                                 std::uint64_t salt) {
   const std::vector<int>& dofs = p_.hand.fingers[f].own_dofs;
   const FingerSpace& fs = fingers_[f];
   fs.checker->SetFinger(f, q, base);
@@ -102,7 +105,8 @@ bool ApproachPlanner::PlanFinger(int f, const Eigen::VectorXd& q, const Eigen::I
     goal[k] = goal_q[dofs[k]];
   }
   og::PathGeometric g(fs.si);
-  if (!Connect(fs.si, start.get(), goal.get(), iterations > 0 ? iterations : p_.options.approach.iterations, p_.options.approach.time_cap,
+  if (!Connect(fs.si, start.get(), goal.get(), iterations > 0 ? iterations : p_.options.approach.iterations,
+               p_.options.approach.time_cap,
                Mix(p_.options.seed + 977 * static_cast<std::uint64_t>(f)) ^ (salt == 0 ? 0 : Mix(salt)), clock_, &g)) {
     return false;
   }
@@ -160,9 +164,9 @@ class SubPath {
     size_t k = 0;
     while (k + 2 < points_.size() && at > length_[k + 1]) ++k;
     const double span = k + 1 < points_.size() ? length_[k + 1] - length_[k] : 0.0;
-    const Eigen::VectorXd v =
-        span > 0 ? Eigen::VectorXd(points_[k] + std::clamp((at - length_[k]) / span, 0.0, 1.0) * (points_[k + 1] - points_[k]))
-                 : points_[k];
+    const Eigen::VectorXd v = span > 0 ? Eigen::VectorXd(points_[k] + std::clamp((at - length_[k]) / span, 0.0, 1.0) *
+                                                                          (points_[k + 1] - points_[k]))
+                                       : points_[k];
     for (size_t d = 0; d < dofs_.size(); ++d) (*q)[dofs_[d]] = v[static_cast<Eigen::Index>(d)];
   }
   // The fractions of the sub-path's inner waypoints.
@@ -219,7 +223,8 @@ bool ApproachPlanner::TogetherIsFree(const Eigen::Isometry3d& base, const std::v
   // The largest joint move between two checked states [rad or m]: as fine as the fingers' own
   // motion checks (OMPL's resolution times the finger space's extent).
   double step = INFINITY;
-  for (const FingerSpace& fs : fingers_) step = std::min(step, p_.options.approach.check_resolution * fs.si->getMaximumExtent());
+  for (const FingerSpace& fs : fingers_)
+    step = std::min(step, p_.options.approach.check_resolution * fs.si->getMaximumExtent());
   for (size_t k = 0; k + 1 < path.size(); ++k) {
     const Eigen::VectorXd d = path[k + 1] - path[k];
     const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
@@ -256,12 +261,12 @@ bool ApproachPlanner::PlanFree(const Candidate& c, ApproachPath* out) {
   // motion collides.
   ob::ScopedState<> via(si);
   ToState(p_, c.base, p_.hand.open_pose, via.get());
-  if (si->isValid(start.get()) && si->isValid(via.get()) && si->isValid(goal.get()) && si->checkMotion(start.get(), via.get()) &&
-      si->checkMotion(via.get(), goal.get())) {
+  if (si->isValid(start.get()) && si->isValid(via.get()) && si->isValid(goal.get()) &&
+      si->checkMotion(start.get(), via.get()) && si->checkMotion(via.get(), goal.get())) {
     g = og::PathGeometric(si, start.get(), via.get());
     g.append(goal.get());
-  } else if (!Connect(si, start.get(), goal.get(), p_.options.approach.free_iterations, 4 * p_.options.approach.time_cap,
-                      Mix(p_.options.seed + 31), clock_, &g)) {
+  } else if (!Connect(si, start.get(), goal.get(), p_.options.approach.free_iterations,
+                      4 * p_.options.approach.time_cap, Mix(p_.options.seed + 31), clock_, &g)) {
     return false;
   }
   for (size_t i = 0; i < g.getStateCount(); ++i) {

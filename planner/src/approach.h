@@ -9,16 +9,16 @@
 // HandValidityChecker (it owns its scene).
 #pragma once
 
+#include <ompl/base/SpaceInformation.h>
+
 #include <memory>
 #include <vector>
 
-#include <ompl/base/SpaceInformation.h>
-
 #include "candidate.h"
-#include "scene.h"
 #include "ompl_space.h"
 #include "problem.h"
 #include "run_clock.h"
+#include "scene.h"
 
 namespace tvmmp::planner {
 

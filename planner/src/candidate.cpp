@@ -16,7 +16,8 @@ double MinOf(const std::vector<ProfilePoint>& profile) {
 
 double ContactDistance(const Candidate& a, const Candidate& b) {
   double d = 0.0;
-  for (size_t f = 0; f < a.contacts.size() && f < b.contacts.size(); ++f) d = std::max(d, (a.contacts[f].point - b.contacts[f].point).norm());
+  for (size_t f = 0; f < a.contacts.size() && f < b.contacts.size(); ++f)
+    d = std::max(d, (a.contacts[f].point - b.contacts[f].point).norm());
   return d;
 }
 

@@ -2,10 +2,9 @@
 // candidate grasps as the stages pass them on.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "scene.h"
 #include "tvmmp/planner/planner.h"

@@ -20,7 +20,8 @@ using geometry::HandState;
 // owner numbers, as an OMPL state, valid when within the bounds and the checker accepts it.
 class GraspStateSampler : public ob::ValidStateSampler {
  public:
-  GraspStateSampler(const ob::SpaceInformation* si, CandidateSampler* owner) : ob::ValidStateSampler(si), owner_(owner) {
+  GraspStateSampler(const ob::SpaceInformation* si, CandidateSampler* owner)
+      : ob::ValidStateSampler(si), owner_(owner) {
     name_ = "grasp contacts + IK";
   }
   bool sample(ob::State* state) override {
@@ -35,11 +36,13 @@ class GraspStateSampler : public ob::ValidStateSampler {
   CandidateSampler* owner_;
 };
 
-CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary* library) : p_(p), library_(library), ev_(p) {
+CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary* library)
+    : p_(p), library_(library), ev_(p) {
   for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
     const geometry::Finger& fi = p.hand.fingers[f];
     double extent = 0.0;
-    for (const TipPart& part : p.tips[f].parts) extent = std::max(extent, (part.centre - fi.tip_point).norm() + part.radius - fi.tip_radius);
+    for (const TipPart& part : p.tips[f].parts)
+      extent = std::max(extent, (part.centre - fi.tip_point).norm() + part.radius - fi.tip_radius);
     tip_extent_.push_back(extent);
   }
   // A free wrist anywhere from which the open hand could reach the object.
@@ -50,7 +53,8 @@ CandidateSampler::CandidateSampler(const GraspProblem& p, const PlacementLibrary
   si_ = std::make_shared<ob::SpaceInformation>(MakeSpace(p, lo, c + r));
   checker_ = std::make_shared<HandValidityChecker>(si_, p, HandValidityChecker::Mode::kGrasp);
   si_->setStateValidityChecker(checker_);
-  si_->setValidStateSamplerAllocator([this](const ob::SpaceInformation* si) { return std::make_shared<GraspStateSampler>(si, this); });
+  si_->setValidStateSamplerAllocator(
+      [this](const ob::SpaceInformation* si) { return std::make_shared<GraspStateSampler>(si, this); });
   si_->setup();
   sampler_ = si_->allocValidStateSampler();
   state_ = std::make_unique<ob::ScopedState<>>(si_);
@@ -135,10 +139,13 @@ bool CandidateSampler::Straddle(std::mt19937_64& rng, Candidate* c, std::vector<
       }
       std::vector<const FingerPose*> pick;
       for (const FingerPose& ps : all) {
-        if (best_depth > 0 ? ps.lateral >= clear && ps.depth >= 0.7 * best_depth : ps.lateral >= 0.9 * best_lateral) pick.push_back(&ps);
+        if (best_depth > 0 ? ps.lateral >= clear && ps.depth >= 0.7 * best_depth : ps.lateral >= 0.9 * best_lateral)
+          pick.push_back(&ps);
       }
-      const FingerPose& ps = *pick[std::min(pick.size() - 1, static_cast<size_t>(u(rng) * static_cast<double>(pick.size())))];
-      for (size_t i = 0; i < p_.hand.fingers[f].own_dofs.size(); ++i) q[p_.hand.fingers[f].own_dofs[i]] = ps.q[static_cast<int>(i)];
+      const FingerPose& ps =
+          *pick[std::min(pick.size() - 1, static_cast<size_t>(u(rng) * static_cast<double>(pick.size())))];
+      for (size_t i = 0; i < p_.hand.fingers[f].own_dofs.size(); ++i)
+        q[p_.hand.fingers[f].own_dofs[i]] = ps.q[static_cast<int>(i)];
       reach = std::min(reach, ps.depth);
     }
     // The tips at a level from the middle of the object's lower half to its top along a (lower
@@ -171,7 +178,8 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
   // Finger f at placement pl: its contact and its own joints.
   const auto take = [&](size_t f, const Placement& pl) {
     c.contacts[f] = pl.contact;
-    for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k) c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[static_cast<int>(k)];
+    for (size_t k = 0; k < p_.hand.fingers[f].own_dofs.size(); ++k)
+      c.q[p_.hand.fingers[f].own_dofs[k]] = pl.q[static_cast<int>(k)];
   };
   if (library_ != nullptr) {
     // A fixed hand: one placement per finger from the fingers' libraries.
@@ -213,7 +221,9 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
           aim = p_.start * (p_.object_lo + Eigen::Vector3d(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z()));
         } else {
           aim = straddle[f];
-          if (attempt > 0) aim += p_.start.linear() * Eigen::Vector3d((u(rng) - 0.5) * box.x(), (u(rng) - 0.5) * box.y(), (u(rng) - 0.5) * box.z());
+          if (attempt > 0)
+            aim += p_.start.linear() *
+                   Eigen::Vector3d((u(rng) - 0.5) * box.x(), (u(rng) - 0.5) * box.y(), (u(rng) - 0.5) * box.z());
         }
         why = Reach(static_cast<int>(f), c.base, c.q, aim, &placed, &pl);
         if (!why) break;
@@ -232,7 +242,8 @@ Candidate CandidateSampler::Propose(int index, bool whole) {
     std::vector<bool> placed(F, false);
     for (size_t f = 0; f < F; ++f) {
       Placement pl;
-      const Verdict why = Place(static_cast<int>(f), c.base, c.q, rng, p_.options.search.place_attempts, &pl, pushed, &placed);
+      const Verdict why =
+          Place(static_cast<int>(f), c.base, c.q, rng, p_.options.search.place_attempts, &pl, pushed, &placed);
       placed[f] = true;
       if (why) {
         c.reject = why;
@@ -262,7 +273,8 @@ Candidate CandidateSampler::Sample(int index, bool whole) {
 void CandidateSampler::Score(Candidate* c) {
   // The contacts where the tips are now (a dof shared by fingers moves the earlier ones).
   const HandState s = geometry::ForwardKinematics(p_.hand, c->q, c->base);
-  for (size_t f = 0; f < c->contacts.size() && !c->reject; ++f) c->reject = ev_.Physical(static_cast<int>(f), s, &c->contacts[f]);
+  for (size_t f = 0; f < c->contacts.size() && !c->reject; ++f)
+    c->reject = ev_.Physical(static_cast<int>(f), s, &c->contacts[f]);
   if (!c->reject) c->reject = ev_.Score(ev_.System(c->q, c->base, p_.start, c->contacts, true), &c->tvmmp);
 }
 
@@ -298,8 +310,9 @@ Candidate CandidateSampler::Variant(const Candidate& c, int f, int j, std::uint6
 // sphere of the pose that comes closest to the surface (from outside), IK from that pose to
 // touch it exactly, the finger's own checks (table, object, its tip in the band, the clearance
 // of its other links), and the contact recomputed from where the tip ended up. `attempts` tries.
-Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
-                  Placement* out, const Eigen::Vector3d& pushed, const std::vector<bool>* placed) {
+Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest,
+                                std::mt19937_64& rng, int attempts, Placement* out, const Eigen::Vector3d& pushed,
+                                const std::vector<bool>* placed) {
   const geometry::Finger& fi = p_.hand.fingers[f];
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Verdict last = Rejection::kNoReachableSurface;
@@ -330,7 +343,9 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
       if (cost >= best) continue;
       const Eigen::Vector3d axis = to_object.linear() * (s.link_pose[fi.tip_link].linear() * p_.tip_axis[f]);
       if ((sc.point - centre).dot(axis) < 0.0) continue;  // behind the tip's cap
-      if ((p_.start * sc.point).z() + fi.tip_radius * (p_.start.linear() * sc.normal).z() < p_.table_height + fi.tip_radius) continue;
+      if ((p_.start * sc.point).z() + fi.tip_radius * (p_.start.linear() * sc.normal).z() <
+          p_.table_height + fi.tip_radius)
+        continue;
       best = cost;
       best_sc = sc;
       q0 = q;
@@ -363,8 +378,8 @@ Verdict CandidateSampler::Place(int f, const Eigen::Isometry3d& base, const Eige
 // object, its tip in the band, the clearance of its other links), backing out where the tip
 // link's geometry beyond its sphere went in, no collision with the fingers already `placed`,
 // and the physical contact recomputed from where the tip ended up.
-Verdict CandidateSampler::Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part, const std::vector<bool>* placed,
-                                 Placement* out) {
+Verdict CandidateSampler::Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part,
+                                 const std::vector<bool>* placed, Placement* out) {
   const geometry::Finger& fi = p_.hand.fingers[f];
   HandState s = geometry::ForwardKinematics(p_.hand, q_touch, base);
   ev_.scene().SetHand(s);
@@ -393,8 +408,8 @@ Verdict CandidateSampler::Settle(int f, const Eigen::Isometry3d& base, Eigen::Ve
 // the joint limits, in steps no longer than the tip's clearance allows, until some part of the
 // tip comes within kNear of the surface; then CloseOnto makes it touch and Settle checks it.
 // Fingers aimed at points inside the object from around it push against one another.
-Verdict CandidateSampler::Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, const Eigen::Vector3d& target,
-                                const std::vector<bool>* placed, Placement* out) {
+Verdict CandidateSampler::Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest,
+                                const Eigen::Vector3d& target, const std::vector<bool>* placed, Placement* out) {
   const geometry::Finger& fi = p_.hand.fingers[f];
   const int m = static_cast<int>(fi.own_dofs.size());
   const Eigen::Isometry3d to_object = p_.start.inverse();
@@ -451,7 +466,8 @@ bool CandidateSampler::Follows(int f, const Placement& pl) {
   bool ok = true;
   for (int k = 1; k <= p_.task.steps && ok; ++k) {
     const Eigen::Isometry3d T = p_.task.PoseAt(p_.start, static_cast<double>(k) / p_.task.steps);
-    const geometry::IkResult ik = ev_.TouchOne(p_.hand.base_pose, f, T * pl.contact.point, -(T.linear() * pl.contact.outward), q, pl.contact.part);
+    const geometry::IkResult ik = ev_.TouchOne(p_.hand.base_pose, f, T * pl.contact.point,
+                                               -(T.linear() * pl.contact.outward), q, pl.contact.part);
     ok = ik.reached;
     if (!ok) break;
     q = ik.q;
@@ -463,14 +479,13 @@ bool CandidateSampler::Follows(int f, const Placement& pl) {
   return ok;
 }
 
-
 namespace {
 
 // Candidates [begin, end) into `out`, on `threads` threads, until the time limit. *best: the
 // best TVMMP so far, for the progress. Each thread makes its own sampler and destroys it: GLPK's
 // problems must be freed on the thread that made them.
-void SampleBatch(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock, int begin, int end,
-                 double* best, SampleSet* out) {
+void SampleBatch(const GraspProblem& p, const PlacementLibrary* library, int threads, const RunClock& clock, int begin,
+                 int end, double* best, SampleSet* out) {
   std::atomic<int> next{begin}, finished{begin};
   std::atomic<bool> out_of_time{false};
   std::atomic<double> first_valid{out->first_valid};
@@ -592,7 +607,8 @@ LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& cl
         threads, static_cast<int>(items.size()), [&]() { return std::make_unique<Thread>(p); },
         [&](std::unique_ptr<Thread>& t, int k) {
           const int f = items[k].first;
-          std::mt19937_64 rng(Mix(Mix(p.options.seed) ^ (static_cast<std::uint64_t>(f) << 40) ^ static_cast<std::uint64_t>(items[k].second)));
+          std::mt19937_64 rng(Mix(Mix(p.options.seed) ^ (static_cast<std::uint64_t>(f) << 40) ^
+                                  static_cast<std::uint64_t>(items[k].second)));
           if (t->sampler.Place(f, p.hand.base_pose, p.hand.open_pose, rng, 1, &slot[k])) return;
           ok[k] = 1;
           if (!t->sampler.Follows(f, slot[k])) return;
@@ -603,11 +619,12 @@ LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& cl
           // that sequence (ball, seed 4: 8 % of the followable touches of finger f1 passed, 68
           // rounds; 26-28 % and 35-39 rounds for every seed once each check has its own).
           Eigen::VectorXd goal = p.hand.open_pose;
-          for (size_t i = 0; i < p.hand.fingers[f].own_dofs.size(); ++i) goal[p.hand.fingers[f].own_dofs[i]] = slot[k].q[static_cast<int>(i)];
+          for (size_t i = 0; i < p.hand.fingers[f].own_dofs.size(); ++i)
+            goal[p.hand.fingers[f].own_dofs[i]] = slot[k].q[static_cast<int>(i)];
           std::vector<Eigen::VectorXd> path;
           const int budget = p.options.approach.library_iterations;
           if (budget == 0 || t->approach.PlanFinger(f, p.hand.open_pose, p.hand.base_pose, goal, &path, budget,
-                                                   1 + static_cast<std::uint64_t>(items[k].second))) {
+                                                    1 + static_cast<std::uint64_t>(items[k].second))) {
             ok[k] = 2;
           }
         });

@@ -6,13 +6,13 @@
 // (seed, i) alone, so a run is the same for any thread count.
 #pragma once
 
-#include <memory>
-#include <random>
-#include <vector>
-
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/ValidStateSampler.h>
+
+#include <memory>
+#include <random>
+#include <vector>
 
 #include "candidate.h"
 #include "evaluator.h"
@@ -43,8 +43,9 @@ class CandidateSampler {
   // among equally close poses, those pushing against `pushed` (the earlier fingers' inward
   // normals, object frame) are preferred. `placed` (optional, per finger): the fingers already
   // placed in q_rest, which finger f's bodies must not collide with.
-  Verdict Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts, Placement* out,
-                const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero(), const std::vector<bool>* placed = nullptr);
+  Verdict Place(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, std::mt19937_64& rng, int attempts,
+                Placement* out, const Eigen::Vector3d& pushed = Eigen::Vector3d::Zero(),
+                const std::vector<bool>* placed = nullptr);
   // Finger f closed from q_rest towards `target` (world) until its tip touches, then checked as
   // Place checks its touch (see Settle).
   Verdict Reach(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q_rest, const Eigen::Vector3d& target,
@@ -70,8 +71,8 @@ class CandidateSampler {
   // The physical contacts of a checked candidate and its TVMMP (or why not).
   void Score(Candidate* c);
   // Finger f touching at q_touch (part `part` of its tip): its checks, the contact into *out.
-  Verdict Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part, const std::vector<bool>* placed,
-                 Placement* out);
+  Verdict Settle(int f, const Eigen::Isometry3d& base, Eigen::VectorXd q_touch, int part,
+                 const std::vector<bool>* placed, Placement* out);
   Eigen::Isometry3d SampleWrist(std::mt19937_64& rng) const;
   Eigen::Isometry3d WristOnce(std::mt19937_64& rng) const;
   Eigen::Matrix3d Facing(const Eigen::Vector3d& a, double phi) const;
@@ -96,8 +97,8 @@ class CandidateSampler {
 // candidates each kind gave.
 struct SampleSet {
   std::vector<Candidate> candidates;
-  std::vector<char> done;   // sampled before the time limit
-  std::vector<char> whole;  // proposed as a whole grasp (a free hand)
+  std::vector<char> done;     // sampled before the time limit
+  std::vector<char> whole;    // proposed as a whole grasp (a free hand)
   double first_valid = -1.0;  // [s] since the run's start
   bool out_of_time = false;
 };

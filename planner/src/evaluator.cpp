@@ -20,8 +20,8 @@ Evaluator::Evaluator(const GraspProblem& p)
 
 // IK putting every finger's touching part on its contact (world), from q0.
 geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                         const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts, const Eigen::VectorXd& q0,
-                         double tolerance) const {
+                                    const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts,
+                                    const Eigen::VectorXd& q0, double tolerance) const {
   std::vector<geometry::IkTarget> targets;
   for (size_t f = 0; f < p_.hand.fingers.size(); ++f) {
     const TipPart& part = p_.tips[f].parts[f < parts.size() ? parts[f] : 0];
@@ -39,8 +39,8 @@ geometry::IkResult Evaluator::Touch(const Eigen::Isometry3d& base, const std::ve
 }
 
 // IK of one part of a fingertip onto a contact (world), from q0.
-geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
-                            const Eigen::VectorXd& q0, int part) const {
+geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point,
+                                       const Eigen::Vector3d& inward, const Eigen::VectorXd& q0, int part) const {
   const TipPart& tp = p_.tips[f].parts[part];
   geometry::IkTarget t;
   t.link = p_.hand.fingers[f].tip_link;
@@ -56,8 +56,8 @@ geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, con
 PartContact Evaluator::Nearest(int f, const HandState& s, std::vector<int>* active, double margin) {
   scene_.SetObject(p_.start);
   scene_.SetHand(s);
-  return NearestPart(p_.tips[f], *p_.object.surface, p_.start.inverse() * s.link_pose[p_.hand.fingers[f].tip_link], scene_.TipOverlaps(f),
-                     active, margin);
+  return NearestPart(p_.tips[f], *p_.object.surface, p_.start.inverse() * s.link_pose[p_.hand.fingers[f].tip_link],
+                     scene_.TipOverlaps(f), active, margin);
 }
 
 // Finger f's own joints moved from q0 until the part of its tip nearest the object touches it
@@ -66,7 +66,8 @@ PartContact Evaluator::Nearest(int f, const HandState& s, std::vector<int>* acti
 // parts that were nearest in the last iterations are kept together in the step: a pad lying
 // flat on a face has two nearly equally deep parts, and pushing out one alone pushes in the
 // other.
-bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out, int* part) {
+bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out,
+                          int* part) {
   const geometry::Finger& fi = p_.hand.fingers[f];
   const TipModel& tip_model = p_.tips[f];
   const Eigen::Isometry3d to_object = p_.start.inverse();
@@ -104,7 +105,8 @@ bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::Vec
     for (size_t r = 0; r < recent.size(); ++r) {
       const TipPart& tp = tip_model.parts[recent[r]];
       const Eigen::Vector3d centre = s.link_pose[fi.tip_link] * tp.centre;
-      const geometry::SphereContact sc = recent[r] == pc.part ? pc.contact : p_.object.surface->Touch(to_object * centre, tp.radius);
+      const geometry::SphereContact sc =
+          recent[r] == pc.part ? pc.contact : p_.object.surface->Touch(to_object * centre, tp.radius);
       const Eigen::Vector3d n = p_.start.linear() * sc.normal;  // d(gap)/d(centre), world
       const auto J = geometry::PointJacobian(p_.hand, s, fi.tip_link, centre);
       for (int k = 0; k < m; ++k) A(static_cast<int>(r), k) = n.dot(J.col(fi.own_dofs[k]));
@@ -121,7 +123,8 @@ bool Evaluator::CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::Vec
       for (int k = 0; k < m; ++k) {
         const geometry::HandJoint& dof = p_.hand.dof(fi.own_dofs[k]);
         const double v = q[fi.own_dofs[k]];
-        if (A.col(k).squaredNorm() > 0.0 && ((v >= dof.upper - 1e-12 && step[k] > 0.0) || (v <= dof.lower + 1e-12 && step[k] < 0.0))) {
+        if (A.col(k).squaredNorm() > 0.0 &&
+            ((v >= dof.upper - 1e-12 && step[k] > 0.0) || (v <= dof.lower + 1e-12 && step[k] < 0.0))) {
           A.col(k).setZero();
           changed = true;
         }
@@ -152,7 +155,7 @@ geometry::IkOptions Evaluator::IkOpts() const {
 
 // The metric's system for the hand at (q, base) touching the object (pose T) at its contacts.
 GraspSystem Evaluator::System(const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::Isometry3d& T,
-                   const std::vector<LocalContact>& contacts, bool with_table) const {
+                              const std::vector<LocalContact>& contacts, bool with_table) const {
   geometry::GraspSpec g;
   g.q = q;
   g.base = base;
@@ -185,9 +188,9 @@ Verdict Evaluator::Score(const GraspSystem& s, double* tvmmp) {
     *tvmmp = result_.tvmmp;
     return std::nullopt;
   }
-  return result_.status == LpStatus::kInfeasible ? Rejection::kCannotHold
+  return result_.status == LpStatus::kInfeasible  ? Rejection::kCannotHold
          : result_.status == LpStatus::kUnbounded ? Rejection::kUnbounded
-                                                   : Rejection::kLpFailed;
+                                                  : Rejection::kLpFailed;
 }
 
 // The physical contact of finger f's tip sphere at hand state `s` with the object at the start
@@ -200,14 +203,16 @@ Verdict Evaluator::Physical(int f, const HandState& s, LocalContact* out) const 
   out->point = sc.point;
   out->outward = sc.normal;
   const double margin = p_.options.contact.sharp_edge_margin;
-  if (margin > 0 && std::isfinite(p_.object.surface->SharpEdgeDistance(sc.point, margin))) return Rejection::kNearSharpEdge;
+  if (margin > 0 && std::isfinite(p_.object.surface->SharpEdgeDistance(sc.point, margin)))
+    return Rejection::kNearSharpEdge;
   return std::nullopt;
 }
 
 // Lowest clearance of the hand's floor points above the table [m] (negative: below it).
 double Evaluator::FloorClearance(const HandState& s) const {
   double m = std::numeric_limits<double>::infinity();
-  for (const geometry::IkFloorPoint& fp : p_.floor) m = std::min(m, (s.link_pose[fp.link] * fp.point).z() - fp.radius - p_.table_height);
+  for (const geometry::IkFloorPoint& fp : p_.floor)
+    m = std::min(m, (s.link_pose[fp.link] * fp.point).z() - fp.radius - p_.table_height);
   return m;
 }
 

@@ -23,16 +23,17 @@ class Evaluator {
   // IK putting every finger's touching part (`parts[f]` of its TipModel, all 0: the tip spheres)
   // on its contact (world), from q0. `tolerance` > 0 replaces the IK's position tolerance [m].
   geometry::IkResult Touch(const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& points,
-                           const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts, const Eigen::VectorXd& q0,
-                           double tolerance = 0.0) const;
+                           const std::vector<Eigen::Vector3d>& inward, const std::vector<int>& parts,
+                           const Eigen::VectorXd& q0, double tolerance = 0.0) const;
   // IK of part `part` of finger f's tip onto a contact (world), from q0: the finger's own joints
   // only.
-  geometry::IkResult TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point, const Eigen::Vector3d& inward,
-                              const Eigen::VectorXd& q0, int part = 0) const;
+  geometry::IkResult TouchOne(const Eigen::Isometry3d& base, int f, const Eigen::Vector3d& point,
+                              const Eigen::Vector3d& inward, const Eigen::VectorXd& q0, int part = 0) const;
   // Finger f's own joints moved from q0 until the part of its tip nearest the object touches it
   // at the start pose: closing onto it from outside, or backing out from inside (false: the
   // limits or the kinematics stop it first). *part: the touching part.
-  bool CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out, int* part = nullptr);
+  bool CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out,
+                 int* part = nullptr);
   // The part of finger f's tip nearest the object (start pose) at hand state s, and its contact
   // (the scene is left at s and the start pose: a collision query says whether to look inside).
   PartContact Nearest(int f, const geometry::HandState& s, std::vector<int>* active = nullptr, double margin = 0.0);

@@ -10,8 +10,8 @@ namespace tvmmp::planner {
 namespace {
 
 // Coordinate ascent from `start` (index `s` among the starts, for the free hand's seeds).
-Candidate Ascend(CandidateSampler* sampler, const GraspProblem& p, const PlacementLibrary* library, const Candidate& start, int s,
-                 const RunClock& clock) {
+Candidate Ascend(CandidateSampler* sampler, const GraspProblem& p, const PlacementLibrary* library,
+                 const Candidate& start, int s, const RunClock& clock) {
   const SearchOptions& o = p.options.search;
   const int F = static_cast<int>(p.hand.fingers.size());
   Candidate best = start;
@@ -39,8 +39,9 @@ Candidate Ascend(CandidateSampler* sampler, const GraspProblem& p, const Placeme
 
 }  // namespace
 
-std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementLibrary* library, const std::vector<const Candidate*>& ranked,
-                                         int threads, const RunClock& clock) {
+std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementLibrary* library,
+                                         const std::vector<const Candidate*>& ranked, int threads,
+                                         const RunClock& clock) {
   std::vector<const Candidate*> starts;
   for (const Candidate* c : ranked) {
     if (static_cast<int>(starts.size()) >= p.options.search.ascent_starts) break;
@@ -49,7 +50,9 @@ std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementL
   std::vector<Candidate> out(starts.size());
   ParallelFor(
       threads, static_cast<int>(starts.size()), [&]() { return std::make_unique<CandidateSampler>(p, library); },
-      [&](std::unique_ptr<CandidateSampler>& sampler, int s) { out[s] = Ascend(sampler.get(), p, library, *starts[s], s, clock); });
+      [&](std::unique_ptr<CandidateSampler>& sampler, int s) {
+        out[s] = Ascend(sampler.get(), p, library, *starts[s], s, clock);
+      });
   std::vector<Candidate> improved;
   for (size_t s = 0; s < out.size(); ++s) {
     if (SortKey(out[s].tvmmp) > SortKey(starts[s]->tvmmp)) improved.push_back(out[s]);

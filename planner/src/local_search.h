@@ -17,7 +17,8 @@ namespace tvmmp::planner {
 // The improved candidates (valid ones, better than their starts), from up to
 // SearchOptions::ascent_starts starts of `ranked` (best TVMMP first) whose contacts differ by
 // more than RefineOptions::distinct. Deterministic for any thread count.
-std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementLibrary* library, const std::vector<const Candidate*>& ranked,
-                                         int threads, const RunClock& clock);
+std::vector<Candidate> ImproveCandidates(const GraspProblem& p, const PlacementLibrary* library,
+                                         const std::vector<const Candidate*>& ranked, int threads,
+                                         const RunClock& clock);
 
 }  // namespace tvmmp::planner

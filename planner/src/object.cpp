@@ -1,15 +1,14 @@
 #include "tvmmp/planner/object.h"
 
-#include "tvmmp/geometry/simplify.h"
-
-#include <cmath>
-#include <sstream>
-#include <cstdio>
-#include <filesystem>
-
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
 #include "tvmmp/error.h"
+#include "tvmmp/geometry/simplify.h"
 #include "tvmmp/yaml_fields.h"
 
 namespace tvmmp::planner {
@@ -28,11 +27,13 @@ void Finish(ObjectModel* o, double scale) {
   opt.scale = scale;
   o->mesh = geometry::LoadMesh(o->mesh_path, opt);
   if (const int turned = geometry::OrientShells(&o->mesh)) {
-    o->notes.push_back("object '" + o->name + "': " + std::to_string(turned) + " shell(s) of its mesh were inside out; turned outward");
+    o->notes.push_back("object '" + o->name + "': " + std::to_string(turned) +
+                       " shell(s) of its mesh were inside out; turned outward");
   }
   o->properties = geometry::Analyze(o->mesh);
   if (!o->properties.closed || !o->properties.oriented) {
-    throw Error(o->mesh_path + ": the mesh is not closed and consistently oriented, so it has no inside (the planner needs "
+    throw Error(o->mesh_path +
+                ": the mesh is not closed and consistently oriented, so it has no inside (the planner needs "
                 "a volume and outward normals)");
   }
   o->surface = std::make_shared<geometry::Surface>(o->mesh);
@@ -41,8 +42,8 @@ void Finish(ObjectModel* o, double scale) {
     o->collision = std::make_shared<geometry::MeshModel>(copy->mesh);
     std::ostringstream s;
     s << "object '" << o->name << "': " << o->mesh.triangles.size() << " triangles; collision queries use a copy of "
-      << copy->mesh.triangles.size() << " (vertices clustered on a " << copy->cell * 1e3 << " mm grid, within " << copy->deviation * 1e3
-      << " mm of the surface); contact points, normals and edges come from the full mesh";
+      << copy->mesh.triangles.size() << " (vertices clustered on a " << copy->cell * 1e3 << " mm grid, within "
+      << copy->deviation * 1e3 << " mm of the surface); contact points, normals and edges come from the full mesh";
     o->notes.push_back(s.str());
   } else {
     o->collision = std::make_shared<geometry::MeshModel>(o->mesh);
@@ -55,10 +56,12 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
   {
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
-    if (ec && ec != std::errc::no_such_file_or_directory) throw Error(path + ": cannot open the object file (" + ec.message() + ")");
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      throw Error(path + ": cannot open the object file (" + ec.message() + ")");
     if (!fs::exists(st)) throw Error(path + ": no such object file");
   }
-  if (!(extra_scale > 0) || !std::isfinite(extra_scale)) throw Error(path + ": scale " + std::to_string(extra_scale) + " must be positive");
+  if (!(extra_scale > 0) || !std::isfinite(extra_scale))
+    throw Error(path + ": scale " + std::to_string(extra_scale) + " must be positive");
   ObjectModel o;
   o.source = path;
   o.scale = extra_scale;
@@ -92,7 +95,8 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
     try {
       yaml::CheckKeys(root, "", {"format", "mesh", "mass", "density", "friction", "scale"});
       if (!root.IsMap()) yaml::Fail("(top level)", "expected a map with format, mesh, mass or density, friction");
-      if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-object/1") yaml::Fail("format", "expected 'tvmmp-object/1'");
+      if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-object/1")
+        yaml::Fail("format", "expected 'tvmmp-object/1'");
       if (!root["mesh"]) yaml::Fail("mesh", "missing");
       o.mesh_path = (fs::path(config).parent_path() / yaml::String(root["mesh"], "mesh")).lexically_normal().string();
       if (root["mass"] && root["density"]) yaml::Fail("mass", "give mass or density, not both");
@@ -123,7 +127,8 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
   }
   if (o.mass > 0 && extra_scale != 1.0) {
     o.mass *= extra_scale * extra_scale * extra_scale;
-    o.notes.push_back("object '" + o.name + "': scaled by " + std::to_string(extra_scale) + ", its mass by the cube (same density)");
+    o.notes.push_back("object '" + o.name + "': scaled by " + std::to_string(extra_scale) +
+                      ", its mass by the cube (same density)");
   }
   const bool from_density = o.mass < 0;
   if (from_density) {
@@ -139,7 +144,9 @@ ObjectModel LoadObject(const std::string& path, const std::string& objects_dir, 
     char mass[32];
     std::snprintf(mass, sizeof mass, "%.6g", o.mass);
     throw Error((config.empty() ? path : config) + ": mass: " + mass + " kg" +
-                (o.mass > kMaxMass ? ", more than the " + std::to_string(static_cast<int>(kMaxMass)) + " kg a grasp may hold" : ", must be positive") +
+                (o.mass > kMaxMass
+                     ? ", more than the " + std::to_string(static_cast<int>(kMaxMass)) + " kg a grasp may hold"
+                     : ", must be positive") +
                 (from_density ? " (density times the mesh's volume)" : ""));
   }
   return o;

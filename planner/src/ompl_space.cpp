@@ -1,11 +1,11 @@
 #include "ompl_space.h"
 
-#include <algorithm>
-#include <random>
-
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
+
+#include <algorithm>
+#include <random>
 
 namespace tvmmp::planner {
 
@@ -61,7 +61,9 @@ void FromState(const GraspProblem& p, const ob::State* s, Eigen::Isometry3d* bas
     const auto* w = cs->as<ob::SE3StateSpace::StateType>(0);
     base->setIdentity();
     base->translation() << w->getX(), w->getY(), w->getZ();
-    base->linear() = Eigen::Quaterniond(w->rotation().w, w->rotation().x, w->rotation().y, w->rotation().z).normalized().toRotationMatrix();
+    base->linear() = Eigen::Quaterniond(w->rotation().w, w->rotation().x, w->rotation().y, w->rotation().z)
+                         .normalized()
+                         .toRotationMatrix();
     joints = cs->as<ob::RealVectorStateSpace::StateType>(1);
   } else {
     joints = s->as<ob::RealVectorStateSpace::StateType>();
@@ -94,7 +96,8 @@ class SeededSampler : public ob::StateSampler {
   }
   void Fill(ob::State* s, const ob::State* near, double d) {
     if (const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(space_)) {
-      Joints(rv, s->as<ob::RealVectorStateSpace::StateType>(), near ? near->as<ob::RealVectorStateSpace::StateType>() : nullptr, d);
+      Joints(rv, s->as<ob::RealVectorStateSpace::StateType>(),
+             near ? near->as<ob::RealVectorStateSpace::StateType>() : nullptr, d);
       return;
     }
     const auto* cs = space_->as<ob::CompoundStateSpace>();
@@ -109,14 +112,13 @@ class SeededSampler : public ob::StateSampler {
     w->rotation().y = q.y();
     w->rotation().z = q.z();
     w->rotation().w = q.w();
-    Joints(cs->getSubspace(1)->as<ob::RealVectorStateSpace>(), s->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(1),
-           nullptr, d);
+    Joints(cs->getSubspace(1)->as<ob::RealVectorStateSpace>(),
+           s->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(1), nullptr, d);
   }
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> u_{0.0, 1.0};
   std::normal_distribution<double> n_{0.0, 1.0};
 };
-
 
 }  // namespace
 
@@ -128,7 +130,8 @@ HandValidityChecker::HandValidityChecker(const ob::SpaceInformationPtr& si, cons
     : ob::StateValidityChecker(si),
       p_(p),
       mode_(mode),
-      scene_(std::make_unique<Scene>(p.hand, p.object, p.table_height, p.options.contact.band, p.options.contact.link_clearance)),
+      scene_(std::make_unique<Scene>(p.hand, p.object, p.table_height, p.options.contact.band,
+                                     p.options.contact.link_clearance)),
       rest_(p.hand.open_pose),
       base_(p.hand.base_pose) {
   scene_->SetObject(p.start);
@@ -153,12 +156,16 @@ bool HandValidityChecker::isValid(const ob::State* s) const {
   scene_->SetHand(geometry::ForwardKinematics(p_.hand, q, base));
   detail_.clear();
   switch (mode_) {
-    case Mode::kGrasp: last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), true), &detail_); break;
+    case Mode::kGrasp:
+      last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), true), &detail_);
+      break;
     case Mode::kFree:
       last_ = scene_->Check(std::vector<bool>(p_.hand.fingers.size(), false), &detail_);
       if (!last_) last_ = scene_->Clear(-1, &detail_);
       break;
-    case Mode::kFinger: last_ = scene_->CheckMoving(finger_, &detail_); break;
+    case Mode::kFinger:
+      last_ = scene_->CheckMoving(finger_, &detail_);
+      break;
   }
   return !last_;
 }

@@ -3,14 +3,14 @@
 // collision scene's checks on OMPL states. Used by the candidate sampler and the approach.
 #pragma once
 
+#include <ompl/base/StateSampler.h>
+#include <ompl/base/StateSpace.h>
+#include <ompl/base/StateValidityChecker.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <ompl/base/StateSampler.h>
-#include <ompl/base/StateSpace.h>
-#include <ompl/base/StateValidityChecker.h>
 
 #include "problem.h"
 #include "scene.h"

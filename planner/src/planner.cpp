@@ -4,11 +4,11 @@
 // (result.h). EvaluateGrasp scores a given grasp the same way.
 #include "tvmmp/planner/planner.h"
 
+#include <ompl/util/Console.h>
+
 #include <algorithm>
 #include <ostream>
 #include <thread>
-
-#include <ompl/util/Console.h>
 
 #include "approach.h"
 #include "candidate_sampler.h"
@@ -40,8 +40,8 @@ void CheckOpenPose(const GraspProblem& p) {
   std::string detail;
   ev.scene().SetHand(geometry::ForwardKinematics(p.hand, p.hand.open_pose, p.hand.base_pose));
   if (ev.scene().Check(std::vector<bool>(p.hand.fingers.size(), false), &detail)) {
-    throw Error("hand '" + p.hand.name + "': its open pose collides with the scene of task '" + p.task.name + "' (" + detail +
-                "); move the object (task object.xy) or change the hand's open_pose");
+    throw Error("hand '" + p.hand.name + "': its open pose collides with the scene of task '" + p.task.name + "' (" +
+                detail + "); move the object (task object.xy) or change the hand's open_pose");
   }
 }
 
@@ -54,16 +54,18 @@ bool Library(const GraspProblem& p, int threads, RunClock* clock, LibraryBuild* 
     const std::string finger = p.hand.fingers[f].name;
     if (lib->touched[f] == 0) {
       r->status = PlanStatus::kUnreachable;
-      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "'" +
-                  (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") + ": finger '" +
-                  finger + "' found no collision-free touch in " + std::to_string(lib->attempts) + " attempts";
+      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" +
+                  p.task.name + "'" + (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") +
+                  ": finger '" + finger + "' found no collision-free touch in " + std::to_string(lib->attempts) +
+                  " attempts";
       return false;
     }
   }
   for (size_t f = 0; f < p.hand.fingers.size(); ++f) {
     if (lib->library[f].empty()) {
-      r->reason = "finger '" + p.hand.fingers[f].name + "' cannot follow its contact along the trajectory of task '" + p.task.name +
-                  "' from any of the " + std::to_string(lib->touched[f]) + " places it touches (joint limits, or a link reaching the object)";
+      r->reason = "finger '" + p.hand.fingers[f].name + "' cannot follow its contact along the trajectory of task '" +
+                  p.task.name + "' from any of the " + std::to_string(lib->touched[f]) +
+                  " places it touches (joint limits, or a link reaching the object)";
       return false;
     }
   }
@@ -89,7 +91,8 @@ std::vector<const Candidate*> Rank(const SampleSet& s, PlanResult* r) {
   for (const auto& kv : r->rejected) r->scored -= IsBeforeScoring(kv.first) ? kv.second : 0;
   r->stopped_by = s.out_of_time ? StopReason::kTimeLimit : StopReason::kMaxCandidates;
   r->seconds_to_first_valid = s.first_valid;
-  std::stable_sort(valid.begin(), valid.end(), [](const Candidate* a, const Candidate* b) { return SortKey(a->tvmmp) > SortKey(b->tvmmp); });
+  std::stable_sort(valid.begin(), valid.end(),
+                   [](const Candidate* a, const Candidate* b) { return SortKey(a->tvmmp) > SortKey(b->tvmmp); });
   return valid;
 }
 
@@ -97,7 +100,8 @@ std::vector<const Candidate*> Rank(const SampleSet& s, PlanResult* r) {
 // first).
 void Merge(const std::vector<Candidate>& improved, std::vector<const Candidate*>* ranked) {
   for (const Candidate& c : improved) ranked->push_back(&c);
-  std::stable_sort(ranked->begin(), ranked->end(), [](const Candidate* a, const Candidate* b) { return SortKey(a->tvmmp) > SortKey(b->tvmmp); });
+  std::stable_sort(ranked->begin(), ranked->end(),
+                   [](const Candidate* a, const Candidate* b) { return SortKey(a->tvmmp) > SortKey(b->tvmmp); });
 }
 
 // Refinement from the chosen grasp and the selection's other starts; the best refined grasp that
@@ -117,7 +121,8 @@ void RefineSelected(const GraspProblem& p, ApproachPlanner* approach, RunClock* 
     r->refine_gradients += refined.back().gradients;
     ++r->refine_starts;
   }
-  std::stable_sort(refined.begin(), refined.end(), [](const Refinement& a, const Refinement& b) { return SortKey(a.after) > SortKey(b.after); });
+  std::stable_sort(refined.begin(), refined.end(),
+                   [](const Refinement& a, const Refinement& b) { return SortKey(a.after) > SortKey(b.after); });
   for (const Refinement& x : refined) {
     if (!(x.after > r->refine_before)) break;
     ApproachPath path;
@@ -138,7 +143,8 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   const GraspProblem p = MakeProblem(hand, object, task, options);
   PlanResult r = StartResult(p);
   CheckOpenPose(p);
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   clock.Lap("setup");
 
   LibraryBuild lib;
@@ -149,7 +155,8 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   const SampleSet samples = SampleCandidates(p, p.free_hand ? nullptr : &lib.library, threads, clock);
   std::vector<const Candidate*> ranked = Rank(samples, &r);
   clock.Lap("sampling");
-  const std::vector<Candidate> improved = ImproveCandidates(p, p.free_hand ? nullptr : &lib.library, ranked, threads, clock);
+  const std::vector<Candidate> improved =
+      ImproveCandidates(p, p.free_hand ? nullptr : &lib.library, ranked, threads, clock);
   Merge(improved, &ranked);
   clock.Lap("local_search");
 
@@ -170,14 +177,16 @@ PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& ta
   for (const Selection::Alternative& a : sel.alternatives) {
     PlanResult x = StartResult(p);
     FillGrasp(ev, a.grasp, &x);
-    r.alternatives.push_back({x.tvmmp, x.min_tvmmp, x.q, x.squeeze, x.base, x.contacts, x.profile, a.approach.q, a.approach.base});
+    r.alternatives.push_back(
+        {x.tvmmp, x.min_tvmmp, x.q, x.squeeze, x.base, x.contacts, x.profile, a.approach.q, a.approach.base});
   }
   r.timings = clock.Timings("result");
   return r;
 }
 
 PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const Eigen::VectorXd& q,
-                         const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& contacts, const PlannerOptions& options) {
+                         const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& contacts,
+                         const PlannerOptions& options) {
   RunClock clock(options.time_limit);
   if (q.size() != hand.num_dofs()) {
     throw Error("evaluate grasp: q has " + std::to_string(q.size()) + " entries, hand '" + hand.name + "' has " +
@@ -185,11 +194,12 @@ PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task
   }
   if (!q.allFinite()) throw Error("evaluate grasp: q has a NaN or infinite entry");
   if (contacts.size() != hand.fingers.size()) {
-    throw Error("evaluate grasp: " + std::to_string(contacts.size()) + " contact points for the " + std::to_string(hand.fingers.size()) +
-                " fingers of hand '" + hand.name + "'");
+    throw Error("evaluate grasp: " + std::to_string(contacts.size()) + " contact points for the " +
+                std::to_string(hand.fingers.size()) + " fingers of hand '" + hand.name + "'");
   }
   for (size_t f = 0; f < contacts.size(); ++f) {
-    if (!contacts[f].allFinite()) throw Error("evaluate grasp: contact " + std::to_string(f) + " has a NaN or infinite coordinate");
+    if (!contacts[f].allFinite())
+      throw Error("evaluate grasp: contact " + std::to_string(f) + " has a NaN or infinite coordinate");
   }
   const GraspProblem p = MakeProblem(hand, object, task, options);
   PlanResult r = StartResult(p);
@@ -211,7 +221,8 @@ PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task
     const double off = (p.start * g.grasp.contacts[f].point - contacts[f]).norm();
     if (!why && off > 2e-3) {
       why = Rejection::kContactOutOfBand;
-      detail = "finger '" + hand.fingers[f].name + "' touches the object " + std::to_string(off) + " m from the given contact point";
+      detail = "finger '" + hand.fingers[f].name + "' touches the object " + std::to_string(off) +
+               " m from the given contact point";
     } else if (why) {
       detail = "finger '" + hand.fingers[f].name + "'";
     }

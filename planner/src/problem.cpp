@@ -22,7 +22,8 @@ Eigen::Isometry3d RestingPose(const ObjectModel& object, const Task& task, doubl
   return T;
 }
 
-std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eigen::Isometry3d& pose, double table_height) {
+std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eigen::Isometry3d& pose,
+                                           double table_height) {
   const Eigen::Matrix3Xd V = pose * object.mesh.vertices;
   const double z_min = V.row(2).minCoeff();
   const double tol = 1e-6 * std::max(1.0, (V.rowwise().maxCoeff() - V.rowwise().minCoeff()).norm());
@@ -34,9 +35,8 @@ std::vector<Eigen::Vector3d> TableContacts(const ObjectModel& object, const Eige
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
-  pts.erase(std::unique(pts.begin(), pts.end(), [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-              return (a - b).norm() <= tol;
-            }),
+  pts.erase(std::unique(pts.begin(), pts.end(),
+                        [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return (a - b).norm() <= tol; }),
             pts.end());
   std::vector<Eigen::Vector2d> hull;
   if (pts.size() <= 2) {
@@ -67,7 +67,8 @@ namespace {
 
 // Per finger, 64 poses of its own joints drawn uniformly within their limits (the others open)
 // from a generator seeded with `seed`, each with its tip's place relative to the palm.
-std::vector<std::vector<FingerPose>> SampleFingerPoses(const Hand& hand, const geometry::PalmFrame& palm, std::uint64_t seed) {
+std::vector<std::vector<FingerPose>> SampleFingerPoses(const Hand& hand, const geometry::PalmFrame& palm,
+                                                       std::uint64_t seed) {
   constexpr int kPoses = 64;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -100,7 +101,8 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
   if (hand.fingers.empty()) throw Error("hand '" + hand.name + "' has no fingers to grasp with");
   for (const auto& kv : task.finger_states) {
     if (hand.FindFinger(kv.first) < 0) {
-      throw Error(task.source + ": contacts.fingers." + kv.first + ": hand '" + hand.name + "' has no finger '" + kv.first + "'");
+      throw Error(task.source + ": contacts.fingers." + kv.first + ": hand '" + hand.name + "' has no finger '" +
+                  kv.first + "'");
     }
   }
 
@@ -122,7 +124,9 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
         p.floor.push_back({static_cast<int>(l), c.origin * local, radius});
       };
       switch (sh.type) {
-        case geometry::LinkShape::Type::kSphere: add(Eigen::Vector3d::Zero(), sh.radius); break;
+        case geometry::LinkShape::Type::kSphere:
+          add(Eigen::Vector3d::Zero(), sh.radius);
+          break;
         case geometry::LinkShape::Type::kCapsule:
         case geometry::LinkShape::Type::kCylinder:
           for (double z : {-0.5, 0.0, 0.5}) add(Eigen::Vector3d(0, 0, z * sh.length), sh.radius);
@@ -135,7 +139,8 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
             hi_b = sh.mesh.vertices.rowwise().maxCoeff();
           }
           for (int k = 0; k < 8; ++k) {
-            add(Eigen::Vector3d(k & 1 ? hi_b.x() : lo_b.x(), k & 2 ? hi_b.y() : lo_b.y(), k & 4 ? hi_b.z() : lo_b.z()), 0.0);
+            add(Eigen::Vector3d(k & 1 ? hi_b.x() : lo_b.x(), k & 2 ? hi_b.y() : lo_b.y(), k & 4 ? hi_b.z() : lo_b.z()),
+                0.0);
           }
           break;
         }
@@ -170,7 +175,8 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
     if (p.free_hand) {
       p.preshapes = SampleFingerPoses(hand, palm, 0x70726573ULL);
       for (std::vector<FingerPose>& poses : p.preshapes) {
-        poses.erase(std::remove_if(poses.begin(), poses.end(), [](const FingerPose& fp) { return !(fp.depth > 0.0); }), poses.end());
+        poses.erase(std::remove_if(poses.begin(), poses.end(), [](const FingerPose& fp) { return !(fp.depth > 0.0); }),
+                    poses.end());
       }
     }
     const HandState so = geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity());
@@ -180,7 +186,8 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
       p.tip_axis.push_back(so.link_pose[f.tip_link].linear().transpose() * axis);
     }
   }
-  for (const Eigen::Isometry3d& T : geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity()).link_pose) {
+  for (const Eigen::Isometry3d& T :
+       geometry::ForwardKinematics(hand, hand.open_pose, Eigen::Isometry3d::Identity()).link_pose) {
     p.hand_radius = std::max(p.hand_radius, T.translation().norm());
   }
   return p;

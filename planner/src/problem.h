@@ -2,9 +2,8 @@
 // options, and shared read-only by every thread and stage.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/geometry/tip.h"
@@ -40,8 +39,8 @@ struct GraspProblem {
   // Per finger, tip link frame: from the last joint to the tip centre. A rounded tip touches
   // only with the half of its sphere this way (behind it the finger's body is wider).
   std::vector<Eigen::Vector3d> tip_axis;
-  std::vector<TipModel> tips;             // per finger: the parts of its tip that can touch
-  std::vector<std::vector<bool>> locked;  // per finger: the dofs its own IK leaves alone
+  std::vector<TipModel> tips;                              // per finger: the parts of its tip that can touch
+  std::vector<std::vector<bool>> locked;                   // per finger: the dofs its own IK leaves alone
   Eigen::Vector3d palm_normal = Eigen::Vector3d::UnitX();  // base frame: where flexing moves the tips
   Eigen::Vector3d finger_dir = Eigen::Vector3d::UnitZ();   // base frame: along the open fingers
   Eigen::Vector3d palm_face = Eigen::Vector3d::Zero();     // base frame: the palm's front, centred
@@ -54,15 +53,16 @@ struct GraspProblem {
   // Whether the fingers stand on the palm (open tips at least a quarter of the flexed reach in
   // front of it: the coupled hand, Barrett, the paper hand) rather than lie along it.
   bool fingers_stand() const { return palm_reach >= 0.25 * finger_depth; }
-  double hand_radius = 0.0;                                // [m]: the open hand's extent from its base
+  double hand_radius = 0.0;  // [m]: the open hand's extent from its base
   double object_radius = 0.0;
-  Eigen::Vector3d object_center_local;   // bounding-box centre, object frame
-  Eigen::Vector3d object_lo, object_hi;  // bounding box, object frame
+  Eigen::Vector3d object_center_local;        // bounding-box centre, object frame
+  Eigen::Vector3d object_lo, object_hi;       // bounding box, object frame
   std::vector<geometry::IkFloorPoint> floor;  // link points IK keeps above the table
 };
 
 // The problem's inputs checked (options, finger names) and everything derived from them.
 // Throws Error on bad input.
-GraspProblem MakeProblem(const geometry::Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options);
+GraspProblem MakeProblem(const geometry::Hand& hand, const ObjectModel& object, const Task& task,
+                         const PlannerOptions& options);
 
 }  // namespace tvmmp::planner

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <exception>
-#include <vector>
-
 #include <nlopt.hpp>
+#include <vector>
 
 namespace tvmmp::planner {
 

@@ -10,11 +10,11 @@
 namespace tvmmp::planner {
 
 struct Refinement {
-  Followed best;         // the best grasp seen (the start when nothing better was found)
-  double before = 0.0;   // the start's minimum TVMMP
-  double after = 0.0;    // the best's
-  int evaluations = 0;   // objective evaluations, BOBYQA's and the line searches'
-  int gradients = 0;     // gradients taken by the ascent
+  Followed best;        // the best grasp seen (the start when nothing better was found)
+  double before = 0.0;  // the start's minimum TVMMP
+  double after = 0.0;   // the best's
+  int evaluations = 0;  // objective evaluations, BOBYQA's and the line searches'
+  int gradients = 0;    // gradients taken by the ascent
 };
 
 // Refines `start` within +-2 RefineOptions::step per contact coordinate, at most

@@ -94,8 +94,8 @@ double RequiredFrictionAlong(const Evaluator& w, const Candidate& grasp, const s
   double most = 0.0;
   for (size_t k = 0; k < profile.size(); ++k) {
     const ProfilePoint& wp = profile[k];
-    const double need = RequiredFriction(w.System(wp.q, wp.base, wp.object_pose, grasp.contacts, k == 0), 100.0 * p.mu_true,
-                                         1e-4 * p.mu_true, ws);
+    const double need = RequiredFriction(w.System(wp.q, wp.base, wp.object_pose, grasp.contacts, k == 0),
+                                         100.0 * p.mu_true, 1e-4 * p.mu_true, ws);
     if (std::isnan(need)) return need;
     most = std::max(most, need);
   }
@@ -114,7 +114,6 @@ PlanResult StartResult(const GraspProblem& p) {
   r.notes.insert(r.notes.end(), p.object.notes.begin(), p.object.notes.end());
   return r;
 }
-
 
 namespace {
 std::string Seconds(double t) {
@@ -136,7 +135,8 @@ std::string WhyNoneHolds(const GraspProblem& p, const std::vector<Candidate>& sa
   double least = std::numeric_limits<double>::quiet_NaN();
   for (const Candidate& c : sampled) {
     if (c.reject != Rejection::kCannotHold) continue;
-    const double need = RequiredFriction(ev.System(c.q, c.base, p.start, c.contacts, true), 100.0 * p.mu_true, 1e-3 * p.mu_true, &ws);
+    const double need =
+        RequiredFriction(ev.System(c.q, c.base, p.start, c.contacts, true), 100.0 * p.mu_true, 1e-3 * p.mu_true, &ws);
     if (!std::isnan(need) && !(need >= least)) least = need;
     if (++looked == kLooked) break;
   }
@@ -144,19 +144,22 @@ std::string WhyNoneHolds(const GraspProblem& p, const std::vector<Candidate>& sa
   char buf[320];
   if (std::isnan(least)) {
     std::snprintf(buf, sizeof(buf),
-                  "; the first %d that touch with every fingertip cannot hold the object's %g kg at any friction up to 100 x mu %g: "
+                  "; the first %d that touch with every fingertip cannot hold the object's %g kg at any friction up to "
+                  "100 x mu %g: "
                   "the joints' operating ranges are the limit",
                   looked, p.mass, p.mu_true);
   } else {
     std::snprintf(buf, sizeof(buf),
-                  "; of the first %d that touch with every fingertip, the best would need friction %.3g to hold the object's %g kg "
+                  "; of the first %d that touch with every fingertip, the best would need friction %.3g to hold the "
+                  "object's %g kg "
                   "(planned with mu %g / safety %g = %.3g)",
                   looked, least, p.mass, p.mu_true, p.safety, p.mu);
   }
   return buf;
 }
 
-void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r, const std::vector<Candidate>* sampled) {
+void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanResult* r,
+             const std::vector<Candidate>* sampled) {
   r->status = PlanStatus::kNoGrasp;
   if (r->sampled == 0) {
     r->reason = "no candidate was sampled within the time limit";
@@ -169,27 +172,30 @@ void NoGrasp(const GraspProblem& p, int valid, const SelectionFailure& s, PlanRe
         top = kv.first;
       }
     }
-    r->reason = "none of " + std::to_string(r->sampled) + " candidates was valid (most rejected: " + ToString(top) + ", " +
-                std::to_string(most) + ")" + (sampled ? WhyNoneHolds(p, *sampled) : std::string());
+    r->reason = "none of " + std::to_string(r->sampled) + " candidates was valid (most rejected: " + ToString(top) +
+                ", " + std::to_string(most) + ")" + (sampled ? WhyNoneHolds(p, *sampled) : std::string());
     auto count = [&](Rejection k) { return r->rejected.count(k) ? r->rejected.at(k) : 0; };
     if (count(Rejection::kNoReachableSurface) + count(Rejection::kIkUnreachable) == r->sampled) {
       r->status = PlanStatus::kUnreachable;
-      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" + p.task.name + "'" +
-                  (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") + ": none of " +
-                  std::to_string(r->sampled) + " candidates could touch it with every fingertip";
+      r->reason = "hand '" + p.hand.name + "' cannot reach object '" + p.object.name + "' placed by task '" +
+                  p.task.name + "'" + (p.task.source.empty() ? std::string() : " (" + p.task.source + ")") +
+                  ": none of " + std::to_string(r->sampled) + " candidates could touch it with every fingertip";
     }
   } else if (s.followed == 0 && s.out_of_time) {
-    r->reason = "the time limit (" + Seconds(p.options.time_limit) + ") was reached while following the valid grasps along the trajectory: " +
-                std::to_string(s.profiled) + " of " + std::to_string(valid) + " followed, none stays valid" +
+    r->reason = "the time limit (" + Seconds(p.options.time_limit) +
+                ") was reached while following the valid grasps along the trajectory: " + std::to_string(s.profiled) +
+                " of " + std::to_string(valid) + " followed, none stays valid" +
                 (s.best_why.empty() ? "" : " (the best: " + s.best_why + ")") + "; give --time-limit more";
   } else if (s.followed == 0) {
-    r->reason = "none of the " + std::to_string(s.profiled) + " valid grasps stays valid along the trajectory (the best: " + s.best_why + ")";
+    r->reason = "none of the " + std::to_string(s.profiled) +
+                " valid grasps stays valid along the trajectory (the best: " + s.best_why + ")";
   } else if (!r->checks.empty()) {
-    r->reason = "none of the " + std::to_string(r->checks.size()) + " best grasps passed the check (the best: " +
-                r->checks.front().verdict.summary + ")";
+    r->reason = "none of the " + std::to_string(r->checks.size()) +
+                " best grasps passed the check (the best: " + r->checks.front().verdict.summary + ")";
   } else if (s.out_of_time) {
-    r->reason = "the time limit (" + Seconds(p.options.time_limit) + ") was reached while planning the approaches to the " +
-                std::to_string(s.followed) + " grasps that stay valid along the trajectory, none found yet; give --time-limit more";
+    r->reason = "the time limit (" + Seconds(p.options.time_limit) +
+                ") was reached while planning the approaches to the " + std::to_string(s.followed) +
+                " grasps that stay valid along the trajectory, none found yet; give --time-limit more";
   } else {
     r->reason = "no collision-free approach from the open pose to any of the " + std::to_string(s.followed) +
                 " grasps that stay valid along the trajectory";

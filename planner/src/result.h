@@ -25,7 +25,7 @@ double RequiredFrictionAlong(const Evaluator& ev, const Candidate& grasp, const 
 struct SelectionFailure {
   int profiled = 0, followed = 0;
   bool out_of_time = false;  // the time limit stopped the profiles
-  std::string best_why;  // why the best-scored grasp did not follow, with where
+  std::string best_why;      // why the best-scored grasp did not follow, with where
 };
 // status and reason of a run that returns no grasp. `sampled` (optional): the candidates, so
 // that a run whose touching candidates all failed to hold can say whether friction or the

@@ -47,7 +47,8 @@ Eigen::Matrix3Xd SurfacePoints(const geometry::LinkShape& sh) {
       const double theta = M_PI * i / n, z = r * std::cos(theta), rho = r * std::sin(theta);
       if (z_sign * z < 0) continue;
       const int m = Steps(2 * M_PI * rho);
-      for (int j = 0; j < m; ++j) pts.push_back(centre + Eigen::Vector3d(rho * std::cos(2 * M_PI * j / m), rho * std::sin(2 * M_PI * j / m), z));
+      for (int j = 0; j < m; ++j)
+        pts.push_back(centre + Eigen::Vector3d(rho * std::cos(2 * M_PI * j / m), rho * std::sin(2 * M_PI * j / m), z));
     }
   };
   switch (sh.type) {
@@ -68,13 +69,17 @@ Eigen::Matrix3Xd SurfacePoints(const geometry::LinkShape& sh) {
         }
       }
       break;
-    case T::kSphere: sphere_cap(Eigen::Vector3d::Zero(), sh.radius, 0.0); break;
+    case T::kSphere:
+      sphere_cap(Eigen::Vector3d::Zero(), sh.radius, 0.0);
+      break;
     case T::kCapsule:
     case T::kCylinder: {
       const double L = sh.length, R = sh.radius;
       const int nz = Steps(L), m = Steps(2 * M_PI * R);
       for (int i = 0; i <= nz; ++i) {
-        for (int j = 0; j < m; ++j) pts.emplace_back(R * std::cos(2 * M_PI * j / m), R * std::sin(2 * M_PI * j / m), L * (static_cast<double>(i) / nz - 0.5));
+        for (int j = 0; j < m; ++j)
+          pts.emplace_back(R * std::cos(2 * M_PI * j / m), R * std::sin(2 * M_PI * j / m),
+                           L * (static_cast<double>(i) / nz - 0.5));
       }
       if (sh.type == T::kCapsule) {
         sphere_cap(Eigen::Vector3d(0, 0, 0.5 * L), R, 1.0);
@@ -84,13 +89,15 @@ Eigen::Matrix3Xd SurfacePoints(const geometry::LinkShape& sh) {
           const double rho = R * k / Steps(R);
           const int mk = Steps(2 * M_PI * rho);
           for (int j = 0; j < mk; ++j) {
-            for (double z : {-0.5 * L, 0.5 * L}) pts.emplace_back(rho * std::cos(2 * M_PI * j / mk), rho * std::sin(2 * M_PI * j / mk), z);
+            for (double z : {-0.5 * L, 0.5 * L})
+              pts.emplace_back(rho * std::cos(2 * M_PI * j / mk), rho * std::sin(2 * M_PI * j / mk), z);
           }
         }
       }
       break;
     }
-    case T::kMesh: return sh.mesh.vertices;
+    case T::kMesh:
+      return sh.mesh.vertices;
   }
   Eigen::Matrix3Xd out(3, static_cast<int>(pts.size()));
   for (size_t i = 0; i < pts.size(); ++i) out.col(static_cast<int>(i)) = pts[i];
@@ -99,7 +106,8 @@ Eigen::Matrix3Xd SurfacePoints(const geometry::LinkShape& sh) {
 
 }  // namespace
 
-Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, const geometry::ContactBand& band, double clearance)
+Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, const geometry::ContactBand& band,
+             double clearance)
     : hand_(hand), object_(object), band_(band), clearance_(clearance) {
   object_id_ = object.collision ? world_.AddMesh(*object.collision) : world_.AddMesh(object.mesh);
   table_ = world_.AddTable(table_height);
@@ -115,11 +123,21 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
       b.tip = b.finger >= 0 && hand.fingers[b.finger].tip_link == static_cast<int>(l);
       b.origin = c.origin;
       switch (c.shape.type) {
-        case geometry::LinkShape::Type::kSphere: b.bound = c.shape.radius; break;
-        case geometry::LinkShape::Type::kCapsule: b.bound = c.shape.radius + 0.5 * c.shape.length; break;
-        case geometry::LinkShape::Type::kCylinder: b.bound = std::hypot(c.shape.radius, 0.5 * c.shape.length); break;
-        case geometry::LinkShape::Type::kBox: b.bound = 0.5 * c.shape.size.norm(); break;
-        case geometry::LinkShape::Type::kMesh: b.bound = c.shape.mesh.vertices.colwise().norm().maxCoeff(); break;
+        case geometry::LinkShape::Type::kSphere:
+          b.bound = c.shape.radius;
+          break;
+        case geometry::LinkShape::Type::kCapsule:
+          b.bound = c.shape.radius + 0.5 * c.shape.length;
+          break;
+        case geometry::LinkShape::Type::kCylinder:
+          b.bound = std::hypot(c.shape.radius, 0.5 * c.shape.length);
+          break;
+        case geometry::LinkShape::Type::kBox:
+          b.bound = 0.5 * c.shape.size.norm();
+          break;
+        case geometry::LinkShape::Type::kMesh:
+          b.bound = c.shape.mesh.vertices.colwise().norm().maxCoeff();
+          break;
       }
       if (c.shape.type == geometry::LinkShape::Type::kCapsule || c.shape.type == geometry::LinkShape::Type::kCylinder) {
         // Spheres along the axis, one radius apart: each contains its slice of the shape.
@@ -127,7 +145,8 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
         const int n = std::max(1, static_cast<int>(std::ceil(L / R)));
         const double half = 0.5 * L / n;
         for (int i = 0; i < n; ++i) {
-          b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L + (i + 0.5) * 2 * half), std::hypot(R, half) + (c.shape.type == geometry::LinkShape::Type::kCapsule ? 0.0 : 0.0)});
+          b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L + (i + 0.5) * 2 * half),
+                             std::hypot(R, half) + (c.shape.type == geometry::LinkShape::Type::kCapsule ? 0.0 : 0.0)});
         }
         if (c.shape.type == geometry::LinkShape::Type::kCapsule) {  // the end caps
           b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L), R});
@@ -139,7 +158,8 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
       if (c.shape.type == geometry::LinkShape::Type::kMesh || b.tip) b.vertices = SurfacePoints(c.shape);
       bodies_.push_back(b);
       const geometry::LinkShape& sh = c.shape;
-      if (b.tip && (sh.type == geometry::LinkShape::Type::kCapsule || sh.type == geometry::LinkShape::Type::kCylinder)) {
+      if (b.tip &&
+          (sh.type == geometry::LinkShape::Type::kCapsule || sh.type == geometry::LinkShape::Type::kCylinder)) {
         Shank k;
         k.finger = b.finger;
         k.link = b.link;
@@ -169,7 +189,9 @@ void Scene::SetHand(const geometry::HandState& state) {
   link_pose_ = state.link_pose;
 }
 
-double Scene::BoxDistance(const Eigen::Vector3d& c) const { return (c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm(); }
+double Scene::BoxDistance(const Eigen::Vector3d& c) const {
+  return (c - c.cwiseMax(object_lo_).cwiseMin(object_hi_)).norm();
+}
 
 Verdict Scene::Clearance(const Body& b, std::string* detail, double clearance) {
   if (clearance < 0.0) clearance = clearance_;
@@ -191,7 +213,9 @@ Verdict Scene::Clearance(const Body& b, std::string* detail, double clearance) {
   if (!near && !object_.surface->Inside(shape * b.cover.front().first)) return std::nullopt;
   const double d = world_.Query(b.id, object_id_, band_).distance;
   if (d >= clearance) return std::nullopt;
-  if (detail) *detail = "link '" + hand_.links[b.link].name + "' is " + std::to_string(d) + " m from the object (clearance " + std::to_string(clearance) + " m)";
+  if (detail)
+    *detail = "link '" + hand_.links[b.link].name + "' is " + std::to_string(d) + " m from the object (clearance " +
+              std::to_string(clearance) + " m)";
   return Rejection::kLinkClearance;
 }
 
@@ -206,8 +230,8 @@ Verdict Scene::ShankClearance(int finger, std::string* detail) {
       const geometry::SphereContact sc = object_.surface->Touch(q, k.radius);
       if (sc.distance < clearance_) {
         if (detail) {
-          *detail = "finger '" + hand_.fingers[finger].name + "' touches the object with the side of its tip link '" + hand_.links[k.link].name +
-                    "' (" + std::to_string(sc.distance) + " m), not only with its tip";
+          *detail = "finger '" + hand_.fingers[finger].name + "' touches the object with the side of its tip link '" +
+                    hand_.links[k.link].name + "' (" + std::to_string(sc.distance) + " m), not only with its tip";
         }
         return Rejection::kLinkClearance;
       }
@@ -265,7 +289,8 @@ Verdict Scene::TipInBand(int f, const std::vector<double>& depth, std::string* d
   }
   if (detail) {
     *detail = "finger '" + hand_.fingers[f].name + "' tip is " +
-              (std::isinf(nearest) ? "more than " + std::to_string(band_.gap_tol) : std::to_string(nearest)) + " m from the object";
+              (std::isinf(nearest) ? "more than " + std::to_string(band_.gap_tol) : std::to_string(nearest)) +
+              " m from the object";
   }
   return Rejection::kContactOutOfBand;
 }
@@ -353,7 +378,8 @@ Verdict Scene::FingerPairs(int finger, std::string* detail, const std::vector<bo
       if (!world_.Collide(bodies_[i].id, bodies_[k].id)) continue;
       if (world_.Query(bodies_[i].id, bodies_[k].id, band_).distance < -tol) {
         if (detail) {
-          *detail = "links '" + hand_.links[bodies_[i].link].name + "' and '" + hand_.links[bodies_[k].link].name + "' collide";
+          *detail = "links '" + hand_.links[bodies_[i].link].name + "' and '" + hand_.links[bodies_[k].link].name +
+                    "' collide";
         }
         return Rejection::kFingerCollision;
       }

@@ -7,7 +7,9 @@ namespace tvmmp::planner {
 
 namespace {
 
-geometry::NamedMesh Named(const std::string& name, const geometry::TriangleMesh& m) { return {name, m.vertices, m.triangles}; }
+geometry::NamedMesh Named(const std::string& name, const geometry::TriangleMesh& m) {
+  return {name, m.vertices, m.triangles};
+}
 
 geometry::LinkShape Sphere(double r) {
   geometry::LinkShape s;
@@ -26,7 +28,8 @@ Eigen::Isometry3d Along(const Eigen::Vector3d& axis, const Eigen::Vector3d& orig
 
 }  // namespace
 
-std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const ObjectModel& object, const PlanResult& r) {
+std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const ObjectModel& object,
+                                            const PlanResult& r) {
   if (!r.ok()) throw Error("grasp scene: no grasp to show (" + r.reason + ")");
   std::vector<geometry::NamedMesh> out;
   const geometry::HandState s = geometry::ForwardKinematics(hand, r.q, r.base);
@@ -61,14 +64,16 @@ std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const Ob
     const std::string name = c.environment ? "table_" + std::to_string(table_k++) : c.finger;
     geometry::TriangleMesh dot, arrow;
     geometry::AppendMesh(geometry::ShapeMesh(Sphere(0.003), 12), Along(c.normal, c.position), &dot);
-    geometry::AppendMesh(geometry::ShapeMesh(rod, 8), Along(c.normal, c.position - 0.5 * rod.length * c.normal), &arrow);
+    geometry::AppendMesh(geometry::ShapeMesh(rod, 8), Along(c.normal, c.position - 0.5 * rod.length * c.normal),
+                         &arrow);
     out.push_back(Named("contact_" + name, dot));
     out.push_back(Named("normal_" + name, arrow));
   }
   return out;
 }
 
-void WriteGraspScene(const std::string& path, const geometry::Hand& hand, const ObjectModel& object, const PlanResult& result) {
+void WriteGraspScene(const std::string& path, const geometry::Hand& hand, const ObjectModel& object,
+                     const PlanResult& result) {
   try {
     geometry::WriteMeshes(path, GraspScene(hand, object, result));
   } catch (const Error& e) {

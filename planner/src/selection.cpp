@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <set>
 #include <string>
@@ -31,7 +31,8 @@ struct Batch {
   std::vector<double> need;
   int num_skipped() const { return static_cast<int>(std::count(skipped.begin(), skipped.end(), 1)); }
 };
-Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads, const RunClock& clock) {
+Batch Follow(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, int to, int threads,
+             const RunClock& clock) {
   Batch b;
   const int n = to - from;
   b.profiles.resize(n);
@@ -89,8 +90,8 @@ std::vector<int> Order(const Batch& b, PlanResult* r) {
 
 // Distinct refinement starts after the chosen one: the next best of the batch, each differing
 // from the chosen and the starts taken by more than the options' distance.
-std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from, const Batch& b,
-                             const std::vector<int>& order, int chosen) {
+std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int from,
+                             const Batch& b, const std::vector<int>& order, int chosen) {
   std::vector<Followed> out;
   const RefineOptions& o = p.options.refine;
   std::vector<const Candidate*> taken{ranked[from + chosen]};
@@ -106,7 +107,8 @@ std::vector<Followed> Others(const GraspProblem& p, const std::vector<const Cand
 
 }  // namespace
 
-bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const ApproachPath& path, bool refined, PlanResult* r) {
+bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const ApproachPath& path, bool refined,
+            PlanResult* r) {
   if (!p.options.verify) return true;
   PlanResult trial = *r;
   trial.approach_path = path.q;
@@ -118,19 +120,20 @@ bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const Appro
   return true;
 }
 
-Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads, ApproachPlanner* approach,
-                      RunClock* clock, PlanResult* r) {
+Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads,
+                      ApproachPlanner* approach, RunClock* clock, PlanResult* r) {
   Selection sel;
   Evaluator ev(p);
   const int batch = p.options.search.profile_candidates, n = static_cast<int>(ranked.size());
   auto enough = [&]() { return sel.found && static_cast<int>(sel.alternatives.size()) + 1 >= p.options.num_grasps; };
-  std::vector<const Candidate*> taken;     // the grasps returned so far
+  std::vector<const Candidate*> taken;    // the grasps returned so far
   std::set<std::pair<int, int>> blocked;  // finger placements found unreachable once
   bool checks_spent = false;
   for (int from = 0; from < n && !enough() && !checks_spent && (from == 0 || !clock->OutOfTime()); from += batch) {
     const int to = std::min(n, from + batch);
     const Batch b = Follow(p, ranked, from, to, threads, *clock);
-    if (from == 0 && !b.skipped[0] && b.why[0]) sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
+    if (from == 0 && !b.skipped[0] && b.why[0])
+      sel.failure.best_why = std::string(ToString(*b.why[0])) + " " + b.detail[0];
     sel.failure.profiled = to - b.num_skipped();
     if (b.num_skipped() > 0) {
       sel.failure.out_of_time = true;
@@ -149,7 +152,8 @@ Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>
       const Candidate& c = *ranked[from + k];
       if (!FarFromAll(c, taken, p.options.grasp_distance)) continue;
       bool skip = false;
-      for (size_t f = 0; f < c.placement.size(); ++f) skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
+      for (size_t f = 0; f < c.placement.size(); ++f)
+        skip = skip || blocked.count({static_cast<int>(f), c.placement[f]});
       int failed = -1;
       ApproachPath path;
       if (skip || !approach->Plan(c, &path, &failed)) {

@@ -15,8 +15,8 @@ namespace tvmmp::planner {
 
 struct Selection {
   bool found = false;
-  Followed grasp;          // the chosen grasp
-  ApproachPath approach;   // its approach
+  Followed grasp;         // the chosen grasp
+  ApproachPath approach;  // its approach
   // Other grasps of the chosen one's batch that followed the trajectory, best first, whose
   // contacts differ from the chosen one's and from each other's by more than
   // RefineOptions::distinct: further refinement starts (at most RefineOptions::starts - 1).
@@ -34,11 +34,12 @@ struct Selection {
 
 // `ranked`: the valid candidates, best TVMMP first. Counts rejections and checks into *r, and
 // the stage durations ("profile", "approach", "verification") into the clock.
-Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads, ApproachPlanner* approach,
-                      RunClock* clock, PlanResult* r);
+Selection SelectGrasp(const GraspProblem& p, const std::vector<const Candidate*>& ranked, int threads,
+                      ApproachPlanner* approach, RunClock* clock, PlanResult* r);
 
 // The options' check of a grasp as it would be returned; records it in r->checks. Whether it
 // passed (true without a check).
-bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const ApproachPath& path, bool refined, PlanResult* r);
+bool Verify(const GraspProblem& p, Evaluator& ev, const Followed& g, const ApproachPath& path, bool refined,
+            PlanResult* r);
 
 }  // namespace tvmmp::planner

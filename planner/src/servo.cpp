@@ -1,11 +1,10 @@
 #include "tvmmp/planner/servo.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-
-#include <Eigen/Dense>
 
 #include "tvmmp/error.h"
 #include "tvmmp/metric/grasp_system.h"
@@ -63,7 +62,8 @@ ScaledForces ForcesAtServoScale(const std::vector<HoldingContact>& contacts, con
                                 const Eigen::VectorXd& stiffness, double alpha, double pad_compliance) {
   const int n = static_cast<int>(g.size()), m = 3 * static_cast<int>(contacts.size());
   if (stiffness.size() != n || !(stiffness.array() > 0).all() || !(alpha > 0) || !(pad_compliance > 0))
-    throw Error("servo model: the stiffness must be positive, one per joint, and the scale and pad compliance positive");
+    throw Error(
+        "servo model: the stiffness must be positive, one per joint, and the scale and pad compliance positive");
   // With the targets set for f at K, at stiffness alpha K the joints settle where
   //   alpha K (K^-1 (J^T f + g) - dq) = J^T f' + g,
   // the fingertips move with the object (J dq = G^T dx + c (f' - f), c the pads' compliance),
@@ -100,11 +100,13 @@ HoldingForces SolveHoldingForces(const std::vector<HoldingContact>& contacts, co
   out.torque = g;
   if (F == 0) return out;
   for (const HoldingContact& c : contacts) {
-    if (c.jacobian.rows() != 3 || c.jacobian.cols() != n) throw Error("holding forces: a contact Jacobian is not 3 x joints");
+    if (c.jacobian.rows() != 3 || c.jacobian.cols() != n)
+      throw Error("holding forces: a contact Jacobian is not 3 x joints");
   }
   std::vector<Scenario> scenarios = {{Eigen::MatrixXd(), Eigen::VectorXd(), lower, upper}};
   if (servo != nullptr) {
-    if (servo->lower.size() != n || servo->upper.size() != n) throw Error("holding forces: servo torque bounds do not match the joints");
+    if (servo->lower.size() != n || servo->upper.size() != n)
+      throw Error("holding forces: servo torque bounds do not match the joints");
     for (const HoldingContact& c : contacts) {
       if (!(c.mu > 0)) throw Error("holding forces: the servo model needs frictional contacts (they stick)");
     }
@@ -181,8 +183,9 @@ HoldingForces SolveHoldingForces(const std::vector<HoldingContact>& contacts, co
   return out;
 }
 
-std::vector<HoldingContact> FingerContacts(const geometry::Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                                           const std::vector<int>& links, const std::vector<Eigen::Vector3d>& points,
+std::vector<HoldingContact> FingerContacts(const geometry::Hand& hand, const Eigen::VectorXd& q,
+                                           const Eigen::Isometry3d& base, const std::vector<int>& links,
+                                           const std::vector<Eigen::Vector3d>& points,
                                            const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& mu) {
   const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
   std::vector<HoldingContact> out;
@@ -215,18 +218,23 @@ SqueezeTarget Squeeze(const geometry::Hand& hand, const Eigen::VectorXd& q, cons
   for (const HoldingContact& c : contacts) frictional = frictional && c.mu > 0;
   if (frictional && !options.stiffness_scales.empty() && !contacts.empty()) {
     const ServoModel servo{K, options.stiffness_scales, lower, upper};
-    t.holding = SolveHoldingForces(contacts, p_O, load, g, options.budget * lower, options.budget * upper, options.sides, &servo);
+    t.holding = SolveHoldingForces(contacts, p_O, load, g, options.budget * lower, options.budget * upper,
+                                   options.sides, &servo);
     if (!t.holding.ok) t.holding = SolveHoldingForces(contacts, p_O, load, g, lower, upper, options.sides, &servo);
   }
-  if (!t.holding.ok) t.holding = SolveHoldingForces(contacts, p_O, load, g, options.budget * lower, options.budget * upper, options.sides);
+  if (!t.holding.ok)
+    t.holding =
+        SolveHoldingForces(contacts, p_O, load, g, options.budget * lower, options.budget * upper, options.sides);
   if (!t.holding.ok) t.holding = SolveHoldingForces(contacts, p_O, load, g, lower, upper, options.sides);
   if (!t.holding.ok && !contacts.empty()) {
-    t.notes.push_back("no contact forces hold the object's weight within the torque limits at rest: the squeeze targets hold "
-                      "the fingers' own links only");
+    t.notes.push_back(
+        "no contact forces hold the object's weight within the torque limits at rest: the squeeze targets hold "
+        "the fingers' own links only");
   } else if (t.holding.robust_scales.empty() && !options.stiffness_scales.empty() && !contacts.empty()) {
-    t.notes.push_back(frictional ? "no contact forces hold the object's weight at every servo stiffness scale asked for "
-                                   "within the torque limits: the targets hold at the nominal stiffness only"
-                                 : "a frictionless contact: the targets hold at the nominal stiffness only");
+    t.notes.push_back(frictional
+                          ? "no contact forces hold the object's weight at every servo stiffness scale asked for "
+                            "within the torque limits: the targets hold at the nominal stiffness only"
+                          : "a frictionless contact: the targets hold at the nominal stiffness only");
   }
   if (frictional && t.holding.ok && !contacts.empty()) {
     Eigen::VectorXd f(3 * contacts.size());

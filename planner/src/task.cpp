@@ -1,8 +1,8 @@
 #include "tvmmp/planner/task.h"
 
-#include <filesystem>
-
 #include <yaml-cpp/yaml.h>
+
+#include <filesystem>
 
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/hand.h"
@@ -54,16 +54,19 @@ std::vector<VectorXd> List6(const YAML::Node& n, const std::string& field) {
   if (!n.IsSequence()) Fail(field, "expected a list of 6-number vectors");
   // Each vertex is one LP per REFS vertex at every waypoint: 10^4 keep a run within minutes.
   constexpr size_t kMaxRows = 10000;
-  if (n.size() > kMaxRows) Fail(field, std::to_string(n.size()) + " vectors, more than the " + std::to_string(kMaxRows) + " a task may have");
+  if (n.size() > kMaxRows)
+    Fail(field, std::to_string(n.size()) + " vectors, more than the " + std::to_string(kMaxRows) + " a task may have");
   for (size_t i = 0; i < n.size(); ++i) out.push_back(Vector(n[i], field + "[" + std::to_string(i) + "]", 6));
   return out;
 }
 
 Task Parse(const YAML::Node& root) {
   if (!root.IsMap()) Fail("(top level)", "expected a map with format, name, refs, rvds, trajectory");
-  CheckKeys(root, "", {"format", "name", "object", "mass", "friction", "friction_safety", "table_height", "refs", "rvds",
-                       "trajectory", "contacts", "table_contact", "friction_cone_sides"});
-  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-task/1") Fail("format", "expected 'tvmmp-task/1'");
+  CheckKeys(root, "",
+            {"format", "name", "object", "mass", "friction", "friction_safety", "table_height", "refs", "rvds",
+             "trajectory", "contacts", "table_contact", "friction_cone_sides"});
+  if (!root["format"] || !root["format"].IsScalar() || root["format"].Scalar() != "tvmmp-task/1")
+    Fail("format", "expected 'tvmmp-task/1'");
   Task t;
   if (root["name"]) t.name = yaml::String(root["name"], "name");
   if (const YAML::Node o = root["object"]) {
@@ -82,7 +85,8 @@ Task Parse(const YAML::Node& root) {
   if (root["friction_safety"]) {
     t.friction_safety = Number(root["friction_safety"], "friction_safety");
     if (!(t.friction_safety >= 1.0) || t.friction_safety > 100.0) {
-      Fail("friction_safety", root["friction_safety"].Scalar() + ": expected a factor in [1, 100] (grasps are planned with mu / k)");
+      Fail("friction_safety",
+           root["friction_safety"].Scalar() + ": expected a factor in [1, 100] (grasps are planned with mu / k)");
     }
   }
   if (root["table_height"]) {
@@ -106,7 +110,8 @@ Task Parse(const YAML::Node& root) {
     if (tr["steps"]) {
       t.steps = static_cast<int>(yaml::Integer(tr["steps"], "trajectory.steps", 0, 1000));
     }
-    if ((t.translation.norm() > 0 || t.rotation_z != 0) && t.steps == 0) Fail("trajectory.steps", "a moving trajectory needs steps >= 1");
+    if ((t.translation.norm() > 0 || t.rotation_z != 0) && t.steps == 0)
+      Fail("trajectory.steps", "a moving trajectory needs steps >= 1");
   }
   if (const YAML::Node c = root["contacts"]) {
     CheckKeys(c, "contacts", {"default", "fingers"});
@@ -115,7 +120,8 @@ Task Parse(const YAML::Node& root) {
         const ContactState s = ParseContactState(yaml::String(n, field));
         if (s == ContactState::kD) Fail(field, "D: a finger that must not push is left out of the hand instead");
         if (s == ContactState::kS && t.translation.norm() == 0 && t.rotation_z == 0) {
-          Fail(field, "S: a sliding finger slips along the trajectory's motion, and this task's trajectory does not move");
+          Fail(field,
+               "S: a sliding finger slips along the trajectory's motion, and this task's trajectory does not move");
         }
         return s;
       } catch (const Error& e) {
@@ -133,7 +139,8 @@ Task Parse(const YAML::Node& root) {
     }
   }
   if (root["table_contact"]) t.table_contact = yaml::Bool(root["table_contact"], "table_contact");
-  if (root["friction_cone_sides"]) t.friction_cone_sides = static_cast<int>(yaml::Integer(root["friction_cone_sides"], "friction_cone_sides", 3, 64));
+  if (root["friction_cone_sides"])
+    t.friction_cone_sides = static_cast<int>(yaml::Integer(root["friction_cone_sides"], "friction_cone_sides", 3, 64));
   return t;
 }
 

@@ -1,7 +1,7 @@
 // The tools' JSON strings: escaped, and valid UTF-8 whatever bytes they are given.
-#include <gtest/gtest.h>
-
 #include "json_writer.h"
+
+#include <gtest/gtest.h>
 
 namespace tvmmp::apps {
 namespace {

@@ -1,9 +1,10 @@
 // The paper's examples on the hand model (apps/paper_cases.h): the geometry the spec fixes, the
 // trends the paper reports where this reading reproduces them, and Case 2 against the test
 // suite's hand-written model.
+#include "paper_cases.h"
+
 #include <gtest/gtest.h>
 
-#include "paper_cases.h"
 #include "support/paper_hand.h"
 #include "tvmmp/metric/measure.h"
 #include "tvmmp/metric/polytope.h"
@@ -12,7 +13,8 @@ namespace tvmmp::paper {
 namespace {
 
 const geometry::Hand& PaperHandModel() {
-  static const geometry::Hand hand = geometry::LoadHand(std::string(TVMMP_SOURCE_DIR) + "/configs/hands/paper_hand.yaml");
+  static const geometry::Hand hand =
+      geometry::LoadHand(std::string(TVMMP_SOURCE_DIR) + "/configs/hands/paper_hand.yaml");
   return hand;
 }
 
@@ -43,8 +45,8 @@ TEST(PaperCases, Case1aIsLowerDimensionalAndCase1bOnlyMovesWithPositiveVx) {
   ASSERT_EQ(b.status, PolytopeStatus::kOk) << b.reason;
   double vx_max = 0.0;
   for (const VectorXd& v : b.vertices) {
-    EXPECT_GE(v[0], -1e-9);                            // the paper: only vx > 0
-    EXPECT_LT(v.tail<3>().norm(), 1e-9);               // the RVDS cone: no rotation
+    EXPECT_GE(v[0], -1e-9);               // the paper: only vx > 0
+    EXPECT_LT(v.tail<3>().norm(), 1e-9);  // the RVDS cone: no rotation
     vx_max = std::max(vx_max, v[0]);
   }
   EXPECT_GT(vx_max, 0.1);

@@ -23,8 +23,7 @@ std::vector<GraspSystem> Grasps(int n, double move, double jac) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<GraspSystem> out;
   for (int i = 0; static_cast<int>(out.size()) < n; ++i) {
-    GraspSystem s =
-        testing::PaperCase2(ContactState::kS, 0.0, 0.3 + 0.01 * (i % 16), 1.0 + 0.05 * (i % 16));
+    GraspSystem s = testing::PaperCase2(ContactState::kS, 0.0, 0.3 + 0.01 * (i % 16), 1.0 + 0.05 * (i % 16));
     for (Contact& c : s.contacts) {
       for (int k = 0; k < 3; ++k) c.position[k] += move * u(rng);
       for (int k = 0; k < c.jacobian.size(); ++k) c.jacobian.data()[k] *= 1.0 + jac * u(rng);

@@ -54,9 +54,13 @@ void Plan(benchmark::State& state, const std::string& hand_name, const std::stri
 void BM_PlanGraspDefault(benchmark::State& state) { Plan(state, "paper_hand.yaml", "ball"); }
 void BM_PlanGraspAllegroBox(benchmark::State& state) { Plan(state, "allegro_right.yaml", "box"); }
 void BM_PlanGraspAllegroYcbApple(benchmark::State& state) { Plan(state, "allegro_right.yaml", "ycb_apple"); }
-void BM_PlanGraspShadowYcbSugarBox(benchmark::State& state) { Plan(state, "shadow_hand/shadow_hand_right.urdf", "ycb_sugar_box"); }
+void BM_PlanGraspShadowYcbSugarBox(benchmark::State& state) {
+  Plan(state, "shadow_hand/shadow_hand_right.urdf", "ycb_sugar_box");
+}
 void BM_PlanGraspBarrettYcbSoupCan(benchmark::State& state) { Plan(state, "barrett_bh8.yaml", "ycb_tomato_soup_can"); }
-void BM_PlanGraspLeapYcbSugarBox(benchmark::State& state) { Plan(state, "leap_hand/leap_hand_right.urdf", "ycb_sugar_box"); }
+void BM_PlanGraspLeapYcbSugarBox(benchmark::State& state) {
+  Plan(state, "leap_hand/leap_hand_right.urdf", "ycb_sugar_box");
+}
 
 BENCHMARK(BM_PlanGraspDefault)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_PlanGraspAllegroBox)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();

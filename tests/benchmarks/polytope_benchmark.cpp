@@ -44,8 +44,8 @@ void Run(benchmark::State& state, const GraspSystem& s, int64_t exponent, bool r
 }
 
 void BM_Ring(benchmark::State& state) {
-  Run(state, testing::RingGrasp(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))),
-      state.range(2), state.range(3) != 0);
+  Run(state, testing::RingGrasp(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))), state.range(2),
+      state.range(3) != 0);
 }
 BENCHMARK(BM_Ring)
     ->ArgsProduct({{3, 4, 5}, {8, 16}, {3}, {0}})

@@ -45,7 +45,8 @@ namespace {
 using namespace tvmmp;
 
 // Joints per finger for each affine dimension k = 1 .. 6.
-constexpr std::array<std::array<int, 3>, 6> kPatterns = {{{1, 1, 2}, {1, 2, 2}, {2, 2, 2}, {2, 2, 3}, {2, 3, 3}, {3, 3, 3}}};
+constexpr std::array<std::array<int, 3>, 6> kPatterns = {
+    {{1, 1, 2}, {1, 2, 2}, {2, 2, 2}, {2, 2, 3}, {2, 3, 3}, {3, 3, 3}}};
 
 void BM_Suite(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -110,12 +111,15 @@ void BM_Suite(benchmark::State& state) {
         exact = std::max(exact, e);
       }
       aspect = std::max(aspect, r.stats.rounding_aspect);
-      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || fs.gap > 0.1 || e > 1e-9 || r.affine_dimension != expected ||
-          fi.worst_excess > 1e-4) {
-        std::printf("instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, %d rebuilds, aspect %8.1f, "
-                    "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
-                    i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
-                    r.stats.rounds, r.stats.rebuilds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume, r.volume_error_bound, e);
+      if (verbose || seconds > 10.0 || c.excess > 1.0 || c.shortfall > 1.0 || fs.gap > 0.1 || e > 1e-9 ||
+          r.affine_dimension != expected || fi.worst_excess > 1e-4) {
+        std::printf(
+            "instance %3d: k %d (expected %d), %6.3f s, %5zu vertices, %4zu facets, %6d LPs, %d rounds, %d rebuilds, "
+            "aspect %8.1f, "
+            "excess %.3f, shortfall %.3f, volume %.6g (bound %.1e, facets %.1e)\n",
+            i, r.affine_dimension, expected, seconds, r.vertices.size(), r.facets.size(), r.stats.lp_count,
+            r.stats.rounds, r.stats.rebuilds, r.stats.rounding_aspect, c.excess, c.shortfall, r.relative_volume,
+            r.volume_error_bound, e);
         keep(s, i);
       }
     }
@@ -174,10 +178,11 @@ void BM_Mixed(benchmark::State& state) {
       most_vertices = std::max(most_vertices, static_cast<int>(r.vertices.size()));
       most_facets = std::max(most_facets, static_cast<int>(r.facets.size()));
       if (verbose || seconds > 10.0 || r.status != PolytopeStatus::kOk) {
-        std::printf("mixed %3d: %s, k %d, %d joints, %7.3f s, %6zu vertices, %5zu facets, %6d LPs, %d rebuilds, "
-                    "aspect %8.1f, volume %.9g (bound %.1e)\n",
-                    i, ToString(r.status), r.affine_dimension, s.num_joints(), seconds, r.vertices.size(), r.facets.size(),
-                    r.stats.lp_count, r.stats.rebuilds, r.stats.rounding_aspect, r.relative_volume, r.volume_error_bound);
+        std::printf(
+            "mixed %3d: %s, k %d, %d joints, %7.3f s, %6zu vertices, %5zu facets, %6d LPs, %d rebuilds, "
+            "aspect %8.1f, volume %.9g (bound %.1e)\n",
+            i, ToString(r.status), r.affine_dimension, s.num_joints(), seconds, r.vertices.size(), r.facets.size(),
+            r.stats.lp_count, r.stats.rebuilds, r.stats.rounding_aspect, r.relative_volume, r.volume_error_bound);
         if (save != nullptr) SaveInstance(s, std::string(save) + "/mixed_" + std::to_string(i) + ".yaml");
       }
     }
@@ -197,7 +202,10 @@ BENCHMARK(BM_Suite)
     ->Args({30, 4, 1, 1})
     ->Args({30, 4, 1, 0})
     ->Args({12, 6, 1, 1})
-    ->Args({12, 6, 1, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+    ->Args({12, 6, 1, 0})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 
@@ -208,6 +216,9 @@ BENCHMARK(BM_Mixed)
     ->Args({40, 4, 1, 0})
     ->Args({40, 4, 1, 1})
     ->Args({40, 6, 1, 1})
-    ->Args({40, 0, 1, 1})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+    ->Args({40, 0, 1, 1})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -89,13 +89,16 @@ class Mutator {
   static std::vector<std::pair<size_t, size_t>> Numbers(const std::string& s) {
     std::vector<std::pair<size_t, size_t>> out;
     for (size_t i = 0; i < s.size();) {
-      const bool start = (std::isdigit(static_cast<unsigned char>(s[i])) || s[i] == '-') && (i == 0 || !std::isalnum(static_cast<unsigned char>(s[i - 1])));
+      const bool start = (std::isdigit(static_cast<unsigned char>(s[i])) || s[i] == '-') &&
+                         (i == 0 || !std::isalnum(static_cast<unsigned char>(s[i - 1])));
       if (!start) {
         ++i;
         continue;
       }
       size_t j = i + 1;
-      while (j < s.size() && (std::isdigit(static_cast<unsigned char>(s[j])) || s[j] == '.' || s[j] == 'e' || s[j] == 'E' || s[j] == '-' || s[j] == '+')) ++j;
+      while (j < s.size() && (std::isdigit(static_cast<unsigned char>(s[j])) || s[j] == '.' || s[j] == 'e' ||
+                              s[j] == 'E' || s[j] == '-' || s[j] == '+'))
+        ++j;
       if (j > i + (s[i] == '-' ? 1 : 0)) out.emplace_back(i, j - i);
       i = j;
     }
@@ -103,10 +106,27 @@ class Mutator {
   }
 
   std::string Once(const std::string& s) {
-    static const std::vector<std::string> kNumbers = {"nan", ".nan", ".inf", "-.inf", "1e308", "-1e308", "1e-320", "0", "-0",
-                                                      "-1", "3.5", "0.5", "99999999999999999999", "2147483648", "1e9", "0x10", "1e400"};
-    static const std::vector<std::string> kScalars = {"[a, b]", "{k: v}", "", "~", "[]", "{}", "\"\"", "[[1, 2], [3]]", "&a x", "*a", "!!binary x"};
-    static const std::vector<std::string> kBytes = {"\t", "\xff", "\xc0\xaf", "\xe9", "\x00", ":", "[", "{", "]", "-", "\n", "#", "\"", "'", "<", ">", "&", "/"};
+    static const std::vector<std::string> kNumbers = {"nan",
+                                                      ".nan",
+                                                      ".inf",
+                                                      "-.inf",
+                                                      "1e308",
+                                                      "-1e308",
+                                                      "1e-320",
+                                                      "0",
+                                                      "-0",
+                                                      "-1",
+                                                      "3.5",
+                                                      "0.5",
+                                                      "99999999999999999999",
+                                                      "2147483648",
+                                                      "1e9",
+                                                      "0x10",
+                                                      "1e400"};
+    static const std::vector<std::string> kScalars = {"[a, b]", "{k: v}",        "",     "~",  "[]",        "{}",
+                                                      "\"\"",   "[[1, 2], [3]]", "&a x", "*a", "!!binary x"};
+    static const std::vector<std::string> kBytes = {"\t", "\xff", "\xc0\xaf", "\xe9", "\x00", ":", "[", "{", "]",
+                                                    "-",  "\n",   "#",        "\"",   "'",    "<", ">", "&", "/"};
     switch (Pick(10)) {
       case 0: {  // flip a byte
         std::string t = s;
@@ -135,7 +155,8 @@ class Mutator {
       case 5: {  // swap two lines
         std::vector<std::string> l = Lines(s);
         if (l.size() < 2) return s;
-        std::swap(l[static_cast<size_t>(Pick(static_cast<int>(l.size())))], l[static_cast<size_t>(Pick(static_cast<int>(l.size())))]);
+        std::swap(l[static_cast<size_t>(Pick(static_cast<int>(l.size())))],
+                  l[static_cast<size_t>(Pick(static_cast<int>(l.size())))]);
         return Join(l);
       }
       case 6:
@@ -177,10 +198,12 @@ class LoaderFuzz : public ::testing::Test {
     std::cout << "fuzz seed " << seed_ << " (TVMMP_FUZZ_SEED), " << cases_ << " cases per format (TVMMP_FUZZ_CASES)\n";
     const fs::path src = TVMMP_SOURCE_DIR;
     // The mutated files sit where their originals do relative to configs/actuators and meshes/.
-    root_ = fs::temp_directory_path() / ("tvmmp_fuzz_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    root_ =
+        fs::temp_directory_path() / ("tvmmp_fuzz_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                                     "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
-    for (const char* d : {"hands", "objects", "tasks", "instances", "meshes"}) fs::create_directories(root_ / "configs" / d);
+    for (const char* d : {"hands", "objects", "tasks", "instances", "meshes"})
+      fs::create_directories(root_ / "configs" / d);
     fs::create_directory_symlink(src / "configs" / "actuators", root_ / "configs" / "actuators");
     fs::create_directory_symlink(src / "meshes", root_ / "meshes");
   }
@@ -188,15 +211,16 @@ class LoaderFuzz : public ::testing::Test {
 
   // Loads `cases_` mutations of `original` written to `dir/name` with `load`; each either
   // succeeds or throws a one-line tvmmp::Error naming the file.
-  void Fuzz(const std::string& original, const std::string& dir, const std::string& name, const std::function<void(const std::string&)>& load,
-            std::uint64_t salt) {
+  void Fuzz(const std::string& original, const std::string& dir, const std::string& name,
+            const std::function<void(const std::string&)>& load, std::uint64_t salt) {
     Mutator m(seed_ * 1000003u + salt);
     const fs::path path = root_ / "configs" / dir / name;
     int accepted = 0, refused = 0;
     for (int k = 0; k < cases_; ++k) {
       const std::string text = m.Mutate(original);
       Write(path, text);
-      SCOPED_TRACE("case " + std::to_string(k) + " of " + name + " (seed " + std::to_string(seed_) + "):\n" + text.substr(0, 2000));
+      SCOPED_TRACE("case " + std::to_string(k) + " of " + name + " (seed " + std::to_string(seed_) + "):\n" +
+                   text.substr(0, 2000));
       try {
         load(path.string());
         ++accepted;
@@ -234,13 +258,16 @@ std::string AliasBomb(const std::string& original, std::size_t which, bool inlin
   for (std::size_t i = 0; i + 1 < original.size(); ++i) {
     if (original[i] == '#') comment = true;
     if (original[i] == '\n') comment = false;
-    if (!comment && original[i] == ':' && original[i + 1] == ' ' && i + 2 < original.size() && original[i + 2] != '[' && original[i + 2] != '{') {
+    if (!comment && original[i] == ':' && original[i + 1] == ' ' && i + 2 < original.size() && original[i + 2] != '[' &&
+        original[i + 2] != '{') {
       values.push_back(i + 2);
     }
   }
   const std::size_t a = values.at(which % values.size());
   std::size_t b = a;
-  while (b < original.size() && original[b] != ',' && original[b] != '}' && original[b] != ']' && original[b] != '\n' && original[b] != '#') ++b;
+  while (b < original.size() && original[b] != ',' && original[b] != '}' && original[b] != ']' && original[b] != '\n' &&
+         original[b] != '#')
+    ++b;
   std::string anchors, use;
   if (inline_anchors) {
     use = "[";
@@ -257,7 +284,8 @@ std::string AliasBomb(const std::string& original, std::size_t which, bool inlin
 // file and the alias, in place of any of its values; and a file that uses aliases modestly still
 // loads.
 TEST(AliasBombs, RefusedByEveryYamlLoader) {
-  const fs::path dir = fs::temp_directory_path() / ("tvmmp_alias_bombs_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const fs::path dir = fs::temp_directory_path() /
+                       ("tvmmp_alias_bombs_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
   fs::remove_all(dir);
   fs::create_directories(dir / "configs" / "hands");
   fs::create_directory_symlink(kSrc / "configs" / "actuators", dir / "configs" / "actuators");
@@ -276,7 +304,8 @@ TEST(AliasBombs, RefusedByEveryYamlLoader) {
     for (std::size_t which = 0; which < 40; which += 7) {
       for (const bool inline_anchors : {true, false}) {
         Write(path, AliasBomb(text, which, inline_anchors));
-        SCOPED_TRACE(original.string() + ", value " + std::to_string(which) + (inline_anchors ? ", inline" : ", top-level anchors"));
+        SCOPED_TRACE(original.string() + ", value " + std::to_string(which) +
+                     (inline_anchors ? ", inline" : ", top-level anchors"));
         const auto start = std::chrono::steady_clock::now();
         try {
           load(path.string());
@@ -310,35 +339,46 @@ TEST(AliasBombs, RefusedByEveryYamlLoader) {
 
 TEST_F(LoaderFuzz, InstancesMeasuredOrRefused) {
   for (const char* name : {"planar_two_finger.yaml", "paper_case2_s.yaml"}) {
-    Fuzz(Read(kSrc / "configs" / "instances" / name), "instances", name,
-         [](const std::string& p) {
-           const GraspSystem s = LoadInstance(p);
-           // A loaded instance is scored to a status; the one contract the measure adds (a
-           // non-zero RVDS vertex) is an Error that the command line prefixes with the file.
-           try {
-             (void)ComputeTvmmp(s);
-             if (s.dimension == 2) (void)ComputeTvmp(s);
-           } catch (const Error& e) {
-             EXPECT_NE(std::string(e.what()).find("rvds"), std::string::npos) << e.what();
-             throw Error(p + ": " + e.what());
-           }
-         },
-         1);
+    Fuzz(
+        Read(kSrc / "configs" / "instances" / name), "instances", name,
+        [](const std::string& p) {
+          const GraspSystem s = LoadInstance(p);
+          // A loaded instance is scored to a status; the one contract the measure adds (a
+          // non-zero RVDS vertex) is an Error that the command line prefixes with the file.
+          try {
+            (void)ComputeTvmmp(s);
+            if (s.dimension == 2) (void)ComputeTvmp(s);
+          } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("rvds"), std::string::npos) << e.what();
+            throw Error(p + ": " + e.what());
+          }
+        },
+        1);
   }
 }
 
 TEST_F(LoaderFuzz, HandsYamlAndUrdf) {
-  Fuzz(Read(kSrc / "configs" / "hands" / "paper_hand.yaml"), "hands", "paper_hand.yaml", [](const std::string& p) { (void)geometry::LoadHand(p); }, 2);
-  Fuzz(Read(kSrc / "configs" / "hands" / "coupled_hand.urdf"), "hands", "coupled_hand.urdf", [](const std::string& p) { (void)geometry::LoadHand(p); },
-       3);
+  Fuzz(
+      Read(kSrc / "configs" / "hands" / "paper_hand.yaml"), "hands", "paper_hand.yaml",
+      [](const std::string& p) { (void)geometry::LoadHand(p); }, 2);
+  Fuzz(
+      Read(kSrc / "configs" / "hands" / "coupled_hand.urdf"), "hands", "coupled_hand.urdf",
+      [](const std::string& p) { (void)geometry::LoadHand(p); }, 3);
 }
 
 TEST_F(LoaderFuzz, TasksObjectsActuators) {
-  Fuzz(Read(kSrc / "configs" / "tasks" / "lift.yaml"), "tasks", "lift.yaml", [](const std::string& p) { (void)planner::LoadTask(p); }, 4);
-  Fuzz(Read(kSrc / "configs" / "tasks" / "turn.yaml"), "tasks", "turn.yaml", [](const std::string& p) { (void)planner::LoadTask(p); }, 5);
-  Fuzz(Read(kSrc / "configs" / "objects" / "box.yaml"), "objects", "box.yaml", [](const std::string& p) { (void)planner::LoadObject(p); }, 6);
-  Fuzz(Read(kSrc / "configs" / "actuators" / "re25_118752_g40.yaml"), "hands", "re25.yaml",
-       [](const std::string& p) { (void)geometry::LoadActuator(p); }, 7);
+  Fuzz(
+      Read(kSrc / "configs" / "tasks" / "lift.yaml"), "tasks", "lift.yaml",
+      [](const std::string& p) { (void)planner::LoadTask(p); }, 4);
+  Fuzz(
+      Read(kSrc / "configs" / "tasks" / "turn.yaml"), "tasks", "turn.yaml",
+      [](const std::string& p) { (void)planner::LoadTask(p); }, 5);
+  Fuzz(
+      Read(kSrc / "configs" / "objects" / "box.yaml"), "objects", "box.yaml",
+      [](const std::string& p) { (void)planner::LoadObject(p); }, 6);
+  Fuzz(
+      Read(kSrc / "configs" / "actuators" / "re25_118752_g40.yaml"), "hands", "re25.yaml",
+      [](const std::string& p) { (void)geometry::LoadActuator(p); }, 7);
 }
 
 TEST_F(LoaderFuzz, MeshesObjAndPly) {
@@ -346,7 +386,8 @@ TEST_F(LoaderFuzz, MeshesObjAndPly) {
   Fuzz(Read(kSrc / "meshes" / "box.obj"), "meshes", "box.obj", load, 8);
   std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\n"
-      "property list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+      "property list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n3 0 2 1\n3 0 1 3\n3 0 3 "
+      "2\n3 1 2 3\n";
   Fuzz(ply, "meshes", "tetra.ply", load, 9);
 }
 

@@ -1,11 +1,12 @@
 // Actuators: datasheet DC motor + gear -> joint operating range polygons (spec section 3).
+#include "tvmmp/geometry/actuator.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/actuator.h"
 
 namespace tvmmp::geometry {
 namespace {
@@ -62,7 +63,8 @@ gear_ratio: 40
   EXPECT_EQ(error_of("good.yaml", good), "");
   std::string bad = good;
   bad.replace(bad.find("40.3"), 4, "fast");
-  EXPECT_NE(error_of("nan.yaml", bad).find("motor.speed_torque_gradient_rpm_per_mNm: expected a number, got 'fast'"), std::string::npos);
+  EXPECT_NE(error_of("nan.yaml", bad).find("motor.speed_torque_gradient_rpm_per_mNm: expected a number, got 'fast'"),
+            std::string::npos);
   bad = good;
   bad.replace(bad.find("gear_ratio: 40"), 14, "gear_ratio: -4");
   EXPECT_NE(error_of("neg.yaml", bad).find("gear_ratio: -4 must be a positive number"), std::string::npos);

@@ -1,10 +1,11 @@
 // The collision world: distances against analytic values, penetration, the contact band.
+#include "tvmmp/geometry/collision.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/collision.h"
 
 namespace tvmmp::geometry {
 namespace {
@@ -56,12 +57,12 @@ TEST(Collision, PenetrationAndTheContactBand) {
   CollisionWorld w;
   const int ball = w.AddMesh(LoadMesh(kMeshes + "ball.obj"));
   const int tip = w.AddLink(Sphere(0.01));
-  const ContactBand band;  // [-0.5 mm, 1 mm]
+  const ContactBand band;                        // [-0.5 mm, 1 mm]
   w.SetPose(tip, At(kR + 0.01 + 0.0005, 0, 0));  // 0.5 mm gap
   EXPECT_EQ(w.Query(tip, ball, band).state, PairState::kContact);
-  w.SetPose(tip, At(kR + 0.01 + 0.003, 0, 0));   // 3 mm gap
+  w.SetPose(tip, At(kR + 0.01 + 0.003, 0, 0));  // 3 mm gap
   EXPECT_EQ(w.Query(tip, ball, band).state, PairState::kApart);
-  w.SetPose(tip, At(kR + 0.01 - 0.004, 0, 0));   // 4 mm deep
+  w.SetPose(tip, At(kR + 0.01 - 0.004, 0, 0));  // 4 mm deep
   const Proximity p = w.Query(tip, ball, band);
   EXPECT_TRUE(w.Collide(tip, ball));
   EXPECT_EQ(p.state, PairState::kPenetrating);

@@ -33,8 +33,7 @@ TEST(SphereContact, OnAFaceTheNormalIsTheFaceNormal) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < 200; ++i) {
     // A centre above the top face, inside its outline: the contact is below it, normal +z.
-    const Eigen::Vector3d c(0.9 * kHalf.x() * u(rng), 0.9 * kHalf.y() * u(rng),
-                            kHalf.z() + r + 0.002 * u(rng));
+    const Eigen::Vector3d c(0.9 * kHalf.x() * u(rng), 0.9 * kHalf.y() * u(rng), kHalf.z() + r + 0.002 * u(rng));
     const SphereContact sc = s.Touch(c, r);
     EXPECT_LT((sc.point - BoxClosest(c)).norm(), kPos);
     EXPECT_NEAR(sc.normal.dot(Eigen::Vector3d::UnitZ()), 1.0, kDir);
@@ -85,10 +84,8 @@ TEST(SphereContact, OnTheCylindersRimAndSide) {
   // Halfway up the side, the face normal of the 64-gon (not the smooth normal of the cylinder).
   const SphereContact side = s.Touch(Eigen::Vector3d(0.05, 0.0005, 0.0), r);
   EXPECT_TRUE(side.on_face);
-  EXPECT_NEAR(side.normal.dot(s.Closest(Eigen::Vector3d(0.05, 0.0005, 0.0)).face_normal), 1.0,
-              kDir);
-  EXPECT_TRUE(std::isinf(
-      s.SharpEdgeDistance(side.point, 0.02)));  // the side edges (5.6 degrees) are not sharp
+  EXPECT_NEAR(side.normal.dot(s.Closest(Eigen::Vector3d(0.05, 0.0005, 0.0)).face_normal), 1.0, kDir);
+  EXPECT_TRUE(std::isinf(s.SharpEdgeDistance(side.point, 0.02)));  // the side edges (5.6 degrees) are not sharp
 }
 
 TEST(SharpEdges, TheBoxHasItsTwelveAndTheBallNone) {
@@ -182,12 +179,14 @@ TEST(SharpEdges, ANoisyScanKeepsItsFacesAndItsRealEdges) {
   for (int i = 0; i < 200; ++i) {  // points on the 4 vertical edges and the 4 top ones
     const double t = side * u(rng);
     const double sx = i % 2 ? 0.5 : -0.5, sy = (i / 2) % 2 ? 0.5 : -0.5;
-    const Eigen::Vector3d p = i % 8 < 4 ? Eigen::Vector3d(sx * side, sy * side, t) : Eigen::Vector3d(t, sy * side, 0.5 * side);
+    const Eigen::Vector3d p =
+        i % 8 < 4 ? Eigen::Vector3d(sx * side, sy * side, t) : Eigen::Vector3d(t, sy * side, 0.5 * side);
     EXPECT_LT(patch.SharpEdgeDistance(p, 0.01), 1.5e-3) << p.transpose();
   }
   // The patch normal on a face is the face's within the noise's averaging.
   const SphereContact sc = patch.Touch(Eigen::Vector3d(0.003, -0.004, 0.5 * side + 0.006), 0.005);
-  EXPECT_GT(patch.PatchNormal(sc.point, sc.triangle, kContactPatchRadius).dot(Eigen::Vector3d::UnitZ()), std::cos(0.05));
+  EXPECT_GT(patch.PatchNormal(sc.point, sc.triangle, kContactPatchRadius).dot(Eigen::Vector3d::UnitZ()),
+            std::cos(0.05));
   EXPECT_THROW(Surface(cube, -1.0), Error);
   EXPECT_THROW(Surface(cube, std::nan("")), Error);
 }
@@ -265,8 +264,8 @@ TEST(SharpEdges, AThinWallsOtherFaceIsNotASideOfAnEdge) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < plate.vertices.cols(); ++i) {
     Eigen::Ref<Eigen::Vector3d> p = plate.vertices.col(i);
-    const bool inside_face = std::abs(std::abs(p.z()) - 0.5 * side) < 1e-12 &&
-                             std::abs(p.x()) < 0.5 * side - 1e-9 && std::abs(p.y()) < 0.5 * side - 1e-9;
+    const bool inside_face = std::abs(std::abs(p.z()) - 0.5 * side) < 1e-12 && std::abs(p.x()) < 0.5 * side - 1e-9 &&
+                             std::abs(p.y()) < 0.5 * side - 1e-9;
     p.z() *= thickness / side;
     if (inside_face) p.z() += noise * u(rng);
   }

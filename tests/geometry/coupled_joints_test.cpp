@@ -2,13 +2,13 @@
 // M^T g_f, one range per actuator) against the full model of every joint with the coupling
 // written out as equality constraints, in an LP of this test's own; a coupled finger is never
 // faster than the same finger with independent joints; the loaders' couplings and their errors.
+#include <glpk.h>
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include <glpk.h>
-#include <gtest/gtest.h>
 
 #include "support/temp_dir.h"
 #include "tvmmp/error.h"
@@ -66,8 +66,12 @@ TEST(CoupledJoints, TheReducedKinematicsAreTheFullOnesTimesM) {
       for (size_t l = 0; l < h.links.size(); ++l) {
         EXPECT_LT((s.link_pose[l].matrix() - sf.link_pose[l].matrix()).norm(), 1e-12) << file << " " << h.links[l].name;
         const Eigen::Vector3d p = s.link_pose[l] * Eigen::Vector3d(0.01, 0.02, 0.03);
-        EXPECT_LT((PointJacobian(h, s, static_cast<int>(l), p) - PointJacobian(full, sf, static_cast<int>(l), p) * M).norm(), 1e-12);
-        EXPECT_LT((AngularJacobian(h, s, static_cast<int>(l)) - AngularJacobian(full, sf, static_cast<int>(l)) * M).norm(), 1e-12);
+        EXPECT_LT(
+            (PointJacobian(h, s, static_cast<int>(l), p) - PointJacobian(full, sf, static_cast<int>(l), p) * M).norm(),
+            1e-12);
+        EXPECT_LT(
+            (AngularJacobian(h, s, static_cast<int>(l)) - AngularJacobian(full, sf, static_cast<int>(l)) * M).norm(),
+            1e-12);
       }
       // g_f of the actuators is M^T g_f of the joints, and the gradient of the potential energy.
       const Eigen::VectorXd g = GravityTorque(h, s);
@@ -76,7 +80,8 @@ TEST(CoupledJoints, TheReducedKinematicsAreTheFullOnesTimesM) {
         Eigen::VectorXd a = theta, b = theta;
         a[i] += 1e-6;
         b[i] -= 1e-6;
-        const double fd = (PotentialEnergy(h, ForwardKinematics(h, a)) - PotentialEnergy(h, ForwardKinematics(h, b))) / 2e-6;
+        const double fd =
+            (PotentialEnergy(h, ForwardKinematics(h, a)) - PotentialEnergy(h, ForwardKinematics(h, b))) / 2e-6;
         EXPECT_NEAR(g[i], fd, 1e-7) << file << " " << h.dof(i).name;
       }
     }
@@ -93,7 +98,10 @@ class Lp {
   int Cols(int n, double lo, double hi) {
     const int first = glp_add_cols(lp_, n);
     for (int k = 0; k < n; ++k) {
-      const int type = std::isinf(lo) && std::isinf(hi) ? GLP_FR : std::isinf(hi) ? GLP_LO : std::isinf(lo) ? GLP_UP : GLP_DB;
+      const int type = std::isinf(lo) && std::isinf(hi) ? GLP_FR
+                       : std::isinf(hi)                 ? GLP_LO
+                       : std::isinf(lo)                 ? GLP_UP
+                                                        : GLP_DB;
       glp_set_col_bnds(lp_, first + k, type, std::isinf(lo) ? 0.0 : lo, std::isinf(hi) ? 0.0 : hi);
     }
     return first;
@@ -119,7 +127,8 @@ class Lp {
     p.msg_lev = GLP_MSG_OFF;
     p.presolve = GLP_ON;
     const int rc = glp_simplex(lp_, &p);
-    if (rc == GLP_ENOPFS || rc == GLP_ENODFS) return rc == GLP_ENOPFS ? std::nan("") : std::numeric_limits<double>::infinity();
+    if (rc == GLP_ENOPFS || rc == GLP_ENODFS)
+      return rc == GLP_ENOPFS ? std::nan("") : std::numeric_limits<double>::infinity();
     EXPECT_EQ(rc, 0);
     const int st = glp_get_status(lp_);
     if (st == GLP_UNBND) return std::numeric_limits<double>::infinity();
@@ -133,8 +142,8 @@ class Lp {
 
 // alpha for REFS vertex w and direction rhat of the full system `s` (its joints are the full
 // model's) with the actuators theta = M-coupled; ranges per actuator from `actuator_ranges`.
-double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M, const std::vector<OperatingRange>& actuator_ranges,
-                      const VectorXd& w, const VectorXd& rhat) {
+double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M,
+                      const std::vector<OperatingRange>& actuator_ranges, const VectorXd& w, const VectorXd& rhat) {
   Lp lp;
   const int n = s.num_joints(), a = static_cast<int>(M.cols()), inf = 0;
   (void)inf;
@@ -144,7 +153,8 @@ double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M, const std:
     if (s.contacts[i].state == ContactState::kF) fcol[i] = lp.Cols(3, -INF, INF);
   }
   const int qd = lp.Cols(n, -INF, INF), th = lp.Cols(a, -INF, INF), alpha = lp.Cols(1, 0.0, INF);
-  const int tmax = lp.Cols(a, 0.0, INF), tmin = lp.Cols(a, -INF, 0.0), vmax = lp.Cols(a, 0.0, INF), vmin = lp.Cols(a, -INF, 0.0);
+  const int tmax = lp.Cols(a, 0.0, INF), tmin = lp.Cols(a, -INF, 0.0), vmax = lp.Cols(a, 0.0, INF),
+            vmin = lp.Cols(a, -INF, 0.0);
   lp.Objective(alpha);
   // qdot = M thetadot
   for (int j = 0; j < n; ++j) {
@@ -185,7 +195,8 @@ double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M, const std:
     if (!fcol[i]) continue;
     const Contact& c = s.contacts[i];
     const MatrixXd V = FrictionPyramid(c.normal, ContactTangents(c, 3), c.mu, s.friction_cone_sides, s.friction_cone);
-    for (int r = 0; r < V.rows(); ++r) lp.Row({{fcol[i], V(r, 0)}, {fcol[i] + 1, V(r, 1)}, {fcol[i] + 2, V(r, 2)}}, false, 0.0);
+    for (int r = 0; r < V.rows(); ++r)
+      lp.Row({{fcol[i], V(r, 0)}, {fcol[i] + 1, V(r, 1)}, {fcol[i] + 2, V(r, 2)}}, false, 0.0);
   }
   // Actuator torques tau_theta = M^T (sum J_i^T f_i + g_f) within [tau_min, tau_max];
   // thetadot within [qdot_min, qdot_max]; the four corner pairs in their quadrants' polygons.
@@ -215,13 +226,17 @@ double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M, const std:
       double tau_sign;
       int v_col;
       double v_sign;
-    } corners[4] = {{Quadrant::kPP, tmax, 1, vmax, 1}, {Quadrant::kPM, tmax, 1, vmin, -1}, {Quadrant::kMP, tmin, -1, vmax, 1}, {Quadrant::kMM, tmin, -1, vmin, -1}};
+    } corners[4] = {{Quadrant::kPP, tmax, 1, vmax, 1},
+                    {Quadrant::kPM, tmax, 1, vmin, -1},
+                    {Quadrant::kMP, tmin, -1, vmax, 1},
+                    {Quadrant::kMM, tmin, -1, vmin, -1}};
     for (const auto& corner : corners) {
       const OperatingRange::Polygon& P = range.polygon(corner.q);  // counter-clockwise
       for (size_t e = 0; e < P.size(); ++e) {
         const Vector2d p0 = P[e], p1 = P[(e + 1) % P.size()];
         const Vector2d out(p1.y() - p0.y(), p0.x() - p1.x());  // outward normal of a CCW edge
-        lp.Row({{corner.tau_col + k, out.x() * corner.tau_sign}, {corner.v_col + k, out.y() * corner.v_sign}}, false, out.dot(p0));
+        lp.Row({{corner.tau_col + k, out.x() * corner.tau_sign}, {corner.v_col + k, out.y() * corner.v_sign}}, false,
+               out.dot(p0));
       }
     }
   }
@@ -234,7 +249,8 @@ GraspSpec RandomGrasp(const Hand& h, const Eigen::VectorXd& theta, std::mt19937_
   GraspSpec g;
   g.q = theta;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Finger& f : h.fingers) centre += s.link_pose[f.tip_link] * f.tip_point / static_cast<double>(h.fingers.size());
+  for (const Finger& f : h.fingers)
+    centre += s.link_pose[f.tip_link] * f.tip_point / static_cast<double>(h.fingers.size());
   g.object_pose.translation() = centre;
   std::normal_distribution<double> n01(0.0, 1.0);
   for (const Finger& f : h.fingers) {
@@ -334,21 +350,27 @@ TEST(CoupledJoints, ACoupledFingerIsNeverFasterThanTheSameFingerWithIndependentJ
 TEST(CoupledJoints, LoadersComposeChainsNarrowLimitsAndNameBadCouplings) {
   test::TempDir dir;
   auto hand = [&](const std::string& joints) {
-    return dir.File("h.yaml", "format: tvmmp-hand/1\nname: chain\nlinks: [{name: base}, {name: a}, {name: b}, {name: c}]\n"
-                               "joints:\n" + joints);
+    return dir.File("h.yaml",
+                    "format: tvmmp-hand/1\nname: chain\nlinks: [{name: base}, {name: a}, {name: b}, {name: c}]\n"
+                    "joints:\n" +
+                        joints);
   };
-  const std::string a = "  - {name: ja, type: revolute, parent: base, child: a, axis: [0, 0, 1], lower: -1, upper: 1, effort: 1, velocity: 1}\n";
+  const std::string a =
+      "  - {name: ja, type: revolute, parent: base, child: a, axis: [0, 0, 1], lower: -1, upper: 1, effort: 1, "
+      "velocity: 1}\n";
   // A mimic of a mimic: q_c = 2 (0.5 q_a + 0.1) - 0.3 = q_a - 0.1; q_b's limits narrow q_a.
-  const Hand h = LoadHand(hand(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -0.2, upper: 0.6, "
-                                   "mimic: {joint: ja, multiplier: 0.5, offset: 0.1}}\n"
-                                   "  - {name: jc, type: revolute, parent: b, child: c, axis: [0, 1, 0], lower: -5, upper: 5, "
-                                   "mimic: {joint: jb, multiplier: 2, offset: -0.3}}\n"));
+  const Hand h =
+      LoadHand(hand(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -0.2, upper: 0.6, "
+                        "mimic: {joint: ja, multiplier: 0.5, offset: 0.1}}\n"
+                        "  - {name: jc, type: revolute, parent: b, child: c, axis: [0, 1, 0], lower: -5, upper: 5, "
+                        "mimic: {joint: jb, multiplier: 2, offset: -0.3}}\n"));
   ASSERT_EQ(h.num_dofs(), 1);
   EXPECT_NEAR(h.joints[2].multiplier, 1.0, 1e-15);
   EXPECT_NEAR(h.joints[2].offset, -0.1, 1e-15);
   EXPECT_NEAR(h.dof(0).lower, -0.6, 1e-12);  // (-0.2 - 0.1) / 0.5
   EXPECT_NEAR(h.dof(0).upper, 1.0, 1e-12);
-  EXPECT_TRUE(std::any_of(h.notes.begin(), h.notes.end(), [](const std::string& n) { return n.find("limited to [-0.6, 1]") != std::string::npos; }));
+  EXPECT_TRUE(std::any_of(h.notes.begin(), h.notes.end(),
+                          [](const std::string& n) { return n.find("limited to [-0.6, 1]") != std::string::npos; }));
   const Eigen::VectorXd v = h.JointValues(Eigen::VectorXd::Constant(1, 0.4));
   EXPECT_NEAR(v[1], 0.3, 1e-15);
   EXPECT_NEAR(v[2], 0.3, 1e-15);
@@ -361,13 +383,17 @@ TEST(CoupledJoints, LoadersComposeChainsNarrowLimitsAndNameBadCouplings) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
     }
   };
-  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: nope}}\n"
+  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: "
+            "nope}}\n"
             "  - {name: jc, type: fixed, parent: b, child: c}\n",
         "follows 'nope', which is not a joint of the hand");
-  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: jc}}\n"
-            "  - {name: jc, type: revolute, parent: b, child: c, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: jb}}\n",
+  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: "
+            "jc}}\n"
+            "  - {name: jc, type: revolute, parent: b, child: c, axis: [0, 1, 0], lower: -1, upper: 1, mimic: {joint: "
+            "jb}}\n",
         "closes a loop");
-  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: 3, upper: 4, mimic: {joint: ja}}\n"
+  fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: 3, upper: 4, mimic: {joint: "
+            "ja}}\n"
             "  - {name: jc, type: fixed, parent: b, child: c}\n",
         "cannot stay within its limits");
   fails(a + "  - {name: jb, type: revolute, parent: a, child: b, axis: [0, 1, 0], lower: -1, upper: 1, actuator: x, "
@@ -378,9 +404,10 @@ TEST(CoupledJoints, LoadersComposeChainsNarrowLimitsAndNameBadCouplings) {
 
 TEST(HandLoader, ADuplicateFingerNameIsAnError) {
   test::TempDir dir;
-  const std::string path = dir.File("twice.yaml", "format: tvmmp-hand/1\nurdf: " + kHands + "coupled_hand.urdf\n"
-                                                  "fingers:\n  - {name: a, link: f1_distal, point: [0, 0, 0.06]}\n"
-                                                  "  - {name: a, link: f2_distal, point: [0, 0, 0.06]}\n");
+  const std::string path = dir.File("twice.yaml", "format: tvmmp-hand/1\nurdf: " + kHands +
+                                                      "coupled_hand.urdf\n"
+                                                      "fingers:\n  - {name: a, link: f1_distal, point: [0, 0, 0.06]}\n"
+                                                      "  - {name: a, link: f2_distal, point: [0, 0, 0.06]}\n");
   try {
     LoadHand(path);
     ADD_FAILURE() << "two fingers named 'a' accepted";

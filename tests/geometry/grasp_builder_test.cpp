@@ -1,11 +1,12 @@
 // The builder from a hand model to the metric's grasp system: the paper's Case 2 built from the
 // loaded hand equals the test suite's hand-written one, the instance file round-trips, and bad
 // contacts give one clear line.
+#include "tvmmp/geometry/grasp_builder.h"
+
 #include <gtest/gtest.h>
 
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/grasp_builder.h"
 #include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/measure.h"
 

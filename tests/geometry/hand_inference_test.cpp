@@ -2,10 +2,10 @@
 // geometry (configs/hands/README.md, "A bare URDF"), against hand-written configs; joints
 // shared by fingers; operating ranges for any URDF through joint_actuators (names, globs,
 // explicit boxes) and the one-line error for a joint with no usable limit.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "support/temp_dir.h"
 #include "tvmmp/error.h"
@@ -24,7 +24,8 @@ TEST(HandInference, AllegroTipsFromItsUrdfAgreeWithTheHandWrittenConfigWithin2mm
   const HandState sb = ForwardKinematics(bare, bare.open_pose), sy = ForwardKinematics(yaml, yaml.open_pose);
   for (const Finger& y : yaml.fingers) {
     // Same tip link, tip centre and radius within 2 mm (the fit is within 0.1 mm of the cap's 12 mm).
-    const auto it = std::find_if(bare.fingers.begin(), bare.fingers.end(), [&](const Finger& b) { return b.tip_link == y.tip_link; });
+    const auto it = std::find_if(bare.fingers.begin(), bare.fingers.end(),
+                                 [&](const Finger& b) { return b.tip_link == y.tip_link; });
     ASSERT_NE(it, bare.fingers.end()) << y.name;
     const Eigen::Vector3d pb = sb.link_pose[it->tip_link] * it->tip_point, py = sy.link_pose[y.tip_link] * y.tip_point;
     EXPECT_LT((pb - py).norm(), 2e-3) << y.name;
@@ -42,7 +43,8 @@ TEST(HandInference, LeavesWithoutMotionOfTheirOwnAreNotFingersAndAWristIsShared)
   EXPECT_EQ(shadow.num_dofs(), 24);
   ASSERT_EQ(shadow.fingers.size(), 5u);  // imu and ee_link hang off the palm by fixed joints
   const auto noted = [&](const std::string& what) {
-    return std::any_of(shadow.notes.begin(), shadow.notes.end(), [&](const std::string& n) { return n.find(what) != std::string::npos; });
+    return std::any_of(shadow.notes.begin(), shadow.notes.end(),
+                       [&](const std::string& n) { return n.find(what) != std::string::npos; });
   };
   EXPECT_TRUE(noted("link 'imu' is not a fingertip"));
   EXPECT_TRUE(noted("the leaf has no collision geometry"));
@@ -80,7 +82,8 @@ TEST(HandInference, JointActuatorsTakeNamesGlobsAndBoxesAndLaterEntriesWin) {
     EXPECT_EQ(h.dof(i).velocity, f3 ? 1.0 : 3.0) << h.dof(i).name;
   }
   try {
-    LoadHand(dir.File("c.yaml", "format: tvmmp-hand/1\nurdf: " + urdf + "\njoint_actuators: {\"thumb_*\": {effort: 1, velocity: 1}}\n"));
+    LoadHand(dir.File("c.yaml", "format: tvmmp-hand/1\nurdf: " + urdf +
+                                    "\njoint_actuators: {\"thumb_*\": {effort: 1, velocity: 1}}\n"));
     ADD_FAILURE() << "a glob matching nothing accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("joint_actuators.thumb_*"), std::string::npos) << e.what();

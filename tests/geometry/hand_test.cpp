@@ -1,17 +1,18 @@
 // Hands: loading (YAML, URDF), forward kinematics against hand-written chains, Jacobians and
 // gravity torques against finite differences, inverse kinematics, and one-line errors.
+#include "tvmmp/geometry/hand.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
-#include <gtest/gtest.h>
-#include <unistd.h>
-
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/hand.h"
 
 namespace tvmmp::geometry {
 namespace {
@@ -27,7 +28,8 @@ Eigen::VectorXd RandomQ(const Hand& h, std::mt19937_64& rng) {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
   const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string dir = ::testing::TempDir() + "/hand_test_" + t->test_suite_name() + "_" + t->name() + "_" + std::to_string(::getpid());
+  const std::string dir =
+      ::testing::TempDir() + "/hand_test_" + t->test_suite_name() + "_" + t->name() + "_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
@@ -73,7 +75,9 @@ TEST(Hand, PaperHandYamlMatchesTheSpecReading) {
       const Eigen::Vector4d qf = q.segment<4>(4 * f);
       EXPECT_LT((s.link_pose[fi.tip_link] * fi.tip_point - paper[f].Point(qf, 2, 0.1)).norm(), 1e-14);
       EXPECT_LT((PointJacobian(h, s, fi.tip_link, paper[f].Point(qf, 2, 0.1)).middleCols<4>(4 * f) -
-                 paper[f].Jacobian(qf, 2, 0.1)).norm(), 1e-14);
+                 paper[f].Jacobian(qf, 2, 0.1))
+                    .norm(),
+                1e-14);
       EXPECT_LT((g.segment<4>(4 * f) - paper[f].GravityTorque(qf)).norm(), 1e-14);
     }
   }
@@ -108,7 +112,8 @@ TEST(Hand, UrdfAndYamlPaperHandsHaveTheSameKinematics) {
   // The bare URDF names no actuators: box ranges from effort and velocity, and it says so.
   const Hand bare = LoadHand(kHands + "paper_hand.urdf");
   const auto count = [&](const std::string& what) {
-    return std::count_if(bare.notes.begin(), bare.notes.end(), [&](const std::string& n) { return n.find(what) != std::string::npos; });
+    return std::count_if(bare.notes.begin(), bare.notes.end(),
+                         [&](const std::string& n) { return n.find(what) != std::string::npos; });
   };
   EXPECT_EQ(count("box range |tau| <= 1.052, |qdot| <= 25.03"), 16);
   // A bare URDF is free-mounted and its fingertips are inferred (one per leaf, said so).
@@ -172,8 +177,8 @@ TEST(Hand, AllegroLoadsAndItsFingertipsMatchHandComputedKinematics) {
     Eigen::VectorXd q = Eigen::VectorXd::Zero(16);
     for (int k = 0; k < 4; ++k) {
       q[h.fingers[index].dofs[k]] = qf[k];
-      q[h.fingers[thumb].dofs[k]] = std::clamp(qf[k], h.dof(h.fingers[thumb].dofs[k]).lower,
-                                               h.dof(h.fingers[thumb].dofs[k]).upper);
+      q[h.fingers[thumb].dofs[k]] =
+          std::clamp(qf[k], h.dof(h.fingers[thumb].dofs[k]).lower, h.dof(h.fingers[thumb].dofs[k]).upper);
     }
     const HandState s = ForwardKinematics(h, q, Eigen::Isometry3d::Identity());
     EXPECT_LT((s.link_pose[h.fingers[index].tip_link].translation() - AllegroIndexTip(qf)).norm(), 1e-12);
@@ -210,8 +215,8 @@ TEST_P(HandDerivatives, JacobiansAndGravityTorqueMatchFiniteDifferences) {
         const Eigen::Vector3d fd = (sp.link_pose[l] * local - sm.link_pose[l] * local) / (2 * eps);
         EXPECT_LT((J.col(i) - fd).norm(), 1e-8) << h.links[l].name << " dof " << i;
         // Angular velocity: (R+ - R-) R^T / 2 eps is skew([w]).
-        const Eigen::Matrix3d W = (sp.link_pose[l].linear() - sm.link_pose[l].linear()) / (2 * eps) *
-                                  s.link_pose[l].linear().transpose();
+        const Eigen::Matrix3d W =
+            (sp.link_pose[l].linear() - sm.link_pose[l].linear()) / (2 * eps) * s.link_pose[l].linear().transpose();
         EXPECT_LT((Jw.col(i) - Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0))).norm(), 1e-8);
         if (l == 0) {
           const double dV = (PotentialEnergy(h, sp) - PotentialEnergy(h, sm)) / (2 * eps);
@@ -237,7 +242,9 @@ joints:
   const Hand h = LoadHand(path);
   ASSERT_EQ(h.num_dofs(), 2);
   EXPECT_EQ(h.dof(0).type, JointType::kPrismatic);
-  EXPECT_EQ(std::count_if(h.notes.begin(), h.notes.end(), [](const std::string& n) { return n.find("box range") != std::string::npos; }), 2);
+  EXPECT_EQ(std::count_if(h.notes.begin(), h.notes.end(),
+                          [](const std::string& n) { return n.find("box range") != std::string::npos; }),
+            2);
   EXPECT_TRUE(h.fingers.empty());  // no collision geometry: loads for kinematics, says it cannot plan
   const Eigen::Vector2d q(0.1, 0.4);
   const HandState s = ForwardKinematics(h, q);
@@ -367,13 +374,15 @@ TEST(HandErrors, OneClearLineEach) {
   // Malformed YAML, a joint without limits in YAML, a link that does not exist.
   e = ErrorOf(WriteTemp("bad.yaml", "format: tvmmp-hand/1\nlinks: [{name: a}\n"));
   EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
-  e = ErrorOf(WriteTemp("nolimits.yaml", "format: tvmmp-hand/1\nlinks: [{name: a}, {name: b}]\n"
-                                         "joints: [{name: j, type: revolute, parent: a, child: b, axis: [0, 0, 1], "
-                                         "effort: 1, velocity: 1}]\n"));
+  e = ErrorOf(WriteTemp("nolimits.yaml",
+                        "format: tvmmp-hand/1\nlinks: [{name: a}, {name: b}]\n"
+                        "joints: [{name: j, type: revolute, parent: a, child: b, axis: [0, 0, 1], "
+                        "effort: 1, velocity: 1}]\n"));
   EXPECT_NE(e.find("joints[0] (j): a revolute joint needs limits lower and upper"), std::string::npos) << e;
-  e = ErrorOf(WriteTemp("nolink.yaml", "format: tvmmp-hand/1\nlinks: [{name: a}]\n"
-                                       "joints: [{name: j, type: revolute, parent: a, child: c, axis: [0, 0, 1], "
-                                       "lower: 0, upper: 1, effort: 1, velocity: 1}]\n"));
+  e = ErrorOf(WriteTemp("nolink.yaml",
+                        "format: tvmmp-hand/1\nlinks: [{name: a}]\n"
+                        "joints: [{name: j, type: revolute, parent: a, child: c, axis: [0, 0, 1], "
+                        "lower: 0, upper: 1, effort: 1, velocity: 1}]\n"));
   EXPECT_NE(e.find("joints[0] (j).child: 'c' is not in links"), std::string::npos) << e;
   EXPECT_NE(ErrorOf(kHands + "nothere.urdf").find("cannot open"), std::string::npos);
   EXPECT_THROW(Hand().LinkIndex("x"), Error);
@@ -384,18 +393,22 @@ TEST(HandErrors, OneClearLineEach) {
 TEST(HandErrors, MeshScales) {
   const std::string box = std::string(TVMMP_SOURCE_DIR) + "/meshes/box.obj";
   const auto urdf = [&](const std::string& scale) {
-    return R"(<?xml version="1.0"?><robot name="r"><link name="a"/><link name="b"><collision><geometry><mesh filename=")" + box +
-           R"(" scale=")" + scale + R"("/></geometry></collision></link><joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+    return R"(<?xml version="1.0"?><robot name="r"><link name="a"/><link name="b"><collision><geometry><mesh filename=")" +
+           box + R"(" scale=")" + scale +
+           R"("/></geometry></collision></link><joint name="j" type="revolute"><parent link="a"/><child link="b"/>
            <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
   };
   std::string e = ErrorOf(WriteTemp("flat_scale.urdf", urdf("0 1 1")));
-  EXPECT_NE(e.find("flat_scale.urdf: link 'b' collision: mesh scale [0, 1, 1] is 0 along x (a flat shape)"), std::string::npos) << e;
+  EXPECT_NE(e.find("flat_scale.urdf: link 'b' collision: mesh scale [0, 1, 1] is 0 along x (a flat shape)"),
+            std::string::npos)
+      << e;
   e = ErrorOf(WriteTemp("nan_scale.urdf", urdf("1 nan 1")));
   EXPECT_NE(e.find("nan_scale.urdf: not a valid URDF: Mesh scale"), std::string::npos) << e;
   EXPECT_NE(e.find("[nan]"), std::string::npos) << e;
-  e = ErrorOf(WriteTemp("flat_scale.yaml", "format: tvmmp-hand/1\nlinks: [{name: a}, {name: b, collision: [{mesh: {file: " + box +
-                                               ", scale: [1, 1, 0]}}]}]\njoints: [{name: j, type: revolute, parent: a, child: b, "
-                                               "axis: [0, 0, 1], lower: 0, upper: 1, effort: 1, velocity: 1}]\n"));
+  e = ErrorOf(WriteTemp("flat_scale.yaml",
+                        "format: tvmmp-hand/1\nlinks: [{name: a}, {name: b, collision: [{mesh: {file: " + box +
+                            ", scale: [1, 1, 0]}}]}]\njoints: [{name: j, type: revolute, parent: a, child: b, "
+                            "axis: [0, 0, 1], lower: 0, upper: 1, effort: 1, velocity: 1}]\n"));
   EXPECT_NE(e.find("mesh scale [1, 1, 0] is 0 along z"), std::string::npos) << e;
   const Hand plain = LoadHand(WriteTemp("plain_scale.urdf", urdf("1 1 1")));
   const Hand mirrored = LoadHand(WriteTemp("mirror_scale.urdf", urdf("-1 1 1")));
@@ -406,13 +419,13 @@ TEST(HandErrors, MeshScales) {
   // stays positive.
   const auto volume = [](const TriangleMesh& t) {
     double v = 0;
-    for (const Eigen::Vector3i& f : t.triangles) v += t.vertices.col(f[0]).dot(t.vertices.col(f[1]).cross(t.vertices.col(f[2]))) / 6;
+    for (const Eigen::Vector3i& f : t.triangles)
+      v += t.vertices.col(f[0]).dot(t.vertices.col(f[1]).cross(t.vertices.col(f[2]))) / 6;
     return v;
   };
   EXPECT_GT(volume(p), 0);
   EXPECT_NEAR(volume(m), volume(p), 1e-12);
 }
-
 
 // The position servo's stiffness: the default (largest torque at 0.1 rad), per glob by stiffness
 // or by saturation (later entries win), and a line naming the entry for each mistake.
@@ -427,7 +440,8 @@ TEST(HandServo, StiffnessFromTheHandFile) {
   EXPECT_DOUBLE_EQ(bare.ServoStiffness(0), 2.0 / kDefaultServoSaturation);
   EXPECT_DOUBLE_EQ(bare.ServoStiffness(1), 0.5 / kDefaultServoSaturation);
   auto wrap = [&](const std::string& name, const std::string& servo) {
-    return WriteTemp(name, "format: tvmmp-hand/1\nurdf: " + urdf + "\nfingers: [{name: f, link: c, point: [0.05, 0, 0]}]\n" + servo);
+    return WriteTemp(
+        name, "format: tvmmp-hand/1\nurdf: " + urdf + "\nfingers: [{name: f, link: c, point: [0.05, 0, 0]}]\n" + servo);
   };
   const Hand h = LoadHand(wrap("servo.yaml", "servo: {\"*\": {saturation: 0.05}, j2: {stiffness: 3.5}}\n"));
   EXPECT_DOUBLE_EQ(h.ServoStiffness(0), 2.0 / 0.05);
@@ -436,13 +450,14 @@ TEST(HandServo, StiffnessFromTheHandFile) {
   struct Bad {
     std::string servo, says;
   };
-  for (const Bad& b : std::vector<Bad>{{"servo: {j1: {stiffness: -1}}", "servo.j1.stiffness: -1 must be positive"},
-                                       {"servo: {j1: {stiffness: .nan}}", "servo.j1.stiffness"},
-                                       {"servo: {j1: {stiffness: 1, saturation: 0.1}}", "give one of stiffness and saturation"},
-                                       {"servo: {j1: {}}", "give one of stiffness and saturation"},
-                                       {"servo: {k*: {stiffness: 1}}", "servo.k*: matches no actuated joint"},
-                                       {"servo: {j1: {gain: 1}}", "gain"},
-                                       {"servo: [1, 2]", "servo: expected a map"}}) {
+  for (const Bad& b :
+       std::vector<Bad>{{"servo: {j1: {stiffness: -1}}", "servo.j1.stiffness: -1 must be positive"},
+                        {"servo: {j1: {stiffness: .nan}}", "servo.j1.stiffness"},
+                        {"servo: {j1: {stiffness: 1, saturation: 0.1}}", "give one of stiffness and saturation"},
+                        {"servo: {j1: {}}", "give one of stiffness and saturation"},
+                        {"servo: {k*: {stiffness: 1}}", "servo.k*: matches no actuated joint"},
+                        {"servo: {j1: {gain: 1}}", "gain"},
+                        {"servo: [1, 2]", "servo: expected a map"}}) {
     const std::string e = ErrorOf(wrap("bad_servo.yaml", b.servo + "\n"));
     EXPECT_NE(e.find(b.says), std::string::npos) << b.servo << ": " << e;
     EXPECT_NE(e.find("bad_servo.yaml"), std::string::npos) << e;

@@ -1,14 +1,14 @@
 // Object meshes: loading, cleaning, analysis and export (issue: meshes and collision).
-#include <gtest/gtest.h>
+#include "tvmmp/geometry/mesh.h"
 
-#include "support/temp_dir.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "support/temp_dir.h"
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/mesh.h"
 #include "tvmmp/geometry/mesh_export.h"
 
 namespace tvmmp::geometry {
@@ -150,10 +150,14 @@ TEST(Mesh, BrokenFilesGiveOneLineErrors) {
   EXPECT_TRUE(one_line(flat) && flat.find("degenerate") != std::string::npos) << flat;
   // A face indexing a vertex the file does not have: assimp's validation (and our own check
   // behind it) make it an error, not an invalid read.
-  const std::string index = ErrorOf(tmp.File("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                                          "end_header\n0 0 0\n0.1 0 0\n0 0.1 0\n3 0 1 100000\n"));
-  EXPECT_TRUE(one_line(index) && index.find("index.ply") != std::string::npos && index.find("out of range") != std::string::npos) << index;
+  const std::string index =
+      ErrorOf(tmp.File("index.ply",
+                       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                       "end_header\n0 0 0\n0.1 0 0\n0 0.1 0\n3 0 1 100000\n"));
+  EXPECT_TRUE(one_line(index) && index.find("index.ply") != std::string::npos &&
+              index.find("out of range") != std::string::npos)
+      << index;
   MeshLoadOptions bad;
   bad.scale = -1.0;
   const std::string scale = ErrorOf(kMeshes + "box.obj", bad);

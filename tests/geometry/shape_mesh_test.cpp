@@ -1,15 +1,17 @@
 // Tessellated collision shapes (scene export): closed, outward, and close to the exact volume.
+#include "tvmmp/geometry/shape_mesh.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/shape_mesh.h"
 
 namespace tvmmp::geometry {
 namespace {
 
-LinkShape Shape(LinkShape::Type type, double radius, double length, const Eigen::Vector3d& size = Eigen::Vector3d::Zero()) {
+LinkShape Shape(LinkShape::Type type, double radius, double length,
+                const Eigen::Vector3d& size = Eigen::Vector3d::Zero()) {
   LinkShape s;
   s.type = type;
   s.radius = radius;
@@ -30,7 +32,8 @@ void ExpectClosedWithVolume(const TriangleMesh& m, double exact, double rel) {
 TEST(ShapeMesh, PrimitivesAreClosedOutwardAndNearTheirVolume) {
   const double r = 0.01, l = 0.05;
   ExpectClosedWithVolume(ShapeMesh(Shape(LinkShape::Type::kSphere, r, 0), 32), 4.0 / 3.0 * M_PI * r * r * r, 0.03);
-  ExpectClosedWithVolume(ShapeMesh(Shape(LinkShape::Type::kCapsule, r, l), 32), M_PI * r * r * l + 4.0 / 3.0 * M_PI * r * r * r, 0.03);
+  ExpectClosedWithVolume(ShapeMesh(Shape(LinkShape::Type::kCapsule, r, l), 32),
+                         M_PI * r * r * l + 4.0 / 3.0 * M_PI * r * r * r, 0.03);
   ExpectClosedWithVolume(ShapeMesh(Shape(LinkShape::Type::kCylinder, r, l), 32), M_PI * r * r * l, 0.01);
   ExpectClosedWithVolume(ShapeMesh(Shape(LinkShape::Type::kBox, 0, 0, {0.01, 0.02, 0.03})), 6e-6, 1e-12);
   // Coarser tessellations are further inside.
@@ -51,7 +54,9 @@ TEST(ShapeMesh, AppendMovesThePart) {
   EXPECT_NEAR(Analyze(both).volume, 2 * 8e-6, 1e-18);
 }
 
-TEST(ShapeMesh, TooFewSegmentsIsAnError) { EXPECT_THROW(ShapeMesh(Shape(LinkShape::Type::kSphere, 0.01, 0), 2), Error); }
+TEST(ShapeMesh, TooFewSegmentsIsAnError) {
+  EXPECT_THROW(ShapeMesh(Shape(LinkShape::Type::kSphere, 0.01, 0), 2), Error);
+}
 
 }  // namespace
 }  // namespace tvmmp::geometry

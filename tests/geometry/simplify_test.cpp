@@ -1,5 +1,7 @@
 // The collision copy of a dense mesh: vertex clustering with quadric representatives and the
 // bound on how far the copy strays, checked against brute force.
+#include "tvmmp/geometry/simplify.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/shape_mesh.h"
-#include "tvmmp/geometry/simplify.h"
 #include "tvmmp/geometry/surface.h"
 
 namespace tvmmp::geometry {
@@ -57,7 +58,8 @@ double DistanceToSoup(const TriangleMesh& soup, const Eigen::Vector3d& p) {
     const Eigen::Vector3d a = soup.vertices.col(t[0]), b = soup.vertices.col(t[1]), c = soup.vertices.col(t[2]);
     // Dense sampling of the triangle is enough here: the test wants an independent estimate.
     for (int i = 0; i <= 8; ++i) {
-      for (int j = 0; i + j <= 8; ++j) best = std::min(best, (a + (b - a) * (i / 8.0) + (c - a) * (j / 8.0) - p).norm());
+      for (int j = 0; i + j <= 8; ++j)
+        best = std::min(best, (a + (b - a) * (i / 8.0) + (c - a) * (j / 8.0) - p).norm());
     }
   }
   return best;
@@ -82,16 +84,18 @@ TEST(ClusterVertices, TheBoundHoldsAgainstBruteForce) {
 }
 
 TEST(ClusterVertices, QuadricsKeepACubesEdgesAndCorners) {
-  const TriangleMesh dense = GridCube(0.06, 60);  // 1 mm squares
+  const TriangleMesh dense = GridCube(0.06, 60);           // 1 mm squares
   const ClusteredMesh c = ClusterVertices(dense, 0.0043);  // cells not aligned with the faces
   EXPECT_LT(c.mesh.triangles.size(), dense.triangles.size() / 10);
   // Every representative on the cube's surface and the surface still reaching its corners.
   double off = 0, corner = 0;
-  for (Eigen::Index i = 0; i < c.mesh.vertices.cols(); ++i) off = std::max(off, 0.03 - c.mesh.vertices.col(i).cwiseAbs().maxCoeff());
+  for (Eigen::Index i = 0; i < c.mesh.vertices.cols(); ++i)
+    off = std::max(off, 0.03 - c.mesh.vertices.col(i).cwiseAbs().maxCoeff());
   for (int k = 0; k < 8; ++k) {
     const Eigen::Vector3d x(k & 1 ? 0.03 : -0.03, k & 2 ? 0.03 : -0.03, k & 4 ? 0.03 : -0.03);
     double nearest = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < c.mesh.vertices.cols(); ++i) nearest = std::min(nearest, (c.mesh.vertices.col(i) - x).norm());
+    for (Eigen::Index i = 0; i < c.mesh.vertices.cols(); ++i)
+      nearest = std::min(nearest, (c.mesh.vertices.col(i) - x).norm());
     corner = std::max(corner, nearest);
   }
   EXPECT_LT(off, 1e-9);

@@ -1,10 +1,11 @@
 // Surface queries on the shipped ball against the analytic sphere.
+#include "tvmmp/geometry/surface.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "tvmmp/error.h"
-#include "tvmmp/geometry/surface.h"
 
 namespace tvmmp::geometry {
 namespace {
@@ -38,8 +39,8 @@ TEST(Surface, SamplesLieOnTheBallWithOutwardNormals) {
 
 TEST(Surface, ClosestPointMatchesTheSphere) {
   const Surface s(LoadMesh(kMeshes + "ball.obj"));
-  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0.3, 0.1, 0.2), Eigen::Vector3d(0.01, -0.02, 0.03),
-                                  Eigen::Vector3d(-0.05, 0.2, -0.4)}) {
+  for (const Eigen::Vector3d& q :
+       {Eigen::Vector3d(0.3, 0.1, 0.2), Eigen::Vector3d(0.01, -0.02, 0.03), Eigen::Vector3d(-0.05, 0.2, -0.4)}) {
     // The polyhedron's closest point may slide along a face by up to an edge (3.8 mm) from the
     // sphere's, but its distance is the sphere's within the chord sag, and its smooth normal is
     // the sphere's normal there within a fraction of a degree.

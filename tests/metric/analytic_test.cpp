@@ -17,8 +17,7 @@ struct TwoLink {
   Vector2d base;
   double l1, l2, q1, q2;
   Vector2d Tip() const {
-    return base + Vector2d(l1 * std::cos(q1) + l2 * std::cos(q1 + q2),
-                           l1 * std::sin(q1) + l2 * std::sin(q1 + q2));
+    return base + Vector2d(l1 * std::cos(q1) + l2 * std::cos(q1 + q2), l1 * std::sin(q1) + l2 * std::sin(q1 + q2));
   }
   Eigen::Matrix2d Jacobian() const {
     const double s1 = std::sin(q1), c1 = std::cos(q1);
@@ -155,10 +154,9 @@ TEST(Analytic, TableDPointAndFreeRotation) {
 // while tau > 0 holds it up) uses the pm polygon.
 TEST(Analytic, BrakingQuadrantLimitsLowering) {
   GraspSystem s = PrismaticLift(2.0, 4.0, 0.5);
-  s.ranges = {OperatingRange::PerQuadrant({OperatingRange::Polygon{{0, 0}, {4, 0}, {0, 0.5}},
-                                           OperatingRange::Polygon{{0, 0}, {8, 0}, {0, 0.5}},
-                                           OperatingRange::Polygon{{0, 0}, {8, 0}, {0, 0.5}},
-                                           OperatingRange::Polygon{{0, 0}, {4, 0}, {0, 0.5}}})};
+  s.ranges = {OperatingRange::PerQuadrant(
+      {OperatingRange::Polygon{{0, 0}, {4, 0}, {0, 0.5}}, OperatingRange::Polygon{{0, 0}, {8, 0}, {0, 0.5}},
+       OperatingRange::Polygon{{0, 0}, {8, 0}, {0, 0.5}}, OperatingRange::Polygon{{0, 0}, {4, 0}, {0, 0.5}}})};
   s.rvds = {Vec({0, 0, 1, 0, 0, 0}), Vec({0, 0, -1, 0, 0, 0})};
   s.Finalize();
   const MeasureResult r = ComputeTvmmp(s);

@@ -2,13 +2,14 @@
 // returns is the holding threshold (it holds a tolerance above, not a tolerance below, checked
 // by TVMMP's own LPs at those friction coefficients), 0 exactly when the grasp holds without
 // friction, and NaN when even mu_max does not hold.
+#include "tvmmp/metric/friction_margin.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "metric/test_instances.h"
-#include "tvmmp/metric/friction_margin.h"
 #include "tvmmp/metric/measure.h"
 
 namespace tvmmp {

@@ -1,7 +1,8 @@
+#include "tvmmp/metric/operating_range.h"
+
 #include <gtest/gtest.h>
 
 #include "tvmmp/error.h"
-#include "tvmmp/metric/operating_range.h"
 
 namespace tvmmp {
 namespace {

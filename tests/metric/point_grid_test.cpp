@@ -1,13 +1,13 @@
 // PointGrid against a brute-force scan: every query finds a stored point within the radius
 // exactly when one exists, in 3-D (mesh welding) and 6-D (polytope vertices), with points
 // placed on and around cell walls where the neighbour search matters.
+#include "tvmmp/metric/point_grid.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include "tvmmp/metric/point_grid.h"
 
 namespace tvmmp {
 namespace {

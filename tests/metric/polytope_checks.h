@@ -3,14 +3,13 @@
 // facets by halfspace intersection and qhull's triangulation (not the face lattice).
 #pragma once
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
-
-#include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/lifted_program.h"
@@ -175,10 +174,10 @@ inline FacetIncidence CheckFacetIncidence(const PolytopeResult& r) {
 /// The k-dimensional volume of {y : normal . (y - origin) <= offset} over the reported facets:
 /// their intersection's vertices from the dual hull, then the volume of their hull as the sum
 /// of simplices over qhull's triangulation of them joggled by 1e-11 (SimplicialHullVolume; qhull's
-/// own volume of thousands of 6-D vertices lying by hundreds on each facet was up to 2e-4 off). Both in the reported rounded coordinates z (y = rounding_center + rounding z, where
-/// the polytope is round and qhull well conditioned) about z = 0, times |det rounding|. The dual
-/// hull gives which facets meet at each vertex; the vertex is moved from qhull's dual hyperplane
-/// onto where they meet (the least-squares step of smallest norm, along directions in which the
+/// own volume of thousands of 6-D vertices lying by hundreds on each facet was up to 2e-4 off). Both in the reported
+/// rounded coordinates z (y = rounding_center + rounding z, where the polytope is round and qhull well conditioned)
+/// about z = 0, times |det rounding|. The dual hull gives which facets meet at each vertex; the vertex is moved from
+/// qhull's dual hyperplane onto where they meet (the least-squares step of smallest norm, along directions in which the
 /// facets are independent to 1e-6), as qhull averages the hyperplane over the dual facets it
 /// merges: on one 4-D suite instance that cost 1.5e-5 of the volume. NaN when the facets do not
 /// bound a polytope about it.

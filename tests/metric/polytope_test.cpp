@@ -1,8 +1,9 @@
 // The velocity polytope TVMP and its volume TVMM (Problem 1; issue: polytope).
+#include "tvmmp/metric/polytope.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <array>
 #include <cmath>
 #include <limits>
@@ -16,7 +17,6 @@
 #include "tvmmp/metric/convex_hull.h"
 #include "tvmmp/metric/instance_io.h"
 #include "tvmmp/metric/measure.h"
-#include "tvmmp/metric/polytope.h"
 
 namespace tvmmp {
 namespace {
@@ -26,8 +26,8 @@ using testing::Vec;
 
 constexpr double kW = 2.0;  // joint speed limit of the box ranges [rad/s]
 
-Contact FingerContact(const std::string& name, ContactState state, const VectorXd& p,
-                      const VectorXd& n, const MatrixXd& jacobian) {
+Contact FingerContact(const std::string& name, ContactState state, const VectorXd& p, const VectorXd& n,
+                      const MatrixXd& jacobian) {
   Contact c;
   c.name = name;
   c.state = state;
@@ -75,8 +75,7 @@ AnalyticBox MakePlanarBox() {
   s.refs = {Vec({0, 0, 0})};
   s.Finalize();
   b.K.topRows(2) = JA.inverse() * GraspBlock(pA, s.object_origin).transpose();
-  b.K.row(2) = (nB.transpose() * GraspBlock(pB, s.object_origin).transpose()) /
-               nB.dot(J1.col(2));
+  b.K.row(2) = (nB.transpose() * GraspBlock(pB, s.object_origin).transpose()) / nB.dot(J1.col(2));
   return b;
 }
 
@@ -104,8 +103,7 @@ AnalyticBox MakeSpatialBox() {
     if (n.dot(Ji.col(3 + i)) < 0) Ji.col(3 + i) *= -1.0;
     Ji.col(3 + i) += 0.05 * n;
     s.contacts.push_back(FingerContact("n" + std::to_string(i), ContactState::kN, p[i], n, Ji));
-    b.K.row(3 + i) = (n.transpose() * GraspBlock(p[i], s.object_origin).transpose()) /
-                     n.dot(Ji.col(3 + i));
+    b.K.row(3 + i) = (n.transpose() * GraspBlock(p[i], s.object_origin).transpose()) / n.dot(Ji.col(3 + i));
   }
   s.refs = {Vec({0, 0, 0, 0, 0, 0})};
   s.Finalize();
@@ -393,8 +391,8 @@ TEST(Polytope, WorkspaceReuse) {
 // measured over the suite at 1e-6), the vertices in the facets' polytope to `incidence` tol (the
 // cuts' margins keep them within 1e-5 tol), and every facet through k of them, so that the facets
 // bound exactly the reported polytope.
-void ExpectGuarantee(const GraspSystem& s, const PolytopeResult& r, std::mt19937& rng, int directions,
-                     double incidence, const std::string& what) {
+void ExpectGuarantee(const GraspSystem& s, const PolytopeResult& r, std::mt19937& rng, int directions, double incidence,
+                     const std::string& what) {
   const testing::SupportCheck c = testing::CheckSupports(s, r, rng, directions);
   EXPECT_LE(c.excess, 1.0 + 1e-6) << what;
   EXPECT_LE(c.shortfall, 1.0 + 1e-6) << what;
@@ -544,7 +542,8 @@ GraspSystem ArmZonotope(std::mt19937& rng, int n, MatrixXd* generators) {
   for (int i = 0; i < 3; ++i) {
     const Vector3d& r = offsets[i];
     Eigen::Matrix<double, 3, 6> transport;  // v + w x r of the flange twist
-    transport << Eigen::Matrix3d::Identity(), -(Eigen::Matrix3d() << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0).finished();
+    transport << Eigen::Matrix3d::Identity(),
+        -(Eigen::Matrix3d() << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0).finished();
     Contact c;
     c.name = "c" + std::to_string(i);
     c.position = flange + r;

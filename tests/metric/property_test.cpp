@@ -3,11 +3,10 @@
 // (optimal, finite alpha) and fails if the generator stopped producing them.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <thread>
-
-#include <Eigen/Geometry>
 
 #include "metric/test_instances.h"
 #include "tvmmp/metric/measure.h"
@@ -57,8 +56,8 @@ TEST(Property, AlphaNeverIncreasesWhenARefsVertexIsAdded) {
   for (int n = 0; n < kInstances; ++n) {
     GraspSystem one = RandomSpatialGrasp(rng);
     GraspSystem two = one;
-    two.refs.push_back(Vec({0.3 * u(rng), 0.3 * u(rng), -1 + 0.3 * u(rng), 0.01 * u(rng),
-                            0.01 * u(rng), 0.01 * u(rng)}));
+    two.refs.push_back(
+        Vec({0.3 * u(rng), 0.3 * u(rng), -1 + 0.3 * u(rng), 0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng)}));
     for (bool robust : {false, true}) {
       MeasureOptions opt;
       opt.robust = robust;
@@ -106,8 +105,7 @@ TEST(Property, InvariantUnderRigidMotionOfTheScene) {
     o.explicit_tangents = true;
     const GraspSystem s = RandomSpatialGrasp(rng, o);
     const Matrix3d R =
-        Eigen::AngleAxisd(M_PI * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized())
-            .toRotationMatrix();
+        Eigen::AngleAxisd(M_PI * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
     const Vector3d t(u(rng), u(rng), u(rng));
     const GraspSystem m = testing::Transformed(s, R, t);
     const MeasureResult a = ws.Evaluate(s), b = ws.Evaluate(m);

@@ -196,7 +196,8 @@ TEST(Sensitivity, ContactForcesHoldTheBindingRefsVertex) {
       w += GraspBlock(c.position, s.object_origin) * at.forces[i];
       const double normal = at.forces[i].dot(c.normal);
       EXPECT_GE(normal, -1e-9);
-      EXPECT_LE((at.forces[i] - normal * c.normal).norm(), c.mu * normal * 1.0 / std::cos(M_PI / s.friction_cone_sides) + 1e-9);
+      EXPECT_LE((at.forces[i] - normal * c.normal).norm(),
+                c.mu * normal * 1.0 / std::cos(M_PI / s.friction_cone_sides) + 1e-9);
     }
     EXPECT_LT(w.norm(), 1e-9) << "instance " << n;
     ++checked;

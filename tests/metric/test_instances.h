@@ -1,21 +1,18 @@
 // Grasp systems for the metric tests: hand-made analytic cases and seeded random spatial grasps.
 #pragma once
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <array>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "tvmmp/metric/grasp_system.h"
 
 namespace tvmmp::testing {
 
 /// The RE 25 + 1:40 continuous operating range of spec section 3.
-inline OperatingRange Re25Range() {
-  return OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.25}, {0, 25.03}});
-}
+inline OperatingRange Re25Range() { return OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.25}, {0, 25.03}}); }
 
 inline OperatingRange BoxRange(double torque, double speed) {
   return OperatingRange::Uniform({{0, 0}, {torque, 0}, {torque, speed}, {0, speed}});
@@ -100,7 +97,6 @@ inline GraspSystem Transformed(const GraspSystem& s, const Matrix3d& R, const Ve
   return m;
 }
 
-
 /// Seeded random grasp for the velocity polytope: 3 fingers touching a ball (radius 0.02 to
 /// 0.1 m) with F-points, finger f with joints[f] joints (1 to 3). A finger with fewer than 3
 /// joints keeps its contact point on a curve or surface, so S_ov spans k = 6 - sum(3 - joints)
@@ -177,7 +173,10 @@ inline GraspSystem RandomMixedGrasp(std::mt19937& rng, double spread, bool two_r
     Contact c;
     c.name = "c" + std::to_string(f);
     const double x = p(rng);
-    c.state = f < 2 || x < 0.5 ? ContactState::kF : x < 0.7 ? ContactState::kN : x < 0.85 ? ContactState::kS : ContactState::kD;
+    c.state = f < 2 || x < 0.5 ? ContactState::kF
+              : x < 0.7        ? ContactState::kN
+              : x < 0.85       ? ContactState::kS
+                               : ContactState::kD;
     c.position = s.object_origin + radius * dir;
     c.normal = -dir;
     c.mu = 0.3 + 0.4 * p(rng);
@@ -216,7 +215,8 @@ inline int ExpectedDimension(const GraspSystem& s) {
   if (C.rows() == 0) return D;
   const Eigen::JacobiSVD<MatrixXd> svd(C);
   int rank = 0;
-  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()[i] > 1e-9 * svd.singularValues()[0];
+  for (int i = 0; i < svd.singularValues().size(); ++i)
+    rank += svd.singularValues()[i] > 1e-9 * svd.singularValues()[0];
   return D - rank;
 }
 

@@ -1,6 +1,8 @@
 // plan-grasp's engine on the shipped hands, objects and tasks: the ball lifts with the paper's
 // hand, the Allegro hand lifts the box, and the results hold up against checks the planner does
 // not use itself (the analytic sphere, a fresh FCL world, the metric on the exported system).
+#include "tvmmp/planner/planner.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,6 @@
 #include "tvmmp/geometry/collision.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/metric/measure.h"
-#include "tvmmp/planner/planner.h"
 #include "tvmmp/planner/servo.h"
 
 namespace tvmmp::planner {
@@ -115,7 +116,8 @@ TEST_F(BallLift, ContactsLieOnTheMeshAndTheSphere) {
   const Eigen::Vector3d centre = r.object_pose.translation();
   double sag = 0.0;
   for (const Eigen::Vector3i& t : ball_->mesh.triangles) {
-    const Eigen::Vector3d a = ball_->mesh.vertices.col(t[0]), b = ball_->mesh.vertices.col(t[1]), c = ball_->mesh.vertices.col(t[2]);
+    const Eigen::Vector3d a = ball_->mesh.vertices.col(t[0]), b = ball_->mesh.vertices.col(t[1]),
+                          c = ball_->mesh.vertices.col(t[2]);
     sag = std::max(sag, 0.1 - std::abs((b - a).cross(c - a).normalized().dot(a)));
   }
   ASSERT_LT(sag, 1e-4);
@@ -130,7 +132,8 @@ TEST_F(BallLift, ContactsLieOnTheMeshAndTheSphere) {
     EXPECT_LT((ball_->surface->Closest(local).position - local).norm(), 1e-4) << c.finger << " is on the mesh";
     EXPECT_NEAR((c.position - centre).norm(), 0.1, sag + 1e-4) << c.finger << " is on the sphere";
     EXPECT_NEAR(c.normal.norm(), 1.0, 1e-12);
-    EXPECT_GT(c.normal.dot(centre - c.position), 0.99 * (centre - c.position).norm()) << "the normal points into the ball";
+    EXPECT_GT(c.normal.dot(centre - c.position), 0.99 * (centre - c.position).norm())
+        << "the normal points into the ball";
   }
   EXPECT_EQ(fingers, 4);
 }
@@ -150,7 +153,8 @@ TEST_F(BallLift, NothingPenetratesAtTheGraspOrAlongTheApproach) {
     for (const geometry::LinkCollision& lc : hand_->links[l].collision) {
       ASSERT_EQ(lc.shape.type, geometry::LinkShape::Type::kCapsule);
       const Eigen::Isometry3d T = s.link_pose[l] * lc.origin;
-      const Eigen::Vector3d p0 = T * Eigen::Vector3d(0, 0, -0.5 * lc.shape.length), p1 = T * Eigen::Vector3d(0, 0, 0.5 * lc.shape.length);
+      const Eigen::Vector3d p0 = T * Eigen::Vector3d(0, 0, -0.5 * lc.shape.length),
+                            p1 = T * Eigen::Vector3d(0, 0, 0.5 * lc.shape.length);
       const double t = std::clamp((centre - p0).dot(p1 - p0) / (p1 - p0).squaredNorm(), 0.0, 1.0);
       const double d = (p0 + t * (p1 - p0) - centre).norm() - 0.1 - lc.shape.radius;
       EXPECT_GE(d, -tol - 2e-5) << hand_->links[l].name;
@@ -203,7 +207,8 @@ TEST_F(BallLift, TimingsAreStageDurationsThatAddUpToTheTotal) {
     EXPECT_GE(kv.second, 0.0) << kv.first;
     sum += kv.second;
   }
-  for (const char* stage : {"setup", "placements", "sampling", "local_search", "profile", "approach", "refinement", "result"}) {
+  for (const char* stage :
+       {"setup", "placements", "sampling", "local_search", "profile", "approach", "refinement", "result"}) {
     EXPECT_TRUE(r.timings.count(stage)) << stage;
   }
   EXPECT_NEAR(sum, r.timings.at("total"), 0.02 * r.timings.at("total"));
@@ -301,7 +306,8 @@ TEST_F(BallLift, SqueezeTargetsPressWithForcesThatHoldTheWeight) {
     EXPECT_GT(c.displacement, 0.0);
     EXPECT_LT(c.displacement, 0.01);
   }
-  EXPECT_NEAR(r.servo_scales[0].displacement, 2.0 * r.servo_scales[1].displacement, 0.2 * r.servo_scales[1].displacement);
+  EXPECT_NEAR(r.servo_scales[0].displacement, 2.0 * r.servo_scales[1].displacement,
+              0.2 * r.servo_scales[1].displacement);
   EXPECT_EQ(r.profile.front().squeeze, r.squeeze);
   ASSERT_FALSE(r.approach_path.empty()) << "the pre-grasp is the approach's start";
   EXPECT_EQ(r.approach_path.back(), r.q);
@@ -356,9 +362,11 @@ TEST(HoldingForces, OpposedFingersHoldAndOneSideFingerCannot) {
   ASSERT_TRUE(weak.ok);
   EXPECT_LT(weak.margin, h.margin);
   const std::vector<HoldingContact> side = {finger({-0.05, 0, 0}, {1, 0, 0}, 0.0)};
-  EXPECT_FALSE(SolveHoldingForces(side, Eigen::Vector3d::Zero(), load, Eigen::VectorXd::Zero(3), -big.head(3), big.head(3)).ok);
+  EXPECT_FALSE(
+      SolveHoldingForces(side, Eigen::Vector3d::Zero(), load, Eigen::VectorXd::Zero(3), -big.head(3), big.head(3)).ok);
   const Eigen::VectorXd tiny = Eigen::VectorXd::Constant(6, 0.1);
-  EXPECT_FALSE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tiny, tiny).ok) << "0.1 N cannot lift 1 N at mu 0.5";
+  EXPECT_FALSE(SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -tiny, tiny).ok)
+      << "0.1 N cannot lift 1 N at mu 0.5";
 }
 
 // Three fingers of three joints each (random Jacobians, stiffnesses and link gravity) hold a
@@ -407,8 +415,8 @@ TEST(HoldingForces, ServoScaleModelSatisfiesItsEquations) {
       const ScaledForces m = ForcesAtServoScale(c, p_O, load, g, K, alpha, pad);
       const Eigen::VectorXd fa = m.M * f + m.b, dx = m.D * f + m.d;
       EXPECT_LT((G * fa + load).norm(), 1e-9) << "equilibrium at alpha " << alpha;
-      const Eigen::VectorXd dq =
-          K.cwiseInverse().cwiseProduct(J.transpose() * f + g) - (alpha * K).cwiseInverse().cwiseProduct(J.transpose() * fa + g);
+      const Eigen::VectorXd dq = K.cwiseInverse().cwiseProduct(J.transpose() * f + g) -
+                                 (alpha * K).cwiseInverse().cwiseProduct(J.transpose() * fa + g);
       EXPECT_LT((J * dq - G.transpose() * dx - cpad * (fa - f)).norm(), 1e-9) << "fingertips move with the object";
       if (alpha == 1.0) {
         EXPECT_LT((fa - f).norm(), 1e-9);
@@ -438,7 +446,8 @@ TEST(HoldingForces, RobustToServoScaleWhereTheTorquesAllow) {
   const std::vector<HoldingContact> two = {finger({-0.05, 0, 0}, {1, 0, 0}, 0), finger({0.05, 0, 0}, {-1, 0, 0}, 3)};
   Eigen::Matrix<double, 6, 1> load = Eigen::Matrix<double, 6, 1>::Zero();
   load[2] = -1.0;
-  const Eigen::VectorXd g = Eigen::VectorXd::Zero(6), lim = Eigen::VectorXd::Constant(6, 1.0), K = Eigen::VectorXd::Constant(6, 10.0);
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(6), lim = Eigen::VectorXd::Constant(6, 1.0),
+                        K = Eigen::VectorXd::Constant(6, 10.0);
   const ServoModel servo{K, {0.5, 2.0}, -lim, lim};
   const HoldingForces h = SolveHoldingForces(two, Eigen::Vector3d::Zero(), load, g, -lim / 2, lim / 2, 8, &servo);
   ASSERT_TRUE(h.ok);
@@ -525,7 +534,8 @@ TEST(Planner, ANoGraspReasonNamesWhatLimitsTheHold) {
   const PlanResult r = PlanGrasp(Hand("coupled_hand"), Object("box"), TaskNamed("lift"), o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.reason.find("that touch with every fingertip"), std::string::npos) << r.reason;
-  EXPECT_TRUE(r.reason.find("would need friction") != std::string::npos || r.reason.find("operating ranges") != std::string::npos)
+  EXPECT_TRUE(r.reason.find("would need friction") != std::string::npos ||
+              r.reason.find("operating ranges") != std::string::npos)
       << r.reason;
   // Too few valid candidates: the search sampled its 3 extra batches before giving up.
   EXPECT_EQ(r.sampled, 300 + 100 + 3 * 300);
@@ -533,9 +543,10 @@ TEST(Planner, ANoGraspReasonNamesWhatLimitsTheHold) {
 
 TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
   test::TempDir tmp;
-  const std::string task = tmp.File("far.yaml",
-                                    "format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\n"
-                                    "rvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n");
+  const std::string task =
+      tmp.File("far.yaml",
+               "format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\n"
+               "rvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n");
   const PlanResult r = PlanGrasp(Hand("paper_hand"), Object("ball"), LoadTask(task), Small(1, 50));
   EXPECT_FALSE(r.ok());
   EXPECT_TRUE(r.status == planner::PlanStatus::kUnreachable);
@@ -548,7 +559,8 @@ TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
 // thread and terminate the process.
 TEST(Planner, AnErrorInAWorkerThreadReachesTheCaller) {
   test::TempDir tmp;
-  const std::string cfg = tmp.File("heavy.yaml", "format: tvmmp-object/1\nmesh: " + kData + "/meshes/box.obj\nmass: 1.0e308\nfriction: 0.5\n");
+  const std::string cfg = tmp.File(
+      "heavy.yaml", "format: tvmmp-object/1\nmesh: " + kData + "/meshes/box.obj\nmass: 1.0e308\nfriction: 0.5\n");
   // The loader refuses such a mass, naming the file and the field...
   try {
     (void)LoadObject(cfg, kData + "/configs/objects");
@@ -600,7 +612,8 @@ TEST(Planner, InvalidOptionsAreErrorsNamingTheOption) {
   EXPECT_TRUE(PlannerOptions{}.IsValid(&why)) << why;
   // Every rejection has its own JSON key.
   std::set<std::string> keys;
-  for (int k = 0; k <= static_cast<int>(Rejection::kSimulationFailed); ++k) keys.insert(ToString(static_cast<Rejection>(k)));
+  for (int k = 0; k <= static_cast<int>(Rejection::kSimulationFailed); ++k)
+    keys.insert(ToString(static_cast<Rejection>(k)));
   EXPECT_EQ(keys.size(), static_cast<size_t>(Rejection::kSimulationFailed) + 1);
   EXPECT_EQ(keys.count("unknown"), 0u);
 }
@@ -630,8 +643,9 @@ TEST(Planner, BadNamesAndFilesAreOneLineErrors) {
 TEST(Task, SlidingFingersSlipAlongTheTrajectory) {
   test::TempDir tmp;
   const std::string head = "format: tvmmp-task/1\nrefs: {weight: true}\nrvds: [[0, 0, 1, 0, 0, 0]]\n";
-  const Task t = LoadTask(tmp.File("s.yaml", head + "trajectory: {translation: [0, 0, 0.05], rotation_z: 0.5, steps: 4}\n"
-                                                    "contacts: {default: F, fingers: {f2: S}}\n"));
+  const Task t =
+      LoadTask(tmp.File("s.yaml", head + "trajectory: {translation: [0, 0, 0.05], rotation_z: 0.5, steps: 4}\n"
+                                         "contacts: {default: F, fingers: {f2: S}}\n"));
   EXPECT_EQ(t.StateOf("f2"), ContactState::kS);
   EXPECT_EQ(t.StateOf("f1"), ContactState::kF);
   EXPECT_EQ(t.IntendedTwist(), (VectorXd(6) << 0, 0, 0.05, 0, 0, 0.5).finished());

@@ -51,7 +51,8 @@ Followed AsFollowed(Evaluator& ev, const PlanResult& r) {
   g.grasp.base = r.base;
   for (const PlannedContact& c : r.contacts) {
     if (c.environment) continue;
-    g.grasp.contacts.push_back({r.object_pose.inverse() * c.position, -(r.object_pose.linear().transpose() * c.normal)});
+    g.grasp.contacts.push_back(
+        {r.object_pose.inverse() * c.position, -(r.object_pose.linear().transpose() * c.normal)});
   }
   EXPECT_FALSE(ev.Profile(g.grasp, &g.profile));
   return g;
@@ -106,7 +107,8 @@ TEST(Refiner, FindsTheBetterGraspFromOneCentimetreAway) {
   const Refinement x = Refine(ev, start, clock);
   EXPECT_GT(x.evaluations, 0);
   EXPECT_EQ(x.before, MinOf(start.profile));
-  EXPECT_GE(x.after, value - 0.01 * value) << "from " << x.before << " it reached " << x.after << ", the better grasp has " << value;
+  EXPECT_GE(x.after, value - 0.01 * value)
+      << "from " << x.before << " it reached " << x.after << ", the better grasp has " << value;
   EXPECT_EQ(x.after, MinOf(x.best.profile));
 }
 
@@ -120,7 +122,8 @@ TEST(LocalSearch, ReturnsOnlyValidImprovementsOfItsStarts) {
   for (size_t i = 0; i < s.candidates.size(); ++i) {
     if (s.done[i] && !s.candidates[i].reject) ranked.push_back(&s.candidates[i]);
   }
-  std::stable_sort(ranked.begin(), ranked.end(), [](const Candidate* x, const Candidate* y) { return SortKey(x->tvmmp) > SortKey(y->tvmmp); });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const Candidate* x, const Candidate* y) { return SortKey(x->tvmmp) > SortKey(y->tvmmp); });
   ASSERT_FALSE(ranked.empty());
   const std::vector<Candidate> improved = ImproveCandidates(p, &lib.library, ranked, 2, clock);
   ASSERT_FALSE(improved.empty()) << "coordinate ascent improves on random combinations of placements";
@@ -185,11 +188,13 @@ TEST(Gradient, EqualsFiniteDifferencesOfTvmmpOnSampledGrasps) {
       }
       const double err = std::abs(g[i] - fd) / std::max(std::abs(fd), 1e-4 * scale);
       worst = std::max(worst, err);
-      EXPECT_LT(err, 1e-4) << "grasp " << n << ", offset " << i << ": gradient " << g[i] << ", finite difference " << fd << " (forward " << forward << ", backward " << backward << ", f0 " << f0 << ")";
+      EXPECT_LT(err, 1e-4) << "grasp " << n << ", offset " << i << ": gradient " << g[i] << ", finite difference " << fd
+                           << " (forward " << forward << ", backward " << backward << ", f0 " << f0 << ")";
       ++compared;
     }
   }
-  std::printf("%d grasps, %d derivatives compared, %d skipped, worst relative error %.3g\n", grasps, compared, skipped, worst);
+  std::printf("%d grasps, %d derivatives compared, %d skipped, worst relative error %.3g\n", grasps, compared, skipped,
+              worst);
   EXPECT_GE(grasps, 5);
   EXPECT_GE(compared, 3 * grasps);
 }
@@ -228,7 +233,8 @@ TEST(CandidateSampler, StraddlePreShapesTheFingersAroundTheObject) {
       ASSERT_EQ(aims.size(), hand.fingers.size());
       for (size_t f = 0; f < hand.fingers.size(); ++f) {
         const Eigen::Vector3d tip = s.link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point;
-        EXPECT_GE(off_axis(tip), silhouette + hand.fingers[f].tip_radius + 0.003 - 1e-9) << name << " draw " << i << " finger " << f;
+        EXPECT_GE(off_axis(tip), silhouette + hand.fingers[f].tip_radius + 0.003 - 1e-9)
+            << name << " draw " << i << " finger " << f;
         EXPECT_LT(off_axis(aims[f]), 1e-9);
         const double level = (aims[f] - centre).dot(a);
         EXPECT_GE(level, -lo);

@@ -1,6 +1,8 @@
 // The fingertip contact model (tvmmp/geometry/tip.h): the parts of a tip link that stick out of
 // its sphere, and the nearest part found with the clusters' bounds equal to the one found by
 // looking at every part (a property over random poses of the LEAP hand's pad against a YCB scan).
+#include "tvmmp/geometry/tip.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/planner/object.h"
-#include "tvmmp/geometry/tip.h"
 
 namespace tvmmp::planner {
 namespace {

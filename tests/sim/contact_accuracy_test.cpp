@@ -27,8 +27,7 @@ geometry::Hand TipHand(double radius, double length) {
   root.mass = 0.01;
   root.inertia = Eigen::Matrix3d::Identity() * 1e-6;
   geometry::LinkCollision c;
-  c.shape.type =
-      length > 0 ? geometry::LinkShape::Type::kCapsule : geometry::LinkShape::Type::kSphere;
+  c.shape.type = length > 0 ? geometry::LinkShape::Type::kCapsule : geometry::LinkShape::Type::kSphere;
   c.shape.radius = radius;
   c.shape.length = length;
   c.origin.translation() = Eigen::Vector3d(0, 0, 0.5 * length);
@@ -51,10 +50,9 @@ struct Measured {
 };
 
 // `tilt` [rad]: the capsule's axis from the contact normal.
-Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometry, double radius,
-               double length, double tilt, double depth, int samples) {
-  const MjcfModel mjcf =
-      BuildMjcf(TipHand(radius, length), object, object.mass, object.friction, -1.0, {}, &geometry);
+Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometry, double radius, double length,
+               double tilt, double depth, int samples) {
+  const MjcfModel mjcf = BuildMjcf(TipHand(radius, length), object, object.mass, object.friction, -1.0, {}, &geometry);
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   mj_makeEmptyFileVFS(&vfs, "m.xml", static_cast<int>(mjcf.xml.size()));
@@ -73,10 +71,8 @@ Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometr
   const int obj = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "object")];
   for (const geometry::SurfacePoint& sp : points) {
     // Where a sphere touching there from outside sits, pushed `depth` in along the physical normal.
-    const geometry::SphereContact sc =
-        object.surface->Touch(sp.position + radius * sp.face_normal, radius);
-    if (sc.distance < -1e-9 || sc.distance > 1e-9)
-      continue;  // a concave spot: the sphere touches elsewhere
+    const geometry::SphereContact sc = object.surface->Touch(sp.position + radius * sp.face_normal, radius);
+    if (sc.distance < -1e-9 || sc.distance > 1e-9) continue;  // a concave spot: the sphere touches elsewhere
     const Eigen::Vector3d c = sc.point + (radius - depth) * sc.normal;
     mj_resetData(m, d);
     // The capsule's axis (its +z, pointing back from the tip) tilted from the normal; samples
@@ -85,13 +81,11 @@ Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometr
     const Eigen::Vector3d axis = std::cos(tilt) * sc.normal + std::sin(tilt) * side;
     bool clear = true;
     for (double u = 1.5 * radius; u <= length && clear; u += 0.5 * radius) {
-      clear = !object.surface->Within(c + u * axis, radius + 5e-4) &&
-              !object.surface->Inside(c + u * axis);
+      clear = !object.surface->Within(c + u * axis, radius + 5e-4) && !object.surface->Inside(c + u * axis);
     }
     if (!clear) continue;
     for (int k = 0; k < 3; ++k) d->qpos[wrist + k] = c[k];
-    const Eigen::Quaterniond qa =
-        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis);
+    const Eigen::Quaterniond qa = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis);
     d->qpos[wrist + 3] = qa.w();
     d->qpos[wrist + 4] = qa.x();
     d->qpos[wrist + 5] = qa.y();
@@ -119,8 +113,8 @@ Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometr
       std::printf(
           "  bad at %.4f %.4f %.4f normal %.3f %.3f %.3f mj n %.3f %.3f %.3f depth %.5f ncon %d "
           "(closest %.5f)\n",
-          sc.point.x(), sc.point.y(), sc.point.z(), sc.normal.x(), sc.normal.y(), sc.normal.z(),
-          n.x(), n.y(), n.z(), -best, d->ncon, (c - big).norm());
+          sc.point.x(), sc.point.y(), sc.point.z(), sc.normal.x(), sc.normal.y(), sc.normal.z(), n.x(), n.y(), n.z(),
+          -best, d->ncon, (c - big).norm());
     }
     out.angles.push_back(angle * 180 / M_PI);
     out.worst_normal_angle = std::max(out.worst_normal_angle, angle);
@@ -138,8 +132,7 @@ Measured Probe(const planner::ObjectModel& object, const ObjectGeometry& geometr
 // out of the mesh.
 TEST(ContactAccuracy, FingertipsOnTheShippedObjects) {
   for (const char* name : {"box", "cylinder", "mug"}) {
-    const planner::ObjectModel object =
-        planner::LoadObject(kRoot + "/configs/objects/" + name + ".yaml");
+    const planner::ObjectModel object = planner::LoadObject(kRoot + "/configs/objects/" + name + ".yaml");
     const ObjectGeometry geometry = MakeObjectGeometry(object);
     const bool convex = std::string(name) != "mug";
     EXPECT_EQ(geometry.convex, convex) << name;
@@ -150,8 +143,7 @@ TEST(ContactAccuracy, FingertipsOnTheShippedObjects) {
       for (double tilt : {0.0, 1.0, 1.4}) {
         if (L == 0.0 && tilt > 0) continue;
         const Measured x = Probe(object, geometry, 0.005, L, tilt, 3e-4, 150);
-        const std::string what =
-            std::string(name) + (L > 0 ? " capsule tilted " + std::to_string(tilt) : " sphere");
+        const std::string what = std::string(name) + (L > 0 ? " capsule tilted " + std::to_string(tilt) : " sphere");
         EXPECT_GT(x.samples, 50) << what;
         EXPECT_EQ(x.missed, 0) << what;
         if (convex) {

@@ -23,8 +23,8 @@ class BallLiftSim : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     hand_ = new geometry::Hand(geometry::LoadHand(kData + "/configs/hands/paper_hand.yaml"));
-    ball_ = new planner::ObjectModel(
-        planner::LoadObject(kData + "/configs/objects/ball.yaml", kData + "/configs/objects"));
+    ball_ =
+        new planner::ObjectModel(planner::LoadObject(kData + "/configs/objects/ball.yaml", kData + "/configs/objects"));
     lift_ = new planner::Task(planner::LoadTask(kData + "/configs/tasks/lift.yaml"));
     planner::PlannerOptions o;  // the default run (plan-grasp with no arguments)
     o.threads = 2;
@@ -54,8 +54,7 @@ class BallLiftSim : public ::testing::Test {
   // trajectory; every tip ends at least d / 4 clear of the ball.
   static planner::PlanResult BackedOff(double d) {
     planner::PlanResult p = *plan_;
-    auto back = [&](const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                    const Eigen::Isometry3d& T) {
+    auto back = [&](const Eigen::VectorXd& q, const Eigen::Isometry3d& base, const Eigen::Isometry3d& T) {
       std::vector<geometry::IkTarget> targets;
       const geometry::HandState s = geometry::ForwardKinematics(*hand_, q, base);
       const Eigen::Isometry3d move = T * plan_->object_pose.inverse();
@@ -89,7 +88,8 @@ class BallLiftSim : public ::testing::Test {
     std::vector<int> out;
     const double cone = std::atan(plan_->friction);
     for (const planner::PlannedContact& c : plan_->contacts) {
-      if (!c.environment && std::asin(std::clamp(c.normal.z(), -1.0, 1.0)) + cone > 0.0) out.push_back(hand_->FindFinger(c.finger));
+      if (!c.environment && std::asin(std::clamp(c.normal.z(), -1.0, 1.0)) + cone > 0.0)
+        out.push_back(hand_->FindFinger(c.finger));
     }
     return out;
   }
@@ -215,8 +215,7 @@ TEST_F(BallLiftSim, TheTrajectoryKeepsEveryFingertipOnTheMovedBall) {
       const Eigen::Vector3d c = w.object_pose.inverse() * (s.link_pose[fi.tip_link] * fi.tip_point);
       // The analytic sphere (radius 0.1 m, centred at the object origin) and the mesh.
       EXPECT_NEAR(c.norm() - 0.1 - fi.tip_radius, 0.0, 1e-3) << fi.name << " at s = " << w.s;
-      EXPECT_NEAR(ball_->surface->Touch(c, fi.tip_radius).distance, 0.0, 1e-3)
-          << fi.name << " at s = " << w.s;
+      EXPECT_NEAR(ball_->surface->Touch(c, fi.tip_radius).distance, 0.0, 1e-3) << fi.name << " at s = " << w.s;
     }
   }
 }
@@ -225,8 +224,7 @@ TEST(Mjcf, EveryShippedHandAndObjectCompiles) {
   for (const char* h : {"paper_hand.yaml", "paper_hand_urdf.yaml", "allegro_right.yaml"}) {
     const geometry::Hand hand = geometry::LoadHand(kData + "/configs/hands/" + h);
     for (const char* o : {"ball", "box", "cylinder", "mug"}) {
-      const planner::ObjectModel object =
-          planner::LoadObject(kData + "/configs/objects/" + o + ".yaml");
+      const planner::ObjectModel object = planner::LoadObject(kData + "/configs/objects/" + o + ".yaml");
       const MjcfModel m = BuildMjcf(hand, object, object.mass, object.friction, 0.0);
       EXPECT_EQ(m.object_convex, std::string(o) != "mug") << o;
       EXPECT_FALSE(m.xml.empty());
@@ -242,8 +240,7 @@ TEST(Mjcf, EveryShippedHandAndObjectCompiles) {
 
 TEST(TorqueLimit, FollowsTheRangeAtTheJointsSpeed) {
   // The RE 25 + 1:40 continuous range: (0,0), (1.052,0), (1.052,22.25), (0,25.03).
-  const OperatingRange r =
-      OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.2532}, {0, 25.028}});
+  const OperatingRange r = OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.2532}, {0, 25.028}});
   EXPECT_NEAR(TorqueLimit(r, true, 0.0), 1.052, 1e-12);
   EXPECT_NEAR(TorqueLimit(r, true, 10.0), 1.052, 1e-12);
   EXPECT_NEAR(TorqueLimit(r, true, 23.64), 1.052 * (25.028 - 23.64) / (25.028 - 22.2532), 1e-9);

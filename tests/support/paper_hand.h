@@ -4,11 +4,10 @@
 // tests need; the hand-model library in geometry/ is the general implementation.
 #pragma once
 
+#include <Eigen/Dense>
 #include <array>
 #include <cmath>
 #include <string>
-
-#include <Eigen/Dense>
 
 #include "tvmmp/metric/grasp_system.h"
 
@@ -20,8 +19,7 @@ struct PaperFinger {
   static constexpr double kLink = 0.1, kMass = 0.051, kG = 9.81;
 
   // Joint origins and flexion axis for angles q; link k runs from joint k+1 to k+2 (k = 0..2).
-  void Frames(const Eigen::Vector4d& q, Eigen::Vector3d o[4], Eigen::Vector3d dir[3],
-              Eigen::Vector3d* flex) const {
+  void Frames(const Eigen::Vector4d& q, Eigen::Vector3d o[4], Eigen::Vector3d dir[3], Eigen::Vector3d* flex) const {
     const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d h = Eigen::AngleAxisd(q[0], z) * heading;
     *flex = h.cross(z);  // positive flexion turns h towards +z
@@ -75,15 +73,13 @@ inline std::array<PaperFinger, 4> PaperHand() {
 /// Case 2's initial grasp (spec section 7) with the ball lifted by `lift` m: F1 and F3 hold the
 /// ball by their fingertips (F-points), F2 and F4 touch it at the end of their second links
 /// (`side_state`: S with the paper's slip rule, or N), the ball-base D-point while lift == 0.
-inline GraspSystem PaperCase2(ContactState side_state, double lift = 0.0, double mu = 0.3,
-                              double mg = 1.0) {
+inline GraspSystem PaperCase2(ContactState side_state, double lift = 0.0, double mu = 0.3, double mg = 1.0) {
   const auto hand = PaperHand();
   const Eigen::Vector3d center(0, 0, 0.1 + lift);
-  const Eigen::Vector3d contacts[4] = {{-0.077, 0, 0.036}, {0.033, 0.083, 0.14}, {0.097, 0, 0.074},
-                                       {0.033, -0.083, 0.14}};
+  const Eigen::Vector3d contacts[4] = {
+      {-0.077, 0, 0.036}, {0.033, 0.083, 0.14}, {0.097, 0, 0.074}, {0.033, -0.083, 0.14}};
   const int link[4] = {2, 1, 2, 1};
-  const Eigen::Vector4d start[4] = {{0, 0.3, 2.0, 1.5}, {0, 1.2, 1.0, 0.5}, {0, 0.6, 1.8, 1.2},
-                                    {0, 1.2, 1.0, 0.5}};
+  const Eigen::Vector4d start[4] = {{0, 0.3, 2.0, 1.5}, {0, 1.2, 1.0, 0.5}, {0, 0.6, 1.8, 1.2}, {0, 1.2, 1.0, 0.5}};
   GraspSystem s;
   s.dimension = 3;
   s.object_origin = center;
@@ -133,7 +129,6 @@ inline GraspSystem PaperCase2(ContactState side_state, double lift = 0.0, double
   s.Finalize();
   return s;
 }
-
 
 /// A grasp for benchmarks and tests: `fingers` copies of the paper's finger (4 joints, RE 25)
 /// standing evenly around the z axis at 0.15 m, each holding a ball of radius 0.1 m centred at

@@ -3,13 +3,12 @@
 // id, so parallel tests never write the same file.
 #pragma once
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
 
 namespace tvmmp::test {
 
@@ -17,9 +16,8 @@ class TempDir {
  public:
   TempDir() {
     const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("tvmmp_" + std::string(t ? t->test_suite_name() : "none") + "_" + (t ? t->name() : "none") + "_" +
-             std::to_string(::getpid()));
+    path_ = std::filesystem::temp_directory_path() / ("tvmmp_" + std::string(t ? t->test_suite_name() : "none") + "_" +
+                                                      (t ? t->name() : "none") + "_" + std::to_string(::getpid()));
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {

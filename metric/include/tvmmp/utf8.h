@@ -61,8 +61,8 @@ inline std::string Describe(const std::string& s) {
   }
   static const char* kHex = "0123456789abcdef";
   const unsigned char c = static_cast<unsigned char>(s[bad]);
-  return "line " + std::to_string(line) + ": byte 0x" + kHex[c >> 4] + kHex[c & 15] + " at column " + std::to_string(bad - line_start + 1) +
-         " is not UTF-8";
+  return "line " + std::to_string(line) + ": byte 0x" + kHex[c >> 4] + kHex[c & 15] + " at column " +
+         std::to_string(bad - line_start + 1) + " is not UTF-8";
 }
 
 }  // namespace tvmmp::utf8

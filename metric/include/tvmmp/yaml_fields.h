@@ -33,7 +33,8 @@ inline void CheckUniqueKeys(const YAML::Node& n) {
       if (kv.first.IsScalar()) {
         const auto [it, fresh] = seen.emplace(key, line);
         if (!fresh) {
-          throw Error("line " + std::to_string(line) + ": key '" + key + "' repeated (first at line " + std::to_string(it->second) + ")");
+          throw Error("line " + std::to_string(line) + ": key '" + key + "' repeated (first at line " +
+                      std::to_string(it->second) + ")");
         }
       }
       CheckUniqueKeys(kv.second);
@@ -59,19 +60,27 @@ class AliasExpansionCounter : public YAML::EventHandler {
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t anchor) override { Leaf(anchor); }
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override { Leaf(anchor); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    Leaf(anchor);
+  }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
     const unsigned long long size = anchor < sizes_.size() ? sizes_[anchor] : 1;
     added_ += size;
     count_ += size;
     if (added_ > kMaxAliasExpansion) {
-      throw Error("line " + std::to_string(mark.line + 1) + ": alias '" + AliasAt(mark.pos) + "' expands the file past " +
-                  std::to_string(kMaxAliasExpansion) + " nodes (an alias bomb?); write the values out or use fewer aliases");
+      throw Error("line " + std::to_string(mark.line + 1) + ": alias '" + AliasAt(mark.pos) +
+                  "' expands the file past " + std::to_string(kMaxAliasExpansion) +
+                  " nodes (an alias bomb?); write the values out or use fewer aliases");
     }
   }
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override { Open(anchor); }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Open(anchor);
+  }
   void OnSequenceEnd() override { Close(); }
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override { Open(anchor); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    Open(anchor);
+  }
   void OnMapEnd() override { Close(); }
 
  private:
@@ -96,7 +105,8 @@ class AliasExpansionCounter : public YAML::EventHandler {
   /// "*name" as written at byte `pos` of the text (the alias token), or "*" if it is not there.
   std::string AliasAt(int pos) const {
     std::string name = "*";
-    for (std::size_t i = pos >= 0 ? static_cast<std::size_t>(pos) + 1 : text_.size(); i < text_.size() && name.size() < 40; ++i) {
+    for (std::size_t i = pos >= 0 ? static_cast<std::size_t>(pos) + 1 : text_.size();
+         i < text_.size() && name.size() < 40; ++i) {
       const char c = text_[i];
       if (c == ' ' || c == ',' || c == ']' || c == '}' || c == '\n' || c == '\r' || c == '\t') break;
       name += c;
@@ -141,8 +151,8 @@ inline YAML::Node Parse(const std::string& text) {
     }
     n = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
-    throw Error("line " + std::to_string(e.mark.line + 1) + ": lists or maps nested more than " + std::to_string(e.depth()) +
-                " deep (yaml-cpp's limit; the project's files nest a few levels)");
+    throw Error("line " + std::to_string(e.mark.line + 1) + ": lists or maps nested more than " +
+                std::to_string(e.depth()) + " deep (yaml-cpp's limit; the project's files nest a few levels)");
   } catch (const YAML::Exception& e) {
     throw Error("malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -155,9 +165,11 @@ inline YAML::Node Parse(const std::string& text) {
 inline void RequireRegularFile(const std::string& path, const std::string& what) {
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) throw Error(path + ": cannot open the " + what + " (" + ec.message() + ")");
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw Error(path + ": cannot open the " + what + " (" + ec.message() + ")");
   if (!std::filesystem::exists(st)) throw Error(path + ": cannot open the " + what + " (no such file)");
-  if (!std::filesystem::is_regular_file(st)) throw Error(path + ": not a regular file (the " + what + " must be a file)");
+  if (!std::filesystem::is_regular_file(st))
+    throw Error(path + ": not a regular file (the " + what + " must be a file)");
 }
 
 /// The text of the regular file at `path` (RequireRegularFile's errors, or "<path>: cannot open
@@ -197,9 +209,7 @@ inline YAML::Node LoadJsonFile(const std::string& path, const std::string& what)
   }
 }
 
-[[noreturn]] inline void Fail(const std::string& field, const std::string& what) {
-  throw Error(field + ": " + what);
-}
+[[noreturn]] inline void Fail(const std::string& field, const std::string& what) { throw Error(field + ": " + what); }
 
 inline std::string Show(const YAML::Node& n) {
   YAML::Emitter e;
@@ -221,7 +231,8 @@ inline std::string Key(const YAML::Node& key, const std::string& field) {
 /// A text value (a name, a path): Error "<field>: expected a text value, got ..." for a list, a
 /// map or a missing value.
 inline std::string String(const YAML::Node& n, const std::string& field) {
-  if (!n.IsDefined() || !n.IsScalar()) Fail(field, "expected a text value, got " + (n.IsDefined() ? Show(n) : std::string("nothing")));
+  if (!n.IsDefined() || !n.IsScalar())
+    Fail(field, "expected a text value, got " + (n.IsDefined() ? Show(n) : std::string("nothing")));
   return n.Scalar();
 }
 
@@ -237,7 +248,9 @@ inline bool Bool(const YAML::Node& n, const std::string& field) {
 /// One line for a yaml-cpp exception that escaped the typed readers: "line N, column C:
 /// unexpected YAML structure (...)".
 inline std::string Describe(const YAML::Exception& e) {
-  const std::string at = e.mark.is_null() ? std::string() : "line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) + ": ";
+  const std::string at = e.mark.is_null() ? std::string()
+                                          : "line " + std::to_string(e.mark.line + 1) + ", column " +
+                                                std::to_string(e.mark.column + 1) + ": ";
   std::string msg = e.msg;
   for (char& c : msg) {
     if (c == '\n') c = ' ';
@@ -251,7 +264,8 @@ inline void CheckKeys(const YAML::Node& map, const std::string& field, const std
   if (!map.IsMap()) {
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    Fail(field.empty() ? "(top level)" : field, "expected a map with keys among " + list + ", got " + (map.IsDefined() ? Show(map) : std::string("nothing")));
+    Fail(field.empty() ? "(top level)" : field,
+         "expected a map with keys among " + list + ", got " + (map.IsDefined() ? Show(map) : std::string("nothing")));
   }
   for (const auto& kv : map) {
     const std::string key = Key(kv.first, field.empty() ? "key" : field);
@@ -268,7 +282,8 @@ inline double Number(const YAML::Node& n, const std::string& field) {
   double v = 0.0;
   if (!YAML::convert<double>::decode(n, v)) Fail(field, "expected a number, got '" + n.Scalar() + "'");
   if (!std::isfinite(v)) Fail(field, "'" + n.Scalar() + "' is not a finite number");
-  if (std::fpclassify(v) == FP_SUBNORMAL) Fail(field, "'" + n.Scalar() + "' is subnormal (below 2.2e-308 in magnitude); write 0");
+  if (std::fpclassify(v) == FP_SUBNORMAL)
+    Fail(field, "'" + n.Scalar() + "' is subnormal (below 2.2e-308 in magnitude); write 0");
   return v;
 }
 
@@ -287,8 +302,8 @@ inline long long Integer(const YAML::Node& n, const std::string& field, long lon
 inline VectorXd Vector(const YAML::Node& n, const std::string& field, int size) {
   if (!n.IsSequence()) Fail(field, "expected a list of " + std::to_string(size) + " numbers, got " + Show(n));
   if (size >= 0 && static_cast<int>(n.size()) != size) {
-    Fail(field, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()) +
-                    " (" + Show(n) + ")");
+    Fail(field,
+         "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()) + " (" + Show(n) + ")");
   }
   VectorXd v(n.size());
   for (size_t i = 0; i < n.size(); ++i) v[i] = Number(n[i], field + "[" + std::to_string(i) + "]");

@@ -50,9 +50,7 @@ std::string Num(double v) {
   return buf;
 }
 
-std::string Vec(const Eigen::Vector3d& v) {
-  return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z());
-}
+std::string Vec(const Eigen::Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
 
 // MuJoCo's quaternion order: w x y z.
 std::string Quat(const Eigen::Matrix3d& R) {
@@ -73,8 +71,7 @@ std::string Vertices(const Eigen::Matrix3Xd& V) {
 std::string Faces(const std::vector<Eigen::Vector3i>& F) {
   std::string o;
   for (size_t i = 0; i < F.size(); ++i) {
-    o += (i ? " " : "") + std::to_string(F[i].x()) + " " + std::to_string(F[i].y()) + " " +
-         std::to_string(F[i].z());
+    o += (i ? " " : "") + std::to_string(F[i].x()) + " " + std::to_string(F[i].y()) + " " + std::to_string(F[i].z());
   }
   return o;
 }
@@ -107,16 +104,13 @@ ObjectGeometry MakeObjectGeometry(const planner::ObjectModel& object, const Mode
   return g;
 }
 
-MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double object_mass,
-                    double friction, double table_height, const ModelOptions& o,
-                    const ObjectGeometry* given) {
+MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double object_mass, double friction,
+                    double table_height, const ModelOptions& o, const ObjectGeometry* given) {
   if (static_cast<int>(hand.fingers.size()) > kMaxFingers) {
-    throw Error("hand '" + hand.name + "': the simulation models at most " +
-                std::to_string(kMaxFingers) + " fingers, it has " +
-                std::to_string(hand.fingers.size()));
+    throw Error("hand '" + hand.name + "': the simulation models at most " + std::to_string(kMaxFingers) +
+                " fingers, it has " + std::to_string(hand.fingers.size()));
   }
-  if (!(object_mass > 0) || !(friction > 0))
-    throw Error("simulation: object mass and friction must be positive");
+  if (!(object_mass > 0) || !(friction > 0)) throw Error("simulation: object mass and friction must be positive");
   MjcfModel out;
   const bool free_hand = hand.mount == geometry::Mount::kFree;
   const std::vector<int> link_finger = hand.LinkFingers();
@@ -126,14 +120,12 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
   std::ostringstream x;
   x << "<mujoco model=\"" << Esc(hand.name + " grasping " + object.name) << "\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"true\"/>\n"
-    << "  <option timestep=\"" << Num(o.timestep) << "\" gravity=\"0 0 " << Num(-geometry::kGravity)
-    << "\" cone=\"" << (o.elliptic_cone ? "elliptic" : "pyramidal") << "\" noslip_iterations=\""
-    << o.noslip_iterations << "\"/>\n"
+    << "  <option timestep=\"" << Num(o.timestep) << "\" gravity=\"0 0 " << Num(-geometry::kGravity) << "\" cone=\""
+    << (o.elliptic_cone ? "elliptic" : "pyramidal") << "\" noslip_iterations=\"" << o.noslip_iterations << "\"/>\n"
     << "  <size njmax=\"2000\" nconmax=\"500\"/>\n"
-    << "  <default><geom condim=\"3\" friction=\"" << Num(friction) << " 0 0\" solref=\""
-    << Num(o.contact_timeconst) << " " << Num(o.contact_dampratio) << "\" solimp=\""
-    << Num(o.solimp_d0) << " " << Num(o.solimp_dwidth) << " " << Num(o.solimp_width)
-    << "\"/></default>\n";
+    << "  <default><geom condim=\"3\" friction=\"" << Num(friction) << " 0 0\" solref=\"" << Num(o.contact_timeconst)
+    << " " << Num(o.contact_dampratio) << "\" solimp=\"" << Num(o.solimp_d0) << " " << Num(o.solimp_dwidth) << " "
+    << Num(o.solimp_width) << "\"/></default>\n";
 
   // ---- assets: link meshes and the object's pieces
   x << "  <asset>\n";
@@ -160,24 +152,20 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
   } else {
     for (size_t k = 0; k < pieces.size(); ++k)
       x << "    <mesh name=\"object:" << k << "\" vertex=\"" << Vertices(pieces[k]) << "\"/>\n";
-    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(HullVertices(object))
-      << "\"/>\n";
-    out.notes.push_back("object '" + object.name + "' is not convex: simulated as " +
-                        std::to_string(pieces.size()) + " convex pieces reaching at most " +
-                        Num(1e3 * out.object_excess) + " mm out of its mesh");
+    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
+    out.notes.push_back("object '" + object.name + "' is not convex: simulated as " + std::to_string(pieces.size()) +
+                        " convex pieces reaching at most " + Num(1e3 * out.object_excess) + " mm out of its mesh");
   }
   x << "  </asset>\n  <worldbody>\n";
 
   // ---- the table
   const int object_on_table = out.object_convex ? kObjectBit : kSupportBit;
-  x << "    <geom name=\"table\" type=\"plane\" pos=\"0 0 " << Num(table_height)
-    << "\" size=\"0 0 1\" contype=\"" << kTableBit << "\" conaffinity=\""
-    << (object_on_table | kPalmBit | all_fingers) << "\"/>\n";
+  x << "    <geom name=\"table\" type=\"plane\" pos=\"0 0 " << Num(table_height) << "\" size=\"0 0 1\" contype=\""
+    << kTableBit << "\" conaffinity=\"" << (object_on_table | kPalmBit | all_fingers) << "\"/>\n";
 
   // ---- the hand: one body per link, nested as the tree
   std::vector<std::vector<int>> children(hand.links.size());
-  for (size_t j = 0; j < hand.joints.size(); ++j)
-    children[hand.joints[j].parent_link].push_back(static_cast<int>(j));
+  for (size_t j = 0; j < hand.joints.size(); ++j) children[hand.joints[j].parent_link].push_back(static_cast<int>(j));
   std::function<void(int, int)> body = [&](int link, int depth) {
     const geometry::HandLink& L = hand.links[link];
     const std::string pad(2 * depth + 4, ' ');
@@ -190,16 +178,15 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
       x << pad << "<body name=\"link:" << Esc(L.name) << "\" " << PoseAttr(J.origin) << ">\n";
       if (J.type != geometry::JointType::kFixed) {
         x << pad << "  <joint name=\"joint:" << Esc(J.name) << "\" type=\""
-          << (J.type == geometry::JointType::kRevolute ? "hinge" : "slide") << "\" axis=\""
-          << Vec(J.axis) << "\" limited=\"true\" range=\"" << Num(std::isfinite(J.lower) ? J.lower : -1e6) << " "
-          << Num(std::isfinite(J.upper) ? std::max(J.upper, J.lower + 1e-9) : 1e6) << "\" armature=\"" << Num(o.armature)
-          << "\"/>\n";
+          << (J.type == geometry::JointType::kRevolute ? "hinge" : "slide") << "\" axis=\"" << Vec(J.axis)
+          << "\" limited=\"true\" range=\"" << Num(std::isfinite(J.lower) ? J.lower : -1e6) << " "
+          << Num(std::isfinite(J.upper) ? std::max(J.upper, J.lower + 1e-9) : 1e6) << "\" armature=\""
+          << Num(o.armature) << "\"/>\n";
       }
     }
     // A link moved by a joint needs mass (a free hand's root too); a fixed hand's root, and the
     // links fixed to it, are welded to the world.
-    const bool moving =
-        (pj < 0 && free_hand) || (pj >= 0 && (free_hand || !hand.ChainDofs(link).empty()));
+    const bool moving = (pj < 0 && free_hand) || (pj >= 0 && (free_hand || !hand.ChainDofs(link).empty()));
     if (moving || L.mass > 0) {
       double mass = L.mass;
       Eigen::Matrix3d I = L.inertia;
@@ -209,19 +196,19 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
       }
       const double floor = 1e-12 + 1e-6 * I.trace();
       I += floor * Eigen::Matrix3d::Identity();
-      x << pad << "  <inertial pos=\"" << Vec(L.com) << "\" mass=\"" << Num(mass)
-        << "\" fullinertia=\"" << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " "
-        << Num(I(0, 1)) << " " << Num(I(0, 2)) << " " << Num(I(1, 2)) << "\"/>\n";
+      x << pad << "  <inertial pos=\"" << Vec(L.com) << "\" mass=\"" << Num(mass) << "\" fullinertia=\"" << Num(I(0, 0))
+        << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2)) << " "
+        << Num(I(1, 2)) << "\"/>\n";
     }
     const int f = link_finger[link];
     const int contype = f >= 0 ? FingerBit(f) : kPalmBit;
-    const int conaffinity = f >= 0 ? (kObjectBit | kTableBit | (all_fingers & ~FingerBit(f)))
-                                   : (kObjectBit | kTableBit);
+    const int conaffinity =
+        f >= 0 ? (kObjectBit | kTableBit | (all_fingers & ~FingerBit(f))) : (kObjectBit | kTableBit);
     for (size_t k = 0; k < L.collision.size(); ++k) {
       const geometry::LinkCollision& c = L.collision[k];
       const LinkShape& sh = c.shape;
-      x << pad << "  <geom name=\"geom:" << Esc(L.name) << ":" << k << "\" " << PoseAttr(c.origin)
-        << " contype=\"" << contype << "\" conaffinity=\"" << conaffinity << "\" ";
+      x << pad << "  <geom name=\"geom:" << Esc(L.name) << ":" << k << "\" " << PoseAttr(c.origin) << " contype=\""
+        << contype << "\" conaffinity=\"" << conaffinity << "\" ";
       switch (sh.type) {
         case LinkShape::Type::kSphere:
           x << "type=\"sphere\" size=\"" << Num(sh.radius) << "\"";
@@ -250,37 +237,34 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
   const double density = object_mass / object.properties.volume;
   const Eigen::Matrix3d I = density * object.properties.inertia_per_density;
   x << "    <body name=\"object\">\n      <freejoint name=\"object\"/>\n"
-    << "      <inertial pos=\"" << Vec(object.properties.center_of_mass) << "\" mass=\""
-    << Num(object_mass) << "\" fullinertia=\"" << Num(I(0, 0)) << " " << Num(I(1, 1)) << " "
-    << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2)) << " " << Num(I(1, 2))
-    << "\"/>\n";
+    << "      <inertial pos=\"" << Vec(object.properties.center_of_mass) << "\" mass=\"" << Num(object_mass)
+    << "\" fullinertia=\"" << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " "
+    << Num(I(0, 2)) << " " << Num(I(1, 2)) << "\"/>\n";
   for (size_t k = 0; k < pieces.size(); ++k) {
-    x << "      <geom name=\"object:" << k << "\" type=\"mesh\" mesh=\"object:" << k
-      << "\" contype=\"" << kObjectBit << "\" conaffinity=\""
-      << ((out.object_convex ? kTableBit : 0) | kPalmBit | all_fingers) << "\"/>\n";
+    x << "      <geom name=\"object:" << k << "\" type=\"mesh\" mesh=\"object:" << k << "\" contype=\"" << kObjectBit
+      << "\" conaffinity=\"" << ((out.object_convex ? kTableBit : 0) | kPalmBit | all_fingers) << "\"/>\n";
   }
   if (!out.object_convex) {
-    x << "      <geom name=\"object:support\" type=\"mesh\" mesh=\"object:support\" contype=\""
-      << kSupportBit << "\" conaffinity=\"" << kTableBit << "\" rgba=\"0 0 0 0\"/>\n";
+    x << "      <geom name=\"object:support\" type=\"mesh\" mesh=\"object:support\" contype=\"" << kSupportBit
+      << "\" conaffinity=\"" << kTableBit << "\" rgba=\"0 0 0 0\"/>\n";
   }
   x << "    </body>\n";
   // A free hand's wrist is driven as by an arm: its root is welded to a mocap body the
   // simulation moves (the weld gives the hand real velocities, so friction carries the object).
-  if (free_hand)
-    x << "    <body name=\"wrist_target\" mocap=\"true\" " << PoseAttr(hand.base_pose) << "/>\n";
+  if (free_hand) x << "    <body name=\"wrist_target\" mocap=\"true\" " << PoseAttr(hand.base_pose) << "/>\n";
   x << "  </worldbody>\n";
   std::ostringstream eq;
   if (free_hand) {
-    eq << "    <weld name=\"wrist\" body1=\"link:" << Esc(hand.links[0].name)
-       << "\" body2=\"wrist_target\" solref=\"" << Num(o.contact_timeconst) << " 1\"/>\n";
+    eq << "    <weld name=\"wrist\" body1=\"link:" << Esc(hand.links[0].name) << "\" body2=\"wrist_target\" solref=\""
+       << Num(o.contact_timeconst) << " 1\"/>\n";
   }
   // Coupled joints (spec section 8): q_joint = offset + multiplier q_actuated, as a rigid
   // joint equality; only the actuated joint has a motor.
   for (const geometry::HandJoint& J : hand.joints) {
     if (J.mimic.empty() || J.dof < 0) continue;
-    eq << "    <joint name=\"coupling:" << Esc(J.name) << "\" joint1=\"joint:" << Esc(J.name) << "\" joint2=\"joint:"
-       << Esc(hand.dof(J.dof).name) << "\" polycoef=\"" << Num(J.offset) << " " << Num(J.multiplier)
-       << " 0 0 0\" solref=\"" << Num(o.contact_timeconst) << " 1\"/>\n";
+    eq << "    <joint name=\"coupling:" << Esc(J.name) << "\" joint1=\"joint:" << Esc(J.name)
+       << "\" joint2=\"joint:" << Esc(hand.dof(J.dof).name) << "\" polycoef=\"" << Num(J.offset) << " "
+       << Num(J.multiplier) << " 0 0 0\" solref=\"" << Num(o.contact_timeconst) << " 1\"/>\n";
   }
   if (!eq.str().empty()) x << "  <equality>\n" << eq.str() << "  </equality>\n";
 
@@ -290,8 +274,7 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
     const geometry::HandJoint& J = hand.dof(i);
     double tau = 0.0;
     for (int q = 0; q < 4; ++q) {
-      for (const Vector2d& v : J.range.polygon(static_cast<Quadrant>(q)))
-        tau = std::max(tau, v.x());
+      for (const Vector2d& v : J.range.polygon(static_cast<Quadrant>(q))) tau = std::max(tau, v.x());
     }
     x << "    <motor name=\"motor:" << Esc(J.name) << "\" joint=\"joint:" << Esc(J.name)
       << "\" ctrllimited=\"true\" ctrlrange=\"" << Num(-tau) << " " << Num(tau) << "\"/>\n";

@@ -70,8 +70,7 @@ double Angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 Eigen::Isometry3d Lerp(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double u) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = (1 - u) * a.translation() + u * b.translation();
-  T.linear() =
-      Eigen::Quaterniond(a.linear()).slerp(u, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  T.linear() = Eigen::Quaterniond(a.linear()).slerp(u, Eigen::Quaterniond(b.linear())).toRotationMatrix();
   return T;
 }
 
@@ -79,12 +78,10 @@ Eigen::Isometry3d Lerp(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, d
 // project's hand and MuJoCo's, and the servo.
 class Simulation {
  public:
-  Simulation(const Hand& hand, const planner::ObjectModel& object, const PlanResult& plan,
-             const SimOptions& o)
+  Simulation(const Hand& hand, const planner::ObjectModel& object, const PlanResult& plan, const SimOptions& o)
       : hand_(hand), object_(object), plan_(plan), o_(o) {
-    const MjcfModel mjcf =
-        BuildMjcf(hand, object, plan.object_mass, o.friction_scale * plan.friction,
-                  plan.table_height, o.model, o.object_geometry.get());
+    const MjcfModel mjcf = BuildMjcf(hand, object, plan.object_mass, o.friction_scale * plan.friction,
+                                     plan.table_height, o.model, o.object_geometry.get());
     convex_ = mjcf.object_convex;
     pieces_ = mjcf.object_pieces;
     notes_ = mjcf.notes;
@@ -95,8 +92,7 @@ class Simulation {
       const std::string& name = hand.dof(i).name;
       const int j = mj_name2id(m_.get(), mjOBJ_JOINT, ("joint:" + name).c_str());
       const int a = mj_name2id(m_.get(), mjOBJ_ACTUATOR, ("motor:" + name).c_str());
-      if (j < 0 || a < 0)
-        throw Error("simulation: joint '" + name + "' is missing from the MuJoCo model");
+      if (j < 0 || a < 0) throw Error("simulation: joint '" + name + "' is missing from the MuJoCo model");
       qadr_.push_back(m_->jnt_qposadr[j]);
       vadr_.push_back(m_->jnt_dofadr[j]);
       act_.push_back(a);
@@ -123,14 +119,13 @@ class Simulation {
     geom_link_.assign(m_->ngeom, -1);
     for (size_t l = 0; l < hand.links.size(); ++l) {
       for (size_t k = 0; k < hand.links[l].collision.size(); ++k) {
-        const int g = mj_name2id(m_.get(), mjOBJ_GEOM,
-                                 ("geom:" + hand.links[l].name + ":" + std::to_string(k)).c_str());
+        const int g =
+            mj_name2id(m_.get(), mjOBJ_GEOM, ("geom:" + hand.links[l].name + ":" + std::to_string(k)).c_str());
         if (g >= 0) geom_link_[g] = static_cast<int>(l);
       }
     }
     tip_finger_.assign(hand.links.size(), -1);
-    for (size_t f = 0; f < hand.fingers.size(); ++f)
-      tip_finger_[hand.fingers[f].tip_link] = static_cast<int>(f);
+    for (size_t f = 0; f < hand.fingers.size(); ++f) tip_finger_[hand.fingers[f].tip_link] = static_cast<int>(f);
     for (int i = 0; i < n; ++i) {
       double tau = 0.0, speed = 0.0;
       for (int q = 0; q < 4; ++q) {
@@ -208,7 +203,8 @@ class Simulation {
     kd_.resize(hand_.num_dofs());
     for (int i = 0; i < hand_.num_dofs(); ++i) {
       // The stiffness the plan's squeeze targets assume (the hand's when the plan gives none).
-      const double k = plan_.servo_stiffness.size() == hand_.num_dofs() ? plan_.servo_stiffness[i] : hand_.ServoStiffness(i);
+      const double k =
+          plan_.servo_stiffness.size() == hand_.num_dofs() ? plan_.servo_stiffness[i] : hand_.ServoStiffness(i);
       kp_[i] = o_.servo_scale * k;
       const double inertia = M[static_cast<size_t>(vadr_[i]) * m_->nv + vadr_[i]];
       kd_[i] = 2.0 * o_.servo_damping_ratio * std::sqrt(kp_[i] * inertia);
@@ -217,8 +213,7 @@ class Simulation {
 
   // One control step and one MuJoCo step towards (q_ref, qdot_ref), with the feedforward
   // torques tau_ff.
-  void Step(const Eigen::VectorXd& q_ref, const Eigen::VectorXd& qdot_ref,
-            const Eigen::VectorXd& tau_ff) {
+  void Step(const Eigen::VectorXd& q_ref, const Eigen::VectorXd& qdot_ref, const Eigen::VectorXd& tau_ff) {
     // A plain position servo has no gravity compensation: its targets include K^-1 g.
     const bool compensate = o_.gravity_compensation && o_.controller == Controller::kForce;
     const Eigen::VectorXd bias = compensate ? Bias() : Eigen::VectorXd();
@@ -232,17 +227,14 @@ class Simulation {
     }
     // The arm holds the hand up: the wrist's free joint gets its gravity (and Coriolis) forces.
     if (mocap_ >= 0) {
-      for (int k = 0; k < 6; ++k)
-        d_->qfrc_applied[wrist_vadr_ + k] = d_->qfrc_bias[wrist_vadr_ + k];
+      for (int k = 0; k < 6; ++k) d_->qfrc_applied[wrist_vadr_ + k] = d_->qfrc_bias[wrist_vadr_ + k];
     }
     mj_step(m_.get(), d_.get());
     for (int c = 0; c < d_->ncon; ++c) {
       const mjContact& k = d_->contact[c];
-      const bool obj1 = m_->geom_bodyid[k.geom1] == object_body_,
-                 obj2 = m_->geom_bodyid[k.geom2] == object_body_;
+      const bool obj1 = m_->geom_bodyid[k.geom1] == object_body_, obj2 = m_->geom_bodyid[k.geom2] == object_body_;
       const int other = obj1 ? k.geom2 : k.geom1;
-      if ((obj1 || obj2) && geom_link_[other] >= 0)
-        max_penetration_ = std::max(max_penetration_, -k.dist);
+      if ((obj1 || obj2) && geom_link_[other] >= 0) max_penetration_ = std::max(max_penetration_, -k.dist);
     }
   }
 
@@ -255,16 +247,13 @@ class Simulation {
   void SetTable(bool present) {
     if (saved_object_conaffinity_.empty()) {
       saved_table_conaffinity_ = m_->geom_conaffinity[table_];
-      for (int g = 0; g < m_->ngeom; ++g)
-        saved_object_conaffinity_.push_back(m_->geom_conaffinity[g]);
+      for (int g = 0; g < m_->ngeom; ++g) saved_object_conaffinity_.push_back(m_->geom_conaffinity[g]);
     }
-    m_->geom_conaffinity[table_] = present
-                                       ? saved_table_conaffinity_
-                                       : (saved_table_conaffinity_ & ~(kObjectBit | kSupportBit));
+    m_->geom_conaffinity[table_] =
+        present ? saved_table_conaffinity_ : (saved_table_conaffinity_ & ~(kObjectBit | kSupportBit));
     for (int g = 0; g < m_->ngeom; ++g) {
       if (m_->geom_bodyid[g] != object_body_) continue;
-      m_->geom_conaffinity[g] =
-          present ? saved_object_conaffinity_[g] : (saved_object_conaffinity_[g] & ~kTableBit);
+      m_->geom_conaffinity[g] = present ? saved_object_conaffinity_[g] : (saved_object_conaffinity_[g] & ~kTableBit);
     }
   }
 
@@ -275,8 +264,7 @@ class Simulation {
     const Eigen::Vector3d p_C(d_->xipos[3 * object_body_], d_->xipos[3 * object_body_ + 1],
                               d_->xipos[3 * object_body_ + 2]);
     const Eigen::Vector3d f = w.head<3>(),
-                          m_C = w.tail<3>() +
-                                (p_O - p_C).cross(f);  // MuJoCo applies it at the centre of mass
+                          m_C = w.tail<3>() + (p_O - p_C).cross(f);  // MuJoCo applies it at the centre of mass
     for (int k = 0; k < 3; ++k) {
       d_->xfrc_applied[6 * object_body_ + k] = f[k];
       d_->xfrc_applied[6 * object_body_ + 3 + k] = m_C[k];
@@ -288,8 +276,7 @@ class Simulation {
     std::set<int> tips, links;
     for (int c = 0; c < d_->ncon; ++c) {
       const mjContact& k = d_->contact[c];
-      const bool obj1 = m_->geom_bodyid[k.geom1] == object_body_,
-                 obj2 = m_->geom_bodyid[k.geom2] == object_body_;
+      const bool obj1 = m_->geom_bodyid[k.geom1] == object_body_, obj2 = m_->geom_bodyid[k.geom2] == object_body_;
       if (obj1 == obj2) continue;
       const int l = geom_link_[obj1 ? k.geom2 : k.geom1];
       if (l < 0) continue;
@@ -321,8 +308,7 @@ class Simulation {
     std::vector<double> gap(hand_.fingers.size(), std::numeric_limits<double>::infinity());
     for (int k = 0; k < d_->ncon; ++k) {
       const mjContact& con = d_->contact[k];
-      const bool obj1 = m_->geom_bodyid[con.geom1] == object_body_,
-                 obj2 = m_->geom_bodyid[con.geom2] == object_body_;
+      const bool obj1 = m_->geom_bodyid[con.geom1] == object_body_, obj2 = m_->geom_bodyid[con.geom2] == object_body_;
       if (obj1 == obj2) continue;
       const int l = geom_link_[obj1 ? con.geom2 : con.geom1];
       if (l >= 0 && tip_finger_[l] >= 0)
@@ -343,7 +329,8 @@ class Simulation {
     const Eigen::Isometry3d to_object = ObjectPose().inverse();
     std::vector<double> out;
     for (size_t f = 0; f < hand_.fingers.size(); ++f) {
-      out.push_back(geometry::NearestPart(tips[f], *object_.surface, to_object * s.link_pose[hand_.fingers[f].tip_link]).contact.distance);
+      out.push_back(geometry::NearestPart(tips[f], *object_.surface, to_object * s.link_pose[hand_.fingers[f].tip_link])
+                        .contact.distance);
     }
     return out;
   }
@@ -376,8 +363,8 @@ class Simulation {
     double multiplier, offset;
   };
   std::vector<Coupled> coupled_;
-  int object_body_ = -1, object_qadr_ = -1, table_ = -1, mocap_ = -1, root_body_ = -1,
-      wrist_qadr_ = -1, wrist_vadr_ = -1;
+  int object_body_ = -1, object_qadr_ = -1, table_ = -1, mocap_ = -1, root_body_ = -1, wrist_qadr_ = -1,
+      wrist_vadr_ = -1;
   std::vector<double> tau_max_, speed_max_;
   Eigen::VectorXd kp_, kd_;
   int saved_table_conaffinity_ = 0;
@@ -399,9 +386,9 @@ struct TipContact {
 // The physical contacts (spec section 9) of the fingertips that touch the object (within
 // `gap` [m]) with the hand at (q, base) and the object at T: each where the nearest part of its
 // TipModel touches.
-std::vector<TipContact> TipContacts(const Hand& hand, const std::vector<geometry::TipModel>& tips, const planner::ObjectModel& object,
-                                    const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                                    const Eigen::Isometry3d& T, double gap) {
+std::vector<TipContact> TipContacts(const Hand& hand, const std::vector<geometry::TipModel>& tips,
+                                    const planner::ObjectModel& object, const Eigen::VectorXd& q,
+                                    const Eigen::Isometry3d& base, const Eigen::Isometry3d& T, double gap) {
   const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
   std::vector<TipContact> out;
   for (size_t f = 0; f < hand.fingers.size(); ++f) {
@@ -431,12 +418,10 @@ std::vector<planner::HoldingContact> Holding(const Hand& hand, const Eigen::Vect
 // weight `weight` (a wrench about p_O) deepest inside their friction pyramids (8 sides inscribed
 // in the cone of `mu`), with every joint's J^T f + g within budget x its torque limit
 // (planner::SolveHoldingForces); zeros when no such forces exist (*ok = false).
-Eigen::VectorXd HoldingTorques(const Hand& hand, const Eigen::VectorXd& q,
-                               const Eigen::Isometry3d& base,
+Eigen::VectorXd HoldingTorques(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
                                const std::vector<TipContact>& contacts, const Eigen::Vector3d& p_O,
-                               const Eigen::Matrix<double, 6, 1>& weight, double mu,
-                               const std::vector<double>& tau_max, const Eigen::VectorXd& g,
-                               double budget, bool* ok) {
+                               const Eigen::Matrix<double, 6, 1>& weight, double mu, const std::vector<double>& tau_max,
+                               const Eigen::VectorXd& g, double budget, bool* ok) {
   const Eigen::VectorXd lim =
       budget * Eigen::Map<const Eigen::VectorXd>(tau_max.data(), static_cast<Eigen::Index>(tau_max.size()));
   const planner::HoldingForces h =
@@ -456,14 +441,13 @@ Eigen::VectorXd Squeezed(const Hand& hand, const Eigen::VectorXd& q, const Eigen
   Eigen::MatrixXd J(rows, n);
   Eigen::VectorXd dx(rows);
   for (size_t k = 0; k < contacts.size(); ++k) {
-    J.middleRows(3 * static_cast<int>(k), 3) = geometry::PointJacobian(
-        hand, s, hand.fingers[contacts[k].finger].tip_link, contacts[k].point);
+    J.middleRows(3 * static_cast<int>(k), 3) =
+        geometry::PointJacobian(hand, s, hand.fingers[contacts[k].finger].tip_link, contacts[k].point);
     dx.segment<3>(3 * static_cast<int>(k)) = contacts[k].depth * contacts[k].normal;
   }
   const double lambda2 = 1e-6;  // [m^2]: damping where a finger is at a singularity
   const Eigen::VectorXd dq =
-      J.transpose() *
-      (J * J.transpose() + lambda2 * Eigen::MatrixXd::Identity(rows, rows)).ldlt().solve(dx);
+      J.transpose() * (J * J.transpose() + lambda2 * Eigen::MatrixXd::Identity(rows, rows)).ldlt().solve(dx);
   return hand.Clamp(q + dq);
 }
 
@@ -471,14 +455,13 @@ Eigen::VectorXd Squeezed(const Hand& hand, const Eigen::VectorXd& q, const Eigen
 
 const char* ToString(Controller c) { return c == Controller::kForce ? "force" : "position"; }
 
-SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
-                        const planner::Task& task, const PlanResult& plan, const SimOptions& o) {
+SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, const planner::Task& task,
+                        const PlanResult& plan, const SimOptions& o) {
   InstallHandlers();
   const auto wall0 = std::chrono::steady_clock::now();
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v))
-      throw Error(std::string("simulation: ") + name + " " + std::to_string(v) +
-                  " must be positive");
+      throw Error(std::string("simulation: ") + name + " " + std::to_string(v) + " must be positive");
   };
   positive(o.model.timestep, "timestep");
   positive(o.model.contact_timeconst, "contact time constant");
@@ -490,21 +473,19 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   positive(o.max_displacement, "max displacement");
   positive(o.max_rotation, "max rotation");
   positive(o.max_tracking_error, "max tracking error");
-  if (!(o.force_budget > 0 && o.force_budget <= 1))
-    throw Error("simulation: force budget must be in (0, 1]");
-  if (o.close_time <= 0 || o.settle_time < 0 || o.hold_time <= 0 || o.disturbance_time <= 0 ||
-      o.end_time < 0 || o.min_task_time <= 0 || !(o.speed_fraction > 0)) {
+  if (!(o.force_budget > 0 && o.force_budget <= 1)) throw Error("simulation: force budget must be in (0, 1]");
+  if (o.close_time <= 0 || o.settle_time < 0 || o.hold_time <= 0 || o.disturbance_time <= 0 || o.end_time < 0 ||
+      o.min_task_time <= 0 || !(o.speed_fraction > 0)) {
     throw Error("simulation: the phase durations must be positive");
   }
   if (!plan.ok()) throw Error("simulation: the plan has no grasp (" + plan.reason + ")");
   if (plan.q.size() != hand.num_dofs()) {
-    throw Error("simulation: the plan has " + std::to_string(plan.q.size()) +
-                " joint values, hand '" + hand.name + "' has " + std::to_string(hand.num_dofs()) +
-                " joints");
+    throw Error("simulation: the plan has " + std::to_string(plan.q.size()) + " joint values, hand '" + hand.name +
+                "' has " + std::to_string(hand.num_dofs()) + " joints");
   }
   if (task.steps > 0 && static_cast<int>(plan.profile.size()) != task.steps + 1) {
-    throw Error("simulation: the plan's trajectory has " + std::to_string(plan.profile.size()) +
-                " waypoints, task '" + task.name + "' has " + std::to_string(task.steps + 1));
+    throw Error("simulation: the plan's trajectory has " + std::to_string(plan.profile.size()) + " waypoints, task '" +
+                task.name + "' has " + std::to_string(task.steps + 1));
   }
   for (const planner::ProfilePoint& w : plan.profile) {
     if (w.q.size() != hand.num_dofs() || (w.squeeze.size() > 0 && w.squeeze.size() != hand.num_dofs()))
@@ -579,8 +560,8 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
         refq.push_back(planned);
       } else {
         refq.push_back(planner::Squeeze(hand, p.q, p.base, Holding(hand, p.q, p.base, c, plan.friction),
-                                        p.object_pose.translation(),
-                                        p.object_pose * com_local, plan.object_mass, task.weight)
+                                        p.object_pose.translation(), p.object_pose * com_local, plan.object_mass,
+                                        task.weight)
                            .q);
         computed_targets = true;
       }
@@ -594,28 +575,27 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
       // Within the budget if possible, else within the full torque limits.
       bool ok = false;
       // The controller knows the planned friction, not the simulated one.
-      Eigen::VectorXd tau =
-          HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight, plan.friction,
-                         sim.tau_max(), g0, o.force_budget, &ok);
+      Eigen::VectorXd tau = HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight, plan.friction,
+                                           sim.tau_max(), g0, o.force_budget, &ok);
       if (!ok)
-        tau = HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight,
-                             plan.friction, sim.tau_max(), g0, 1.0, &ok);
+        tau = HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight, plan.friction, sim.tau_max(),
+                             g0, 1.0, &ok);
       hold.push_back(tau);
       held = held && ok;
     }
     refq.push_back(Squeezed(hand, p.q, p.base, c));
   }
   if (computed_targets)
-    rep.notes.push_back("the plan has no squeeze targets (an older result): computed from the fingertips touching at the start");
-  if (force && !held)
     rep.notes.push_back(
-        "the controller found no contact forces that hold the object within the torque limits");
+        "the plan has no squeeze targets (an older result): computed from the fingertips touching at the start");
+  if (force && !held)
+    rep.notes.push_back("the controller found no contact forces that hold the object within the torque limits");
   const Eigen::VectorXd q_grasp = refq.front(), tau_grasp = hold.front();
 
   // Runs one phase: `ref(t)` gives the references and the planned object pose, until `duration`.
   auto run = [&](const std::string& name, double duration, bool table,
-                 const std::function<void(double, Eigen::VectorXd*, Eigen::VectorXd*,
-                                          Eigen::VectorXd*, Eigen::Isometry3d*)>& ref,
+                 const std::function<void(double, Eigen::VectorXd*, Eigen::VectorXd*, Eigen::VectorXd*,
+                                          Eigen::Isometry3d*)>& ref,
                  double tolerance, bool tracking) {
     PhaseResult ph;
     ph.name = name;
@@ -631,8 +611,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
       sim.Step(q_ref, qd_ref, tau_ref);
       const Eigen::Isometry3d T = sim.ObjectPose();
       const Eigen::Isometry3d& against = tracking ? planned : reference;
-      const double e = (T.translation() - against.translation()).norm(),
-                   a = Angle(T.linear(), against.linear());
+      const double e = (T.translation() - against.translation()).norm(), a = Angle(T.linear(), against.linear());
       ph.displacement = std::max(ph.displacement, e);
       ph.rotation = std::max(ph.rotation, a);
       ph.final_displacement = e;
@@ -647,13 +626,11 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     if (ph.why.empty()) {
       char buf[200];
       if (ph.displacement > tolerance) {
-        std::snprintf(buf, sizeof(buf), "the object moved %.4f m (more than %.4f m)%s",
-                      ph.displacement, tolerance,
+        std::snprintf(buf, sizeof(buf), "the object moved %.4f m (more than %.4f m)%s", ph.displacement, tolerance,
                       ph.displacement > o.fall_distance ? ": it fell" : "");
         ph.why = buf;
       } else if (ph.rotation > o.max_rotation) {
-        std::snprintf(buf, sizeof(buf), "the object turned %.3f rad (more than %.3f rad)",
-                      ph.rotation, o.max_rotation);
+        std::snprintf(buf, sizeof(buf), "the object turned %.3f rad (more than %.3f rad)", ph.rotation, o.max_rotation);
         ph.why = buf;
       }
     }
@@ -691,8 +668,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     const double total = times.back();
     if (!run(
             "approach", total + o.settle_time, true,
-            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
-                Eigen::Isometry3d*) {
+            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
               *tau = zero;
               if (path.size() == 1) {
                 *q = path.front();
@@ -716,8 +692,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   // squeeze targets)
   run(
       "grasp", o.close_time + o.settle_time, true,
-      [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
-          Eigen::Isometry3d*) {
+      [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
         const double u = std::min(1.0, t / o.close_time);
         *q = plan.q + u * (q_grasp - plan.q);
         *qd = t < o.close_time ? Eigen::VectorXd((q_grasp - plan.q) / o.close_time) : zero;
@@ -728,8 +703,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   DataPtr grasped(mj_makeData(m));
   mj_copyData(grasped.get(), m, d);
   auto restart = [&] { mj_copyData(d, m, grasped.get()); };
-  auto hold_still = [&](double, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
-                        Eigen::Isometry3d*) {
+  auto hold_still = [&](double, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
     *q = q_grasp;
     *qd = zero;
     *tau = tau_grasp;
@@ -737,8 +711,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
 
   // ---- hold: the table removed
   restart();
-  if (!run("hold", o.hold_time, false, hold_still, o.max_displacement, false))
-    fail(rep.phases.back());
+  if (!run("hold", o.hold_time, false, hold_still, o.max_displacement, false)) fail(rep.phases.back());
 
   // ---- disturbances: every REFS vertex beyond the weight, as an external wrench
   // (the simulation's gravity acts at the centre of mass: only what is beyond the weight is
@@ -757,8 +730,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     const double ramp = std::min(0.2, 0.5 * o.disturbance_time);
     if (!run(
             "disturbance " + std::to_string(k), o.disturbance_time, false,
-            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
-                Eigen::Isometry3d*) {
+            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
               *q = q_grasp;
               *qd = zero;
               *tau = tau_grasp;
@@ -784,8 +756,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
     const double total = times.back();
     const bool ok = run(
         "task", total + o.end_time, true,
-        [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau,
-            Eigen::Isometry3d* planned) {
+        [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d* planned) {
           size_t k = 0;
           while (k + 2 < times.size() && t >= times[k + 1]) ++k;
           const double span = times[k + 1] - times[k];
@@ -808,8 +779,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object,
   sim.Touching(&rep.fingers_in_contact, &rep.other_links_in_contact);
   rep.max_penetration = sim.max_penetration();
   rep.passed = rep.reason.empty();
-  rep.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }
 

@@ -12,7 +12,7 @@ namespace tvmmp::geometry {
 struct DcMotor {
   std::string name;
   double no_load_speed_rpm = 0.0;
-  double nominal_torque_mNm = 0.0;    ///< max. continuous torque
+  double nominal_torque_mNm = 0.0;  ///< max. continuous torque
   double stall_torque_mNm = 0.0;
   double gradient_rpm_per_mNm = 0.0;  ///< speed/torque gradient
   double max_speed_rpm = 0.0;         ///< max. permissible speed
@@ -20,8 +20,8 @@ struct DcMotor {
 
 struct Actuator {
   DcMotor motor;
-  double gear_ratio = 1.0;   ///< motor turns per joint turn
-  double efficiency = 1.0;   ///< in (0, 1]: joint torque = ratio x efficiency x motor torque
+  double gear_ratio = 1.0;  ///< motor turns per joint turn
+  double efficiency = 1.0;  ///< in (0, 1]: joint torque = ratio x efficiency x motor torque
   /// Continuous range: torque up to the nominal torque, speed below the speed-torque line and
   /// the max. permissible speed. RE 25 118752 with 1:40: (0,0), (1.052,0), (1.052,22.25),
   /// (0,25.03).

@@ -4,10 +4,9 @@
 // penetration depth) with witness points, and classify a pair against the contact band.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/geometry/mesh.h"
 
@@ -16,8 +15,8 @@ namespace tvmmp::geometry {
 struct LinkShape {
   enum class Type { kSphere, kCapsule, kCylinder, kBox, kMesh };
   Type type = Type::kSphere;
-  double radius = 0.0;  ///< sphere, capsule, cylinder [m]
-  double length = 0.0;  ///< capsule (between the cap centres), cylinder [m]
+  double radius = 0.0;                             ///< sphere, capsule, cylinder [m]
+  double length = 0.0;                             ///< capsule (between the cap centres), cylinder [m]
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box edge lengths [m]
   TriangleMesh mesh;                               ///< kMesh, in the link frame [m]
 };
@@ -33,7 +32,7 @@ enum class PairState { kApart, kContact, kPenetrating };
 const char* ToString(PairState s);
 
 struct Proximity {
-  double distance = 0.0;      ///< signed [m]: negative is the penetration depth
+  double distance = 0.0;  ///< signed [m]: negative is the penetration depth
   Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();  ///< witnesses
   PairState state = PairState::kApart;
 };

@@ -30,7 +30,6 @@ struct ConvexDecomposition {
 };
 
 /// Decomposes the solid bounded by `surface` (a closed, outward mesh).
-ConvexDecomposition DecomposeConvex(const Surface& surface,
-                                    const ConvexDecompositionOptions& options = {});
+ConvexDecomposition DecomposeConvex(const Surface& surface, const ConvexDecompositionOptions& options = {});
 
 }  // namespace tvmmp::geometry

@@ -3,10 +3,9 @@
 // operating ranges of the joints, the task's REFS and RVDS, and the paper's S-point slip rule.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/metric/grasp_system.h"
@@ -17,7 +16,7 @@ namespace tvmmp::geometry {
 /// object there. An environment contact (table, base) has no link and a zero Jacobian.
 struct ContactSpec {
   std::string name;
-  std::string link;          ///< a link of the hand; empty for an environment contact
+  std::string link;  ///< a link of the hand; empty for an environment contact
   bool environment = false;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< on the object surface [m]
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< unit, pointing into the object
@@ -32,8 +31,8 @@ ContactSpec EnvironmentContact(const std::string& name, const Eigen::Vector3d& p
                                ContactState state = ContactState::kD);
 
 struct GraspSpec {
-  Eigen::VectorXd q;                                            ///< hand joint values [rad, m]
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();       ///< the hand's base (root) pose
+  Eigen::VectorXd q;                                              ///< hand joint values [rad, m]
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();         ///< the hand's base (root) pose
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();  ///< p_O is its translation
   std::vector<ContactSpec> contacts;
   std::vector<VectorXd> refs, rvds, rvds_cone;  ///< 6 numbers each (wrench / twist)

@@ -11,10 +11,9 @@
 // Gravity is 9.81 m/s^2 along world -z.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/geometry/collision.h"
 #include "tvmmp/metric/operating_range.h"
@@ -42,10 +41,10 @@ struct LinkVisual {
 
 struct HandLink {
   std::string name;
-  int parent_joint = -1;  ///< index into Hand::joints; -1 for the root
-  double mass = 0.0;      ///< [kg]
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();          ///< centre of mass, link frame [m]
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      ///< about the com, link axes [kg m^2]
+  int parent_joint = -1;                              ///< index into Hand::joints; -1 for the root
+  double mass = 0.0;                                  ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< centre of mass, link frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the com, link axes [kg m^2]
   std::vector<LinkCollision> collision;
   std::vector<LinkVisual> visual;
 };
@@ -55,7 +54,7 @@ struct HandJoint {
   JointType type = JointType::kRevolute;
   int parent_link = -1, child_link = -1;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< joint frame in the parent link frame
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();            ///< unit, joint frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, joint frame
   /// Index into q, the hand's actuated coordinates (spec section 8); -1 for a fixed joint. A
   /// coupled joint has its master's index: its value is multiplier * q[dof] + offset.
   int dof = -1;
@@ -67,10 +66,10 @@ struct HandJoint {
   /// Limits [rad or m]. For an actuated joint that drives coupled joints, Finalize() narrows them
   /// to the coordinate range that keeps every driven joint within its own limits too.
   double lower = 0.0, upper = 0.0;
-  double effort = 0.0, velocity = 0.0;   ///< URDF limits [N m or N, rad/s or m/s]; 0: not given
-  std::string actuator;       ///< actuator name; empty: the box range of effort and velocity
-  OperatingRange range;       ///< the joint's torque-velocity operating range
-  std::string range_source;   ///< where the range came from, for reports
+  double effort = 0.0, velocity = 0.0;  ///< URDF limits [N m or N, rad/s or m/s]; 0: not given
+  std::string actuator;                 ///< actuator name; empty: the box range of effort and velocity
+  OperatingRange range;                 ///< the joint's torque-velocity operating range
+  std::string range_source;             ///< where the range came from, for reports
   /// [N m/rad or N/m] The stiffness of the joint's position servo, tau = K (q_target - q): the
   /// squeeze targets of a grasp (q_squeeze = q + K^-1 tau_hold) assume it. 0: not given, then
   /// Hand::ServoStiffness's default.
@@ -96,7 +95,7 @@ struct Finger {
   /// The fingertip touches as a sphere of this radius around tip_point (the capsule's end cap,
   /// the rounded tip) [m]; 0: a point.
   double tip_radius = 0.0;
-  std::vector<int> dofs;                                ///< q indices on the chain, root first
+  std::vector<int> dofs;  ///< q indices on the chain, root first
   /// The dofs of `dofs` that move no other finger's tip (a finger's own joints; a wrist or a
   /// coupling across fingers is shared). The planner places a finger by these alone.
   std::vector<int> own_dofs;
@@ -110,9 +109,9 @@ class Hand {
   std::string source;  ///< file it was loaded from
   Mount mount = Mount::kFixed;
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  ///< root link in the world
-  std::vector<HandLink> links;    ///< links[0] is the root
-  std::vector<HandJoint> joints;  ///< parents before children
-  std::vector<int> dof_joint;     ///< the actuated joint of each q entry
+  std::vector<HandLink> links;                                  ///< links[0] is the root
+  std::vector<HandJoint> joints;                                ///< parents before children
+  std::vector<int> dof_joint;                                   ///< the actuated joint of each q entry
   std::vector<Finger> fingers;
   std::vector<std::string> notes;  ///< what the loader assumed (e.g. box ranges), one line each
   /// The open pose the approach to a grasp starts from (default: 0 clamped into the limits).
@@ -163,9 +162,9 @@ class Hand {
 /// World poses of every link for joint values q (size num_dofs) and a base pose.
 struct HandState {
   Eigen::VectorXd q;
-  std::vector<Eigen::Isometry3d> link_pose;    ///< link frame in the world
-  std::vector<Eigen::Vector3d> joint_origin;   ///< joint frame origin in the world
-  std::vector<Eigen::Vector3d> joint_axis;     ///< joint axis in the world (unit)
+  std::vector<Eigen::Isometry3d> link_pose;   ///< link frame in the world
+  std::vector<Eigen::Vector3d> joint_origin;  ///< joint frame origin in the world
+  std::vector<Eigen::Vector3d> joint_axis;    ///< joint axis in the world (unit)
 };
 
 /// Forward kinematics. Throws Error when q has the wrong size or is not finite.
@@ -232,7 +231,7 @@ struct IkResult {
   double angle_error = 0.0;     ///< max over orientation rows [rad]
   int worst_target = -1;        ///< index of the target with the largest error
   int iterations = 0;
-  std::string reason;           ///< empty when reached, else which target is out of reach by how much
+  std::string reason;  ///< empty when reached, else which target is out of reach by how much
 };
 
 /// Damped least squares (Levenberg-Marquardt with step acceptance) within the joint limits, from

@@ -3,17 +3,16 @@
 // not at all (written next to the target, then renamed).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace tvmmp::geometry {
 
 struct NamedMesh {
-  std::string name;                         ///< node and mesh name in the file
-  Eigen::Matrix3Xd vertices;                ///< [m] or whatever unit the caller uses
-  std::vector<Eigen::Vector3i> triangles;   ///< counter-clockwise seen from outside
+  std::string name;                        ///< node and mesh name in the file
+  Eigen::Matrix3Xd vertices;               ///< [m] or whatever unit the caller uses
+  std::vector<Eigen::Vector3i> triangles;  ///< counter-clockwise seen from outside
 };
 
 /// Throws tvmmp::Error naming the file on an unknown extension, an empty mesh, an index out of

@@ -49,7 +49,8 @@ inline constexpr double kCollisionCopyDeviation = 0.05e-3;
 /// `target` triangles and doubling, whose vertices and the mesh's lie within `max_deviation` of
 /// each other's surfaces (ClusteredMesh::deviation), or std::nullopt if none of at most
 /// kCollisionCopyAbove triangles does.
-std::optional<ClusteredMesh> CollisionCopy(const TriangleMesh& mesh, const Surface& surface, int target = kCollisionCopyTriangles,
+std::optional<ClusteredMesh> CollisionCopy(const TriangleMesh& mesh, const Surface& surface,
+                                           int target = kCollisionCopyTriangles,
                                            double max_deviation = kCollisionCopyDeviation);
 
 }  // namespace tvmmp::geometry

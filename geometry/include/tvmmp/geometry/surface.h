@@ -5,12 +5,11 @@
 // a corner they are not the direction a touching body is pushed in).
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <random>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "tvmmp/geometry/mesh.h"
 

@@ -10,9 +10,8 @@
 // Frames and units: parts in the tip link's frame; SI (m).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/geometry/surface.h"
@@ -41,8 +40,8 @@ struct TipModel {
   std::vector<TipPart> parts;
   std::vector<Cluster> clusters;
 };
-constexpr double kTipSpacing = 3e-3;  ///< [m]
-constexpr double kTipCluster = 9e-3;  ///< [m]
+constexpr double kTipSpacing = 3e-3;    ///< [m]
+constexpr double kTipCluster = 9e-3;    ///< [m]
 constexpr double kTipOutside = 0.2e-3;  ///< [m]: well inside the 0.5 mm penetration band
 constexpr double kTipDeep = 5e-3;       ///< [m]
 

@@ -36,9 +36,8 @@ ConvexHull ComputeConvexHull(const MatrixXd& points, bool volume = false, bool j
 /// each simplex taken at the original points (all in coordinates where their second moment is
 /// the identity, so that the joggle means the same along a thin direction). The facets of the
 /// joggled hull are simplices whose vertices lie on the true boundary to within the joggle, so
-/// the sum is the true volume to about joggle x k relative, where qhull's own volume of thousands of nearly coplanar 6-D
-/// points (merged facets, averaged hyperplanes) has been seen 1.5e-6 off. Throws Error as
-/// ComputeConvexHull.
+/// the sum is the true volume to about joggle x k relative, where qhull's own volume of thousands of nearly coplanar
+/// 6-D points (merged facets, averaged hyperplanes) has been seen 1.5e-6 off. Throws Error as ComputeConvexHull.
 double SimplicialHullVolume(const MatrixXd& points, double joggle = 1e-11);
 
 /// A closed, outward-oriented triangle mesh of the hull of 3-D points. Flat point sets (rank 2)

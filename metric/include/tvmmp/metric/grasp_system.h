@@ -26,19 +26,19 @@ const char* ToString(FrictionCone c);
 struct Contact {
   std::string name;
   ContactState state = ContactState::kF;
-  VectorXd position;        ///< p_i, d numbers [m]
-  VectorXd normal;          ///< n_i, unit, pointing INTO the object
-  double mu = 0.0;          ///< friction coefficient (F and S)
-  bool environment = false; ///< contact with the fixed world: jacobian is zero
-  MatrixXd jacobian;        ///< J_i, d x M: finger point velocity = J_i qdot
-  MatrixXd tangents;        ///< T_i, (d-1) x d rows t1, t2; empty: the spec's rule
-  VectorXd slip;            ///< s_i, world frame, S only (relative weight of the slip)
+  VectorXd position;         ///< p_i, d numbers [m]
+  VectorXd normal;           ///< n_i, unit, pointing INTO the object
+  double mu = 0.0;           ///< friction coefficient (F and S)
+  bool environment = false;  ///< contact with the fixed world: jacobian is zero
+  MatrixXd jacobian;         ///< J_i, d x M: finger point velocity = J_i qdot
+  MatrixXd tangents;         ///< T_i, (d-1) x d rows t1, t2; empty: the spec's rule
+  VectorXd slip;             ///< s_i, world frame, S only (relative weight of the slip)
 };
 
 struct Joint {
   std::string name;
-  int range = 0;               ///< index into GraspSystem::ranges
-  double gravity_torque = 0.0; ///< g_f entry [N m]: torque holding the finger's own links
+  int range = 0;                ///< index into GraspSystem::ranges
+  double gravity_torque = 0.0;  ///< g_f entry [N m]: torque holding the finger's own links
 };
 
 /// The most sides a friction pyramid may have: 1024 gives a relative cone error of 5e-6, more
@@ -75,8 +75,7 @@ MatrixXd ContactTangents(const Contact& c, int dimension);
 MatrixXd GraspBlock(const VectorXd& p_i, const VectorXd& p_O);
 
 /// Rows of the linearised friction pyramid V_i (eq. (23)): V_i f <= 0.
-MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides,
-                         FrictionCone cone);
+MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides, FrictionCone cone);
 
 /// The paper's rule for S-point slip (spec section 2, Sec. V): with the intended object twist
 /// rdot*, qdot* = J_c^+ G_c^T rdot* (least squares over the F rows and the N/S normal rows), and

@@ -71,8 +71,7 @@ class LiftedProgram {
   /// torques, REFS) is alpha's (the envelope theorem, where the optimal basis is unique and
   /// stays optimal). Assembles only: the GLPK problem is not touched, so use a second program
   /// (the structure must be the one of `at`).
-  double Lagrangian(const GraspSystem& system, int blocks, const VectorXd* w, const VectorXd& rhat,
-                    const LpPoint& at);
+  double Lagrangian(const GraspSystem& system, int blocks, const VectorXd* w, const VectorXd& rhat, const LpPoint& at);
 
   int twist_dim() const { return D_; }
   LinearProgram& lp() { return lp_; }
@@ -88,11 +87,11 @@ class LiftedProgram {
   Mode mode_ = Mode::kMeasure;
   int D_ = 0;
   int col_alpha_ = -1, col_rho_ = -1, col_rdot_ = 0;
-  int row_velocity_ = 0;     // first contact velocity row
-  int col_ray_ = -1, row_ray_ = -1;  // polytope: t and the rows rdot - t d = x0
-  bool gauge_ = false;               // polytope: gauge LP loaded (else support LP)
-  MatrixXd velocity_twist_;  // their rdot coefficients, -H G^T (one row per velocity row)
-  VectorXd direction_;       // measure mode: the current rhat
+  int row_velocity_ = 0;              // first contact velocity row
+  int col_ray_ = -1, row_ray_ = -1;   // polytope: t and the rows rdot - t d = x0
+  bool gauge_ = false;                // polytope: gauge LP loaded (else support LP)
+  MatrixXd velocity_twist_;           // their rdot coefficients, -H G^T (one row per velocity row)
+  VectorXd direction_;                // measure mode: the current rhat
   std::vector<int> row_equilibrium_;  // first equilibrium row per block
   // Force columns: the first of block 0, per-block stride, each contact's offset, its size (d,
   // 1 or 0) and, for N and S points, its force direction.

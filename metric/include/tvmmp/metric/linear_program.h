@@ -33,8 +33,8 @@ enum class LpMethod { kPrimal, kDual };
 struct LpSolveOptions {
   int iteration_limit = 100000;  ///< simplex iterations per attempt
   LpMethod method = LpMethod::kPrimal;
-  bool steepest_edge = false;    ///< projected steepest-edge pricing instead of textbook
-  bool exact = false;            ///< re-solve with GLPK's exact rational simplex (glp_exact)
+  bool steepest_edge = false;  ///< projected steepest-edge pricing instead of textbook
+  bool exact = false;          ///< re-solve with GLPK's exact rational simplex (glp_exact)
 };
 
 /// A simplex basis: GLPK's status (GLP_BS, GLP_NL, ...) of every row and column.
@@ -65,8 +65,7 @@ class LinearProgram {
 
   /// Replaces the whole constraint matrix by triplets (0-based, no duplicates), keeping the
   /// basis statuses so the next Solve() starts from the previous basis.
-  void LoadMatrix(const std::vector<int>& row, const std::vector<int>& col,
-                  const std::vector<double>& value);
+  void LoadMatrix(const std::vector<int>& row, const std::vector<int>& col, const std::vector<double>& value);
   /// Replaces column j's coefficients (0-based rows, no duplicates).
   void SetColumn(int j, int n, const int* rows, const double* values);
 

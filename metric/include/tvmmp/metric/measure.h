@@ -28,7 +28,7 @@ struct PairResult {
   int rvds = -1;  ///< RVDS vertex (0-based, file order)
   LpStatus status = LpStatus::kFailed;
   double alpha = std::numeric_limits<double>::quiet_NaN();  ///< valid when optimal
-  std::string reason;  ///< why the pair is infeasible or failed
+  std::string reason;                                       ///< why the pair is infeasible or failed
 };
 
 struct MeasureResult {
@@ -37,8 +37,8 @@ struct MeasureResult {
   /// could not solve a pair (see the pair's reason).
   LpStatus status = LpStatus::kFailed;
   double tvmmp = std::numeric_limits<double>::quiet_NaN();  ///< alpha*; +inf when unbounded
-  int binding_refs = -1, binding_rvds = -1;  ///< the first pair reaching the minimum
-  int failed_refs = -1;                      ///< first REFS vertex that cannot be held
+  int binding_refs = -1, binding_rvds = -1;                 ///< the first pair reaching the minimum
+  int failed_refs = -1;                                     ///< first REFS vertex that cannot be held
   bool robust = false;
   std::vector<PairResult> pairs;  ///< refs-major, then RVDS order; zero RVDS vertices skipped
   /// Remark 4: (min_k alpha_kl) rhat_l for every RVDS vertex in file order (zeros for the zero
@@ -74,8 +74,7 @@ class MeasureWorkspace {
   /// After Evaluate(system, options, &result) returned an optimal TVMMP: the binding pair's
   /// optimal primal and dual solution (its LP re-solved from the basis kept for it). Throws Error
   /// when `result` is not optimal.
-  MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options,
-                                 const MeasureResult& result);
+  MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options, const MeasureResult& result);
   /// The same for any optimal pair (refs, rvds) of the last Evaluate() (refs -1 when robust):
   /// near-binding pairs give the pieces of TVMMP's subdifferential at a kink of the minimum.
   MeasureSensitivity Sensitivity(const GraspSystem& system, const MeasureOptions& options, int refs, int rvds);

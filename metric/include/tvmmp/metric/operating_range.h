@@ -39,9 +39,7 @@ class OperatingRange {
   /// Vertices in counter-clockwise order.
   const Polygon& polygon(Quadrant q) const { return polygons_[static_cast<int>(q)]; }
   /// Half-planes of the polygon (outward normals), one per edge.
-  const std::vector<HalfPlane>& half_planes(Quadrant q) const {
-    return half_planes_[static_cast<int>(q)];
-  }
+  const std::vector<HalfPlane>& half_planes(Quadrant q) const { return half_planes_[static_cast<int>(q)]; }
 
  private:
   bool uniform_ = true;

@@ -137,7 +137,8 @@ class PointGrid3 {
 
   void Insert(const Eigen::Vector3d& y, int index) {
     const Eigen::Vector3d g = (y / cell_).array().floor();
-    cells_[{static_cast<std::int64_t>(g[0]), static_cast<std::int64_t>(g[1]), static_cast<std::int64_t>(g[2])}].emplace_back(index, y);
+    cells_[{static_cast<std::int64_t>(g[0]), static_cast<std::int64_t>(g[1]), static_cast<std::int64_t>(g[2])}]
+        .emplace_back(index, y);
   }
 
  private:

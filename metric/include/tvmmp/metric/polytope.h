@@ -104,30 +104,30 @@ struct PolytopeOptions {
   /// 4-finger grasps of the benchmark at the same tolerance (README). Off by default for now.
   bool rounded = false;
   int max_lps = 200000;
-  int max_rounds = 2000;  ///< generations of cuts (a cut made for a vertex of generation g: g + 1)
+  int max_rounds = 2000;         ///< generations of cuts (a cut made for a vertex of generation g: g + 1)
   int iteration_limit = 100000;  ///< simplex iterations per LP attempt
   bool volume = true;            ///< compute the volumes (the face lattice of P_out)
 };
 
 struct PolytopeFacet {
-  VectorXd normal;  ///< unit, in basis coordinates y = basis (rdot - origin)
+  VectorXd normal;      ///< unit, in basis coordinates y = basis (rdot - origin)
   double offset = 0.0;  ///< normal . y <= offset
 };
 
 struct PolytopeStats {
-  int lp_count = 0;  ///< LPs solved (feasibility, affine hull, oracle, recession)
-  int rounds = 0;    ///< generations of cuts (1 + the deepest tested vertex's)
-  int hull_calls = 0;  ///< qhull runs building P_out (1, plus the rebuilds)
-  int joggled_hulls = 0;  ///< qhull runs that needed joggled input
-  int points_kept = 0;    ///< extreme points reported (the vertices)
+  int lp_count = 0;          ///< LPs solved (feasibility, affine hull, oracle, recession)
+  int rounds = 0;            ///< generations of cuts (1 + the deepest tested vertex's)
+  int hull_calls = 0;        ///< qhull runs building P_out (1, plus the rebuilds)
+  int joggled_hulls = 0;     ///< qhull runs that needed joggled input
+  int points_kept = 0;       ///< extreme points reported (the vertices)
   int merged_vertices = 0;   ///< copies of degenerate vertices folded into one
   int dropped_vertices = 0;  ///< vertices of P_out inside an edge or face of the facets, dropped
   int gauge_iterations = 0, gauge_attempts = 0, support_iterations = 0;  ///< simplex work
-  int grazing_vertices = 0;  ///< vertices accepted because the best cut missed them by < 1e-3 tol
-  int hull_confirmed = 0;  ///< vertices confirmed by the hull of known points of S_ov, no LP
-  int recut_attempts = 0;  ///< cut attempts that round-off made inconsistent
-  int rebuilds = 0;        ///< fresh starts of P_out from every plane for the cuts that failed
-  int rounding_passes = 0;   ///< support-LP passes of the rounding (step 4)
+  int grazing_vertices = 0;      ///< vertices accepted because the best cut missed them by < 1e-3 tol
+  int hull_confirmed = 0;        ///< vertices confirmed by the hull of known points of S_ov, no LP
+  int recut_attempts = 0;        ///< cut attempts that round-off made inconsistent
+  int rebuilds = 0;              ///< fresh starts of P_out from every plane for the cuts that failed
+  int rounding_passes = 0;       ///< support-LP passes of the rounding (step 4)
   double rounding_aspect = 1.0;  ///< condition number of L: how elongated S_ov is in y
   double oracle_seconds = 0.0, hull_seconds = 0.0, volume_seconds = 0.0, total_seconds = 0.0;
 };
@@ -137,14 +137,14 @@ struct PolytopeResult {
   std::string reason;  ///< one sentence on a status other than kOk
   /// k; -1 when unknown (infeasible, or unbounded before the hull was found).
   int affine_dimension = -1;
-  VectorXd origin;   ///< D: centroid of the vertices (a point of the affine hull)
-  MatrixXd basis;    ///< k x D, orthonormal rows spanning the affine hull's directions
+  VectorXd origin;                 ///< D: centroid of the vertices (a point of the affine hull)
+  MatrixXd basis;                  ///< k x D, orthonormal rows spanning the affine hull's directions
   std::vector<VectorXd> vertices;  ///< full twists (D)
   std::vector<PolytopeFacet> facets;
   double volume = std::numeric_limits<double>::quiet_NaN();  ///< D-dim; 0 when k < D
   /// k-dim volume within the affine hull (length for k = 1; 0 for k = 0, the single twist 0).
   double relative_volume = std::numeric_limits<double>::quiet_NaN();
-  double tolerance = 0.0;       ///< tol, in the rounded coordinates z (0: exact, k <= 1)
+  double tolerance = 0.0;  ///< tol, in the rounded coordinates z (0: exact, k <= 1)
   /// The rounding y = rounding_center + rounding z (k x k and k; y = basis rdot, basis
   /// coordinates): the coordinates z in which the tolerance is measured.
   MatrixXd rounding;

@@ -18,8 +18,8 @@ constexpr double kDefaultDensity = 500.0;
 constexpr double kDefaultFriction = 0.5;
 
 struct ObjectModel {
-  std::string name;       ///< file stem
-  std::string source;     ///< the file given (config or mesh)
+  std::string name;    ///< file stem
+  std::string source;  ///< the file given (config or mesh)
   std::string mesh_path;
   geometry::TriangleMesh mesh;  ///< object frame [m]
   geometry::MeshProperties properties;
@@ -30,9 +30,9 @@ struct ObjectModel {
   /// That copy (null when the BVH is the mesh's own): a triangle soup for collision queries and
   /// the simulator's hull, not for volume or normals.
   std::shared_ptr<const geometry::TriangleMesh> collision_mesh;
-  double mass = 0.0;      ///< [kg]
-  double friction = 0.0;  ///< mu against the fingers
-  double scale = 1.0;     ///< the extra scale LoadObject was given (a batch entry's), on top of the config's
+  double mass = 0.0;               ///< [kg]
+  double friction = 0.0;           ///< mu against the fingers
+  double scale = 1.0;              ///< the extra scale LoadObject was given (a batch entry's), on top of the config's
   std::vector<std::string> notes;  ///< defaults the loader used
 };
 

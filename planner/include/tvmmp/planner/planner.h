@@ -11,14 +11,13 @@
 // object starts resting on it.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/geometry/collision.h"
 #include "tvmmp/geometry/hand.h"
@@ -40,12 +39,12 @@ struct GraspCheck {
 
 /// How many candidates, and how they are drawn.
 struct SearchOptions {
-  int max_candidates = 1500;     ///< candidates sampled (each: contacts, IK, checks, TVMMP)
+  int max_candidates = 1500;  ///< candidates sampled (each: contacts, IK, checks, TVMMP)
   /// While fewer than `min_valid` of the candidates sampled are valid, up to `extra_batches`
   /// further batches of `max_candidates` (a hand or object on which few proposals hold).
   int min_valid = 8, extra_batches = 3;
   int profile_candidates = 128;  ///< best-scored grasps followed along the trajectory per batch
-  int finger_poses = 12;          ///< random finger poses tried per placement attempt
+  int finger_poses = 12;         ///< random finger poses tried per placement attempt
   int place_attempts = 8;        ///< a free hand: placement attempts per finger and candidate
   int wrist_attempts = 100;      ///< a free hand: wrist draws until the open hand clears the table
   /// A free hand's candidates are proposed two ways: finger by finger (each finger at the
@@ -111,7 +110,7 @@ struct RefineOptions {
   /// previous round improved. One by default: the gradient ascent goes on from it (3 rounds
   /// without the ascent reached the same grasps of the ball in twice the time).
   int rounds = 1;
-  double step = 0.01;    ///< [m]: the contacts move within +-2 steps on the surface
+  double step = 0.01;  ///< [m]: the contacts move within +-2 steps on the surface
   /// Refinement starts: the best grasp and the next best ones whose contacts differ from every
   /// start taken by more than `distinct` (each start needs its own approach). Three raise a
   /// free hand's grasps (the Allegro box, seed 1: 0.147 with one start, 0.158 with three; the
@@ -135,7 +134,7 @@ struct PlannerOptions {
   /// refinement each stop when it is reached (the grasp in progress finishes); the best grasp
   /// found by then is returned, or no grasp with a reason naming the limit.
   double time_limit = 60.0;
-  int threads = 0;           ///< 0: all cores
+  int threads = 0;  ///< 0: all cores
   /// Grasps returned: the best and up to num_grasps - 1 alternatives (PlanResult::alternatives),
   /// each with its approach, their contacts more than `grasp_distance` [m] apart (the largest
   /// displacement of a finger's contact between two grasps).
@@ -177,9 +176,9 @@ struct PlannedContact {
 /// One waypoint of the trajectory the planner followed: where the object is, where the hand is,
 /// and the grasp's TVMMP there. A simulator (or a robot) executes the task from these.
 struct ProfilePoint {
-  double s = 0.0;      ///< 0..1 along the trajectory
-  double tvmmp = 0.0;  ///< [m/s or rad/s, as the RVDS]
-  Eigen::VectorXd q;   ///< joint angles [rad or m, the hand's q order]
+  double s = 0.0;                                                 ///< 0..1 along the trajectory
+  double tvmmp = 0.0;                                             ///< [m/s or rad/s, as the RVDS]
+  Eigen::VectorXd q;                                              ///< joint angles [rad or m, the hand's q order]
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();         ///< the hand's base (wrist) pose
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();  ///< the object's planned pose
   /// Position servo targets here [rad or m]: q + K^-1 (J^T f + g), pressing the fingertips with
@@ -194,10 +193,10 @@ struct PlanResult {
   /// reachable surface point, or IK failed for all): an input problem rather than a search outcome.
   std::string reason;
   std::uint64_t seed = 0;
-  double tvmmp = 0.0;           ///< at the start pose
-  double min_tvmmp = 0.0;       ///< over the trajectory
+  double tvmmp = 0.0;      ///< at the start pose
+  double min_tvmmp = 0.0;  ///< over the trajectory
   std::vector<ProfilePoint> profile;
-  Eigen::VectorXd q;            ///< joint angles at the start pose
+  Eigen::VectorXd q;                                       ///< joint angles at the start pose
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< the hand's base (wrist) pose
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();
   std::vector<PlannedContact> contacts;  ///< fingers, then table D-points; start pose
@@ -212,11 +211,11 @@ struct PlanResult {
   /// (SqueezeOptions::stiffness_scales, 0.5 and 2): whether the contact forces stay inside the
   /// friction cones and the torque limits, and how far the object settles (servo.h).
   std::vector<ServoScaleCheck> servo_scales;
-  std::vector<Eigen::VectorXd> approach_path;        ///< joint waypoints, open pose to grasp
-  std::vector<Eigen::Isometry3d> approach_base;      ///< wrist poses along it (free hands)
-  GraspSystem system;           ///< the start-pose grasp, as scored
+  std::vector<Eigen::VectorXd> approach_path;    ///< joint waypoints, open pose to grasp
+  std::vector<Eigen::Isometry3d> approach_base;  ///< wrist poses along it (free hands)
+  GraspSystem system;                            ///< the start-pose grasp, as scored
   double object_mass = 0.0;
-  double friction = 0.0;        ///< mu of the fingers on the object (the task's, or the object's)
+  double friction = 0.0;         ///< mu of the fingers on the object (the task's, or the object's)
   double friction_safety = 1.0;  ///< k: the grasp was planned (and `system` built) with friction / k
   /// The smallest mu at which the grasp still holds every REFS vertex within the torque limits,
   /// over every waypoint of the trajectory (NaN: no mu up to 100 x friction holds it).
@@ -235,9 +234,9 @@ struct PlanResult {
   std::map<Rejection, int> rejected;  ///< by reason (ToString gives the keys)
   StopReason stopped_by = StopReason::kMaxCandidates;
   double refine_before = 0.0, refine_after = 0.0;
-  int refine_evaluations = 0;          ///< objective evaluations (BOBYQA and line searches)
-  int refine_gradients = 0;            ///< TVMMP gradients taken by the ascent
-  int refine_starts = 0;               ///< refinement starts made (RefineOptions::starts)
+  int refine_evaluations = 0;            ///< objective evaluations (BOBYQA and line searches)
+  int refine_gradients = 0;              ///< TVMMP gradients taken by the ascent
+  int refine_starts = 0;                 ///< refinement starts made (RefineOptions::starts)
   double seconds_to_first_valid = -1.0;  ///< [s] from the start of the run (-1: none)
   /// [s] durations of the run's stages, in the order they run: setup, placements (fixed hands),
   /// sampling, profile, approach, verification (with a check), refinement, result; they add
@@ -281,9 +280,9 @@ PlanResult PlanGrasp(const geometry::Hand& hand, const ObjectModel& object, cons
 /// ok with tvmmp, min_tvmmp, profile, contacts and the scored system; or ok = false with the
 /// reason (the rejection key and what caused it). Throws Error for a q or contact list of the
 /// wrong size or with NaN.
-PlanResult EvaluateGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task, const Eigen::VectorXd& q,
-                         const Eigen::Isometry3d& base, const std::vector<Eigen::Vector3d>& contacts,
-                         const PlannerOptions& options = {});
+PlanResult EvaluateGrasp(const geometry::Hand& hand, const ObjectModel& object, const Task& task,
+                         const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
+                         const std::vector<Eigen::Vector3d>& contacts, const PlannerOptions& options = {});
 
 /// The start pose of the object for a task: resting on the table at the task's xy and yaw.
 Eigen::Isometry3d RestingPose(const ObjectModel& object, const Task& task, double table_height);

@@ -17,10 +17,12 @@ namespace tvmmp::planner {
 /// the object's size across), and per contact "contact_<finger>" (a 3 mm sphere at the point)
 /// and "normal_<finger>" (a 1 mm rod, 2 cm long, ending at the point along the normal into the
 /// object); table D-points are "contact_table_<k>". Needs an ok result.
-std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const ObjectModel& object, const PlanResult& result);
+std::vector<geometry::NamedMesh> GraspScene(const geometry::Hand& hand, const ObjectModel& object,
+                                            const PlanResult& result);
 
 /// Writes GraspScene to `path` (format from the extension); the file appears complete or not at
 /// all. Throws Error naming the file.
-void WriteGraspScene(const std::string& path, const geometry::Hand& hand, const ObjectModel& object, const PlanResult& result);
+void WriteGraspScene(const std::string& path, const geometry::Hand& hand, const ObjectModel& object,
+                     const PlanResult& result);
 
 }  // namespace tvmmp::planner

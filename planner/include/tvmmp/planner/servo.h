@@ -10,10 +10,9 @@
 // Frames and units: world frame, SI (N, N m, rad, m); forces f_i act on the object.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/geometry/hand.h"
 
@@ -21,10 +20,10 @@ namespace tvmmp::planner {
 
 /// One contact of the holding problem.
 struct HoldingContact {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< where the finger presses [m]
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< where the finger presses [m]
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, into the object
-  Eigen::MatrixXd jacobian;  ///< 3 x n: velocity of the finger's material point there = J qdot
-  double mu = 0.0;           ///< friction coefficient; 0: frictionless (force along the normal)
+  Eigen::MatrixXd jacobian;                           ///< 3 x n: velocity of the finger's material point there = J qdot
+  double mu = 0.0;  ///< friction coefficient; 0: frictionless (force along the normal)
 };
 
 struct HoldingForces {
@@ -46,9 +45,9 @@ struct HoldingForces {
 /// f(alpha) = f_c + alpha (f - f_c), the load carried as the springs share it (f_c) plus alpha
 /// times the squeeze.
 struct ServoModel {
-  Eigen::VectorXd stiffness;             ///< K [N m/rad or N/m], per joint, positive
-  std::vector<double> scales;            ///< the alphas at which the forces must hold too
-  Eigen::VectorXd lower, upper;          ///< [N m] the torque limits of the scaled servos
+  Eigen::VectorXd stiffness;     ///< K [N m/rad or N/m], per joint, positive
+  std::vector<double> scales;    ///< the alphas at which the forces must hold too
+  Eigen::VectorXd lower, upper;  ///< [N m] the torque limits of the scaled servos
   /// The fingertip pads' compliance, as a fraction of the fingers' mean compliance at the
   /// contacts (trace(J K^-1 J^T) / 3F); it keeps the model defined for fingers with fewer than
   /// three joints.
@@ -111,8 +110,8 @@ struct ServoScaleCheck {
   double rotation = 0.0;      ///< [rad]
 };
 struct SqueezeTarget {
-  Eigen::VectorXd q;        ///< the servo targets [rad or m]
-  HoldingForces holding;    ///< the forces and torques the targets produce at the grasp
+  Eigen::VectorXd q;               ///< the servo targets [rad or m]
+  HoldingForces holding;           ///< the forces and torques the targets produce at the grasp
   std::vector<std::string> notes;  ///< a target past a limit, or no holding forces found
   /// One per SqueezeOptions::stiffness_scales, when every contact is frictional and forces
   /// were found; else empty.
@@ -124,8 +123,9 @@ SqueezeTarget Squeeze(const geometry::Hand& hand, const Eigen::VectorXd& q, cons
 
 /// The holding contacts of fingertips pressing at `points` (world) with inward `normals` on the
 /// links `links` of the hand at (q, base), each with friction mu (0: frictionless).
-std::vector<HoldingContact> FingerContacts(const geometry::Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                                           const std::vector<int>& links, const std::vector<Eigen::Vector3d>& points,
+std::vector<HoldingContact> FingerContacts(const geometry::Hand& hand, const Eigen::VectorXd& q,
+                                           const Eigen::Isometry3d& base, const std::vector<int>& links,
+                                           const std::vector<Eigen::Vector3d>& points,
                                            const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& mu);
 
 }  // namespace tvmmp::planner

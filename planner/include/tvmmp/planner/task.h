@@ -4,11 +4,10 @@
 // object's origin in the world frame.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "tvmmp/metric/grasp_system.h"
 #include "tvmmp/metric/types.h"
@@ -20,8 +19,8 @@ struct Task {
   std::string source;
   Eigen::Vector2d object_xy = Eigen::Vector2d::Zero();  ///< where the object rests [m]
   double object_yaw = 0.0;                              ///< about world z [rad]
-  double mass = -1.0;          ///< [kg]; < 0: the object's
-  double friction = -1.0;      ///< mu at the fingers; < 0: the object's
+  double mass = -1.0;                                   ///< [kg]; < 0: the object's
+  double friction = -1.0;                               ///< mu at the fingers; < 0: the object's
   /// Friction safety factor k >= 1: the grasp is planned with mu / k (the friction margin it
   /// keeps against a lower real friction). Default 1.5: in MuJoCo, of 42 grasps planned over the
   /// shipped hands, objects and tasks (seeds 1-3), k = 1 held 41 at the nominal friction, 35 at
@@ -29,16 +28,16 @@ struct Task {
   /// many grasps. plan-grasp's --friction-safety overrides it.
   double friction_safety = 1.5;
   bool table_height_given = false;
-  double table_height = 0.0;   ///< world z [m]; default: the hand's (fixed) or 0 (free)
-  bool weight = true;          ///< the weight (0, 0, -m g, 0, 0, 0) is in REFS
-  std::vector<VectorXd> disturbances;  ///< REFS = {weight + d} for each d (6 numbers) [N, N m]
-  std::vector<VectorXd> rvds;          ///< RVDS vertices (6 numbers each)
+  double table_height = 0.0;                              ///< world z [m]; default: the hand's (fixed) or 0 (free)
+  bool weight = true;                                     ///< the weight (0, 0, -m g, 0, 0, 0) is in REFS
+  std::vector<VectorXd> disturbances;                     ///< REFS = {weight + d} for each d (6 numbers) [N, N m]
+  std::vector<VectorXd> rvds;                             ///< RVDS vertices (6 numbers each)
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< of the object over the trajectory [m]
-  double rotation_z = 0.0;     ///< about world z through the object's origin over the trajectory [rad]
-  int steps = 0;               ///< waypoints after the start (0: the start pose only)
-  ContactState default_state = ContactState::kF;  ///< F, N, or S (moving trajectories only)
+  double rotation_z = 0.0;  ///< about world z through the object's origin over the trajectory [rad]
+  int steps = 0;            ///< waypoints after the start (0: the start pose only)
+  ContactState default_state = ContactState::kF;      ///< F, N, or S (moving trajectories only)
   std::map<std::string, ContactState> finger_states;  ///< per finger name
-  bool table_contact = true;   ///< D-points where the resting object touches the table, at the start
+  bool table_contact = true;  ///< D-points where the resting object touches the table, at the start
   int friction_cone_sides = 8;
 
   /// REFS vertices for an object of mass m [kg] whose centre of mass is `com` from the object's

@@ -74,15 +74,13 @@ struct ObjectGeometry {
   std::vector<Eigen::Matrix3Xd> pieces;  ///< object frame; the mesh's vertices when convex
   double excess = 0.0;                   ///< [m] how far the pieces reach out of the mesh
 };
-ObjectGeometry MakeObjectGeometry(const planner::ObjectModel& object,
-                                  const ModelOptions& options = {});
+ObjectGeometry MakeObjectGeometry(const planner::ObjectModel& object, const ModelOptions& options = {});
 
 /// The scene: the hand, the object (its mass [kg] and friction against everything, its pose is
 /// set by the caller through the free joint), and the table plane z = table_height. `geometry`:
 /// the object's, computed here when null.
-MjcfModel BuildMjcf(const geometry::Hand& hand, const planner::ObjectModel& object,
-                    double object_mass, double friction, double table_height,
-                    const ModelOptions& options = {}, const ObjectGeometry* geometry = nullptr);
+MjcfModel BuildMjcf(const geometry::Hand& hand, const planner::ObjectModel& object, double object_mass, double friction,
+                    double table_height, const ModelOptions& options = {}, const ObjectGeometry* geometry = nullptr);
 
 /// Collision-group bits: the object, the table, one bit per finger (a finger does not collide
 /// with itself), one for the palm and shared links (colliding with the object and the table),

@@ -77,8 +77,7 @@ struct SimOptions {
   /// kPosition: execute the approach from the pre-grasp (false: start at the grasp, as kForce).
   bool approach = true;
   /// [s] Phase durations.
-  double close_time = 0.3, settle_time = 0.3, hold_time = 2.0, disturbance_time = 1.0,
-         end_time = 0.5;
+  double close_time = 0.3, settle_time = 0.3, hold_time = 2.0, disturbance_time = 1.0, end_time = 0.5;
   /// [s] The shortest time the task's trajectory is executed in.
   double min_task_time = 1.0;
   /// The fraction of each joint's top speed its reference may move at along the trajectory.
@@ -99,8 +98,8 @@ struct SimOptions {
 struct PhaseResult {
   std::string name;  ///< "approach", "grasp", "hold", "disturbance <k>", "task"
   bool passed = false;
-  double displacement = 0.0;  ///< [m] the object's largest distance from the phase's reference
-  double rotation = 0.0;      ///< [rad] its largest rotation from it
+  double displacement = 0.0;        ///< [m] the object's largest distance from the phase's reference
+  double rotation = 0.0;            ///< [rad] its largest rotation from it
   double final_displacement = 0.0;  ///< [m] at the end of the phase
   double duration = 0.0;            ///< [s] simulated
   std::string why;                  ///< what failed (empty when passed)
@@ -117,11 +116,10 @@ struct SimReport {
   bool passed = false;
   std::string reason;  ///< the first phase that failed and why; empty when passed
   std::vector<PhaseResult> phases;
-  double tracking_error = 0.0;  ///< [m] task: largest distance of the object from its planned pose
-  double tracking_rotation = 0.0;  ///< [rad] task: largest rotation from it
-  double max_penetration = 0.0;    ///< [m] deepest hand-object contact MuJoCo reported, any phase
-  std::vector<std::string>
-      fingers_in_contact;  ///< fingers whose tip link touches the object at the end
+  double tracking_error = 0.0;                      ///< [m] task: largest distance of the object from its planned pose
+  double tracking_rotation = 0.0;                   ///< [rad] task: largest rotation from it
+  double max_penetration = 0.0;                     ///< [m] deepest hand-object contact MuJoCo reported, any phase
+  std::vector<std::string> fingers_in_contact;      ///< fingers whose tip link touches the object at the end
   std::vector<std::string> other_links_in_contact;  ///< other links touching the object at the end
   /// [m] At the start: the largest difference between MuJoCo's fingertip-object contact
   /// distance and the exact one (sphere of the tip against the mesh); NaN without contacts.
@@ -130,8 +128,7 @@ struct SimReport {
   std::vector<SimSample> series;
   /// The state at the end of the last phase (for drawing).
   Eigen::VectorXd final_q;
-  Eigen::Isometry3d final_base = Eigen::Isometry3d::Identity(),
-                    final_object_pose = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d final_base = Eigen::Isometry3d::Identity(), final_object_pose = Eigen::Isometry3d::Identity();
   bool object_convex = true;
   int object_pieces = 1;
   std::vector<std::string> notes;
@@ -140,9 +137,8 @@ struct SimReport {
 /// Simulates a planned grasp (plan.ok()) of `object` by `hand` for `task`. Throws Error for a plan
 /// that does not fit the hand (wrong q size, no trajectory) or a model MuJoCo rejects; a grasp
 /// that drops the object is a result (passed = false with the reason).
-SimReport SimulateGrasp(const geometry::Hand& hand, const planner::ObjectModel& object,
-                        const planner::Task& task, const planner::PlanResult& plan,
-                        const SimOptions& options = {});
+SimReport SimulateGrasp(const geometry::Hand& hand, const planner::ObjectModel& object, const planner::Task& task,
+                        const planner::PlanResult& plan, const SimOptions& options = {});
 
 using geometry::TorqueLimit;
 
