@@ -257,7 +257,7 @@ inline long long IntegerIn(const std::string& tool, const std::string& option, c
 
 /// The seed: any whole number in [0, 2^64 - 1].
 inline std::uint64_t SeedIn(const std::string& tool, const std::string& text) {
-  const std::string digits = text;
+  const std::string& digits = text;
   const bool ok = !digits.empty() && digits.size() <= 20 && digits.find_first_not_of("0123456789") == std::string::npos;
   errno = 0;
   const unsigned long long v = ok ? std::strtoull(digits.c_str(), nullptr, 10) : 0;

@@ -33,7 +33,7 @@ struct Quadric {
   Eigen::Vector3d Representative() const {
     const Eigen::Vector3d mean = sum / count;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
-    const Eigen::Vector3d lambda = es.eigenvalues();
+    const Eigen::Vector3d& lambda = es.eigenvalues();
     const double top = lambda.maxCoeff();
     if (!(top > 0)) return mean;
     const Eigen::Vector3d r = -b - A * mean;  // the gradient's negative at the mean, halved

@@ -127,7 +127,7 @@ double SimplicialHullVolume(const MatrixXd& points, double joggle) {
   const MatrixXd centred = points.colwise() - mean;
   const Eigen::SelfAdjointEigenSolver<MatrixXd> moment(centred * centred.transpose() /
                                                        static_cast<double>(points.cols()));
-  const VectorXd spread = moment.eigenvalues();
+  const VectorXd& spread = moment.eigenvalues();
   if (!(spread.minCoeff() > 1e-28 * spread.maxCoeff())) {
     throw Error("convex hull: the points do not span " + std::to_string(k) + " dimensions");
   }

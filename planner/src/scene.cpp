@@ -145,8 +145,7 @@ Scene::Scene(const Hand& hand, const ObjectModel& object, double table_height, c
         const int n = std::max(1, static_cast<int>(std::ceil(L / R)));
         const double half = 0.5 * L / n;
         for (int i = 0; i < n; ++i) {
-          b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L + (i + 0.5) * 2 * half),
-                             std::hypot(R, half) + (c.shape.type == geometry::LinkShape::Type::kCapsule ? 0.0 : 0.0)});
+          b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L + (i + 0.5) * 2 * half), std::hypot(R, half)});
         }
         if (c.shape.type == geometry::LinkShape::Type::kCapsule) {  // the end caps
           b.cover.push_back({Eigen::Vector3d(0, 0, -0.5 * L), R});

@@ -233,7 +233,8 @@ double FullModelAlpha(const GraspSystem& s, const Eigen::MatrixXd& M,
     for (const auto& corner : corners) {
       const OperatingRange::Polygon& P = range.polygon(corner.q);  // counter-clockwise
       for (size_t e = 0; e < P.size(); ++e) {
-        const Vector2d p0 = P[e], p1 = P[(e + 1) % P.size()];
+        const Vector2d& p0 = P[e];
+        const Vector2d& p1 = P[(e + 1) % P.size()];
         const Vector2d out(p1.y() - p0.y(), p0.x() - p1.x());  // outward normal of a CCW edge
         lp.Row({{corner.tau_col + k, out.x() * corner.tau_sign}, {corner.v_col + k, out.y() * corner.v_sign}}, false,
                out.dot(p0));
