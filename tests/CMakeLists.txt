@@ -53,7 +53,7 @@ add_test(NAME cli.hand_info COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_hand_in
 # The planner (plan-grasp's engine) and the plan-grasp tool.
 add_executable(planner_tests planner/planner_test.cpp)
 target_include_directories(planner_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(planner_tests PRIVATE tvmmp::planner GTest::gtest_main tvmmp_warnings)
+target_link_libraries(planner_tests PRIVATE tvmmp::planner tvmmp::ompl GTest::gtest_main tvmmp_warnings)
 target_compile_definitions(planner_tests PRIVATE TVMMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # One process: the ball-lift suite plans once and checks the result from every side.
 add_test(NAME planner_tests COMMAND planner_tests)

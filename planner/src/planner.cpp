@@ -20,6 +20,7 @@
 #include "run_clock.h"
 #include "selection.h"
 #include "tvmmp/error.h"
+#include "tvmmp/planner/scoped_setting.h"
 
 namespace tvmmp::planner {
 
@@ -27,6 +28,13 @@ using geometry::Hand;
 using geometry::HandState;
 
 namespace {
+
+// OMPL's log level, silenced while a plan runs (OMPL's planners report every query at INFO).
+struct OmplLogLevel {
+  using Value = ompl::msg::LogLevel;
+  static Value Get() { return ompl::msg::getLogLevel(); }
+  static void Set(Value v) { ompl::msg::setLogLevel(v); }
+};
 
 // A progress line on options.progress once the run has taken more than a second.
 void Progress(const GraspProblem& p, const RunClock& clock, const std::string& what) {
@@ -139,7 +147,7 @@ void RefineSelected(const GraspProblem& p, ApproachPlanner* approach, RunClock* 
 
 PlanResult PlanGrasp(const Hand& hand, const ObjectModel& object, const Task& task, const PlannerOptions& options) {
   RunClock clock(options.time_limit);
-  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  const ScopedSetting<OmplLogLevel> quiet(ompl::msg::LOG_NONE);
   const GraspProblem p = MakeProblem(hand, object, task, options);
   PlanResult r = StartResult(p);
   CheckOpenPose(p);

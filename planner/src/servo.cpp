@@ -9,6 +9,7 @@
 #include "tvmmp/error.h"
 #include "tvmmp/metric/grasp_system.h"
 #include "tvmmp/metric/linear_program.h"
+#include "tvmmp/planner/task.h"
 
 namespace tvmmp::planner {
 
@@ -205,11 +206,8 @@ SqueezeTarget Squeeze(const geometry::Hand& hand, const Eigen::VectorXd& q, cons
     lower[j] = -geometry::TorqueLimit(hand.dof(j).range, false, 0.0);
     upper[j] = geometry::TorqueLimit(hand.dof(j).range, true, 0.0);
   }
-  Eigen::Matrix<double, 6, 1> load = Eigen::Matrix<double, 6, 1>::Zero();
-  if (weight) {
-    load[2] = -mass * geometry::kGravity;
-    load.tail<3>() = (com_world - p_O).cross(Eigen::Vector3d(load.head<3>()));
-  }
+  const Eigen::Matrix<double, 6, 1> load =
+      weight ? WeightWrench(mass, com_world - p_O) : Eigen::Matrix<double, 6, 1>::Zero().eval();
   const Eigen::VectorXd K = hand.ServoStiffnesses(), qlo = hand.LowerLimits(), qhi = hand.UpperLimits();
   SqueezeTarget t;
   // Forces that hold at the servo's nominal stiffness and at every scale asked for, within the

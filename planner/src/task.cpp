@@ -16,12 +16,15 @@ using yaml::Fail;
 using yaml::Number;
 using yaml::Vector;
 
+Eigen::Matrix<double, 6, 1> WeightWrench(double m, const Eigen::Vector3d& arm) {
+  Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Zero();
+  w[2] = -m * geometry::kGravity;
+  w.tail<3>() = arm.cross(Eigen::Vector3d(w.head<3>()));
+  return w;
+}
+
 std::vector<VectorXd> Task::Refs(double m, const Eigen::Vector3d& com) const {
-  VectorXd w = VectorXd::Zero(6);
-  if (weight) {
-    w[2] = -m * geometry::kGravity;
-    w.tail<3>() = com.cross(Eigen::Vector3d(w.head<3>()));
-  }
+  const VectorXd w = weight ? VectorXd(WeightWrench(m, com)) : VectorXd::Zero(6);
   if (disturbances.empty()) return {w};
   std::vector<VectorXd> out;
   for (const VectorXd& d : disturbances) out.push_back(w + d);

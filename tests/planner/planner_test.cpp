@@ -4,17 +4,20 @@
 #include "tvmmp/planner/planner.h"
 
 #include <gtest/gtest.h>
+#include <ompl/util/Console.h>
 
 #include <cmath>
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "support/temp_dir.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/collision.h"
 #include "tvmmp/geometry/hand.h"
 #include "tvmmp/metric/measure.h"
+#include "tvmmp/planner/scoped_setting.h"
 #include "tvmmp/planner/servo.h"
 
 namespace tvmmp::planner {
@@ -478,10 +481,45 @@ TEST(HoldingForces, RobustToServoScaleWhereTheTorquesAllow) {
       << "the model needs sticking contacts";
 }
 
+// ScopedSetting: nested and concurrent holders apply the value once and restore the caller's
+// when the last one ends.
+struct FakeSetting {
+  using Value = int;
+  static inline int value = 7, sets = 0;
+  static Value Get() { return value; }
+  static void Set(Value v) {
+    value = v;
+    ++sets;
+  }
+};
+TEST(ScopedSetting, TheLastHolderRestoresTheCallersValue) {
+  {
+    const ScopedSetting<FakeSetting> a(1);
+    EXPECT_EQ(FakeSetting::value, 1);
+    {
+      const ScopedSetting<FakeSetting> b(1);
+      EXPECT_EQ(FakeSetting::value, 1);
+    }
+    EXPECT_EQ(FakeSetting::value, 1) << "a still holds it";
+  }
+  EXPECT_EQ(FakeSetting::value, 7);
+  EXPECT_EQ(FakeSetting::sets, 2);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < 4; ++t) {
+    pool.emplace_back([] {
+      for (int k = 0; k < 100; ++k) const ScopedSetting<FakeSetting> s(3);
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  EXPECT_EQ(FakeSetting::value, 7);
+}
+
 TEST(Planner, AllegroHandLiftsTheBoxFromAbove) {
   const geometry::Hand hand = Hand("allegro_right");
   const ObjectModel box = Object("box");
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const PlanResult r = PlanGrasp(hand, box, TaskNamed("lift"), Small(1, 1500));
+  EXPECT_EQ(ompl::msg::getLogLevel(), ompl::msg::LOG_WARN) << "the caller's OMPL log level is put back";
   ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_GT(r.min_tvmmp, 0.0);
   EXPECT_EQ(r.min_tvmmp, MinProfile(r));

@@ -5,6 +5,7 @@
 #include "tvmmp/sim/simulate.h"
 
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <algorithm>
 #include <cmath>
@@ -131,10 +132,16 @@ std::vector<std::pair<std::string, SimOptions>> Variations() {
   return v;
 }
 
+void CallersWarning(const char*) {}
+
 TEST_F(BallLiftSim, TheDefaultLiftHoldsAndCarriesTheBall) {
   ASSERT_TRUE(plan_->ok()) << plan_->reason;
+  // The simulation's MuJoCo hooks are in place only while it runs: the caller's come back.
+  mju_user_warning = CallersWarning;
   for (const auto& [name, o] : Variations()) {
     const SimReport r = SimulateGrasp(*hand_, *ball_, *lift_, *plan_, o);
+    EXPECT_EQ(mju_user_warning, &CallersWarning) << name;
+    EXPECT_EQ(mju_user_error, nullptr) << name;
     EXPECT_TRUE(r.passed) << name << ": " << r.reason << "\n" << Phases(r);
     EXPECT_LT(r.tracking_error, o.max_tracking_error) << name;
     EXPECT_EQ(r.fingers_in_contact.size(), hand_->fingers.size()) << name;

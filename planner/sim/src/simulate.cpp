@@ -16,6 +16,7 @@
 
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/tip.h"
+#include "tvmmp/planner/scoped_setting.h"
 #include "tvmmp/planner/servo.h"
 
 namespace tvmmp::sim {
@@ -26,18 +27,21 @@ using geometry::Hand;
 using planner::PlanResult;
 
 // MuJoCo reports through two process-wide hooks; by default they print, write MUJOCO_LOG.TXT
-// into the working directory and, for errors, exit the process. These keep the last warning of
-// the calling thread and turn an error into tvmmp::Error.
+// into the working directory and, for errors, exit the process. While a simulation runs these
+// keep the last warning of the calling thread and turn an error into tvmmp::Error; the caller's
+// hooks are put back when the last concurrent simulation ends.
 thread_local std::string last_warning;
 void OnMujocoWarning(const char* msg) { last_warning = msg; }
 void OnMujocoError(const char* msg) { throw Error(std::string("simulation: MuJoCo: ") + msg); }
-void InstallHandlers() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mju_user_warning = OnMujocoWarning;
-    mju_user_error = OnMujocoError;
-  });
-}
+struct MujocoHooks {
+  using Value = std::pair<void (*)(const char*), void (*)(const char*)>;  // warning, error
+  static Value Get() { return {mju_user_warning, mju_user_error}; }
+  static void Set(Value v) {
+    mju_user_warning = v.first;
+    mju_user_error = v.second;
+  }
+};
+using ScopedMujocoHooks = planner::ScopedSetting<MujocoHooks>;
 
 struct ModelDeleter {
   void operator()(mjModel* m) const { mj_deleteModel(m); }
@@ -457,7 +461,7 @@ const char* ToString(Controller c) { return c == Controller::kForce ? "force" : 
 
 SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, const planner::Task& task,
                         const PlanResult& plan, const SimOptions& o) {
-  InstallHandlers();
+  const ScopedMujocoHooks hooks({OnMujocoWarning, OnMujocoError});
   const auto wall0 = std::chrono::steady_clock::now();
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v))
@@ -569,9 +573,8 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, co
       continue;
     }
     {
-      Eigen::Matrix<double, 6, 1> weight = Eigen::Matrix<double, 6, 1>::Zero();
-      weight[2] = -plan.object_mass * geometry::kGravity;
-      weight.tail<3>() = (p.object_pose.linear() * com_local).cross(weight.head<3>());
+      const Eigen::Matrix<double, 6, 1> weight =
+          planner::WeightWrench(plan.object_mass, p.object_pose.linear() * com_local);
       // Within the budget if possible, else within the full torque limits.
       bool ok = false;
       // The controller knows the planned friction, not the simulated one.
@@ -718,11 +721,7 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, co
   // applied)
   const Eigen::Vector3d com = plan.object_pose.linear() * object.properties.center_of_mass;
   const std::vector<VectorXd> refs = task.Refs(plan.object_mass, com);
-  VectorXd weight = VectorXd::Zero(6);
-  if (task.weight) {
-    weight[2] = -plan.object_mass * geometry::kGravity;
-    weight.tail<3>() = com.cross(Eigen::Vector3d(weight.head<3>()));
-  }
+  const VectorXd weight = task.weight ? VectorXd(planner::WeightWrench(plan.object_mass, com)) : VectorXd::Zero(6);
   for (size_t k = 0; k < refs.size(); ++k) {
     const Eigen::Matrix<double, 6, 1> w = refs[k] - weight;
     if (w.norm() == 0.0) continue;

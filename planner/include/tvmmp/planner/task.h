@@ -14,6 +14,10 @@
 
 namespace tvmmp::planner {
 
+/// The weight [0, 0, -m g] of an object of mass m [kg] as a wrench [f; m] about a point from
+/// which its centre of mass is at `arm` (world frame, z up) [m]: [0, 0, -m g; arm x (0, 0, -m g)].
+Eigen::Matrix<double, 6, 1> WeightWrench(double m, const Eigen::Vector3d& arm);
+
 struct Task {
   std::string name;
   std::string source;
@@ -41,8 +45,7 @@ struct Task {
   int friction_cone_sides = 8;
 
   /// REFS vertices for an object of mass m [kg] whose centre of mass is `com` from the object's
-  /// origin (world frame) [m]: the weight [0, 0, -m g] acts there, so about the origin it is the
-  /// wrench [0, 0, -m g; com x (0, 0, -m g)].
+  /// origin (world frame) [m]: the weight (WeightWrench, when `weight`) plus each disturbance.
   std::vector<VectorXd> Refs(double m, const Eigen::Vector3d& com = Eigen::Vector3d::Zero()) const;
   /// The object pose at s in [0, 1] given the start pose.
   Eigen::Isometry3d PoseAt(const Eigen::Isometry3d& start, double s) const;
