@@ -39,6 +39,9 @@ PlannerOptions Small(std::uint64_t seed, int candidates) {
   o.refine.evaluations = 12;
   o.search.library_target = 20;  // a smaller placement library: quicker, the same stages
   o.threads = 2;
+  // The outcome must not depend on the machine's speed: a sanitizer build runs these several
+  // times slower than the default 60 s budget assumes.
+  o.time_limit = 1e4;
   return o;
 }
 
@@ -222,7 +225,8 @@ TEST_F(BallLift, TimingsAreStageDurationsThatAddUpToTheTotal) {
 TEST_F(BallLift, SameSeedSameResult) {
   const PlanResult again = PlanGrasp(*hand_, *ball_, *lift_, Small(7, 400));
   const PlanResult& r = *result_;
-  ASSERT_EQ(again.ok(), r.ok());
+  ASSERT_TRUE(again.ok()) << again.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(again.q, r.q);
   EXPECT_EQ(again.tvmmp, r.tvmmp);
   EXPECT_EQ(again.min_tvmmp, r.min_tvmmp);
@@ -232,8 +236,10 @@ TEST_F(BallLift, SameSeedSameResult) {
   PlannerOptions one = Small(7, 400);
   one.threads = 1;
   const PlanResult serial = PlanGrasp(*hand_, *ball_, *lift_, one);
+  ASSERT_TRUE(serial.ok()) << serial.reason;
   EXPECT_EQ(serial.q, r.q) << "the thread count does not change the result";
   const PlanResult other = PlanGrasp(*hand_, *ball_, *lift_, Small(8, 400));
+  ASSERT_TRUE(other.ok()) << other.reason;
   EXPECT_NE(other.q, r.q) << "another seed, another grasp";
 }
 

@@ -93,14 +93,8 @@ struct SqueezeOptions {
   std::vector<double> stiffness_scales = {0.5, 2.0};
 };
 
-/// The squeeze target of the hand at (q, base) touching the object with `contacts` (the object
-/// pose gives p_O and, with the centre of mass `com_world`, the weight's moment): the forces that
-/// hold the object's weight `mass` [kg] (none when `weight` is false), then
-/// q + K^-1 (J^T f + g) with K = hand.ServoStiffnesses(). A target may lie past a joint limit:
-/// the servo then presses the joint into its stop, and a note says by how much (clamping such
-/// targets to the limits made the paper hand drop the ball in the lift's simulation).
 /// What the targets do with servos of stiffness scale x K (ServoModel): whether the contact
-/// forces they then press with stay inside the friction pyramids and the torque limits, and how
+/// forces they then press with stay inside the friction cones and the torque limits, and how
 /// far the object settles from where the targets hold it (the joints are springs: a softer
 /// servo lets the load deflect the fingers).
 struct ServoScaleCheck {
@@ -109,6 +103,14 @@ struct ServoScaleCheck {
   double displacement = 0.0;  ///< [m] of the object's centre of mass
   double rotation = 0.0;      ///< [rad]
 };
+
+/// The squeeze target of the hand at (q, base) touching the object with `contacts` (the object
+/// pose gives p_O and, with the centre of mass `com_world`, the weight's moment): the forces that
+/// hold the object's weight `mass` [kg] (none when `weight` is false), at K and, where the torque
+/// limits allow, at every one of options.stiffness_scales x K, then q + K^-1 (J^T f + g) with
+/// K = hand.ServoStiffnesses(). A target may lie past a joint limit:
+/// the servo then presses the joint into its stop, and a note says by how much (clamping such
+/// targets to the limits made the paper hand drop the ball in the lift's simulation).
 struct SqueezeTarget {
   Eigen::VectorXd q;               ///< the servo targets [rad or m]
   HoldingForces holding;           ///< the forces and torques the targets produce at the grasp
