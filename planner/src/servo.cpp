@@ -238,9 +238,9 @@ SqueezeTarget Squeeze(const geometry::Hand& hand, const Eigen::VectorXd& q, cons
     Eigen::VectorXd f(3 * contacts.size());
     for (size_t i = 0; i < contacts.size(); ++i) f.segment<3>(3 * i) = t.holding.forces[i];
     const Eigen::MatrixXd J = Stacked(contacts, n);
+    const double pad = ServoModel().pad_compliance;
     for (double alpha : options.stiffness_scales) {
-      const ServoModel model{K, {}, lower, upper};
-      const ScaledForces m = ForcesAtServoScale(contacts, p_O, load, g, K, alpha, model.pad_compliance);
+      const ScaledForces m = ForcesAtServoScale(contacts, p_O, load, g, K, alpha, pad);
       const Eigen::VectorXd fa = m.M * f + m.b, dx = m.D * f + m.d, tau = J.transpose() * fa + g;
       ServoScaleCheck c;
       c.scale = alpha;
