@@ -22,7 +22,18 @@ double TriangleDistance2(const TriangleMesh& mesh, int t, const Eigen::Vector3d&
   return ((*w)[0] * a + (*w)[1] * b + (*w)[2] * c - p).squaredNorm();
 }
 
+// The squared distance from q to the box [lo, hi] (0 inside).
+double BoxDistance2(const Eigen::Vector3d& q, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return (q - q.cwiseMax(lo).cwiseMin(hi)).squaredNorm();
+}
+
 }  // namespace
+
+double Surface::PackedDistance2(int i, const Eigen::Vector3d& q, Eigen::Vector3d* w) const {
+  const Packed& pk = packed_[i];
+  *w = ClosestOnTriangle(q, pk.a, pk.b, pk.c);
+  return ((*w)[0] * pk.a + (*w)[1] * pk.b + (*w)[2] * pk.c - q).squaredNorm();
+}
 
 Surface::Surface(const TriangleMesh& mesh, double patch_radius) : mesh_(mesh), patch_radius_(patch_radius) {
   if (!(patch_radius >= 0) || !std::isfinite(patch_radius)) {
@@ -61,6 +72,16 @@ Surface::Surface(const TriangleMesh& mesh, double patch_radius) : mesh_(mesh), p
   order_.resize(nt);
   for (int i = 0; i < nt; ++i) order_[i] = i;
   if (nt > 0) Build(0, nt);
+  packed_.resize(nt);
+  for (int i = 0; i < nt; ++i) {
+    const Eigen::Vector3i& t = mesh_.triangles[order_[i]];
+    Packed& pk = packed_[i];
+    pk.a = mesh_.vertices.col(t[0]);
+    pk.b = mesh_.vertices.col(t[1]);
+    pk.c = mesh_.vertices.col(t[2]);
+    pk.lo = pk.a.cwiseMin(pk.b).cwiseMin(pk.c);
+    pk.hi = pk.a.cwiseMax(pk.b).cwiseMax(pk.c);
+  }
   FindSharpEdges();
 }
 
@@ -84,7 +105,7 @@ bool Surface::Descend(Enter&& enter, Leaf&& leaf) const {
       continue;
     }
     for (int i = n.first; i < n.first + n.count; ++i) {
-      if (leaf(order_[i])) return true;
+      if (leaf(order_[i], i)) return true;
     }
   }
   return false;
@@ -96,7 +117,7 @@ void Surface::CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& v
   const double r2 = radius * radius;
   // A node's box holds its triangles, so their centroids.
   Descend([&](const Node& n) { return (p - p.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() <= r2; },
-          [&](int t) {
+          [&](int t, int) {
             if ((Centroid(t) - p).squaredNorm() <= r2) visit(t);
             return false;
           });
@@ -308,21 +329,26 @@ std::vector<SurfacePoint> Surface::Sample(int n, std::mt19937_64& rng) const {
 
 SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
   if (nodes_.empty()) throw Error("surface: no triangles");
-  auto box_distance2 = [&](const Node& n) { return (q - q.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm(); };
+  auto box_distance2 = [&](const Node& n) { return BoxDistance2(q, n.lo, n.hi); };
   double best = std::numeric_limits<double>::infinity();
   int best_t = 0;
   Eigen::Vector3d best_w(1, 0, 0);
-  int stack[128];
+  // Nodes to visit with their boxes' squared distances (computed once, at the parent).
+  std::pair<int, double> stack[128];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = {0, box_distance2(nodes_[0])};
   while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (box_distance2(n) > best) continue;  // equal: a tie may still win on its index
+    const auto [id, box_d2] = stack[--top];
+    if (box_d2 > best) continue;  // equal: a tie may still win on its index
+    const Node& n = nodes_[id];
     if (n.count > 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
+        // A triangle is no nearer than its box (less a relative 1e-9, so that the exact
+        // distance's round-off never makes this skip a triangle the full test would take).
+        if (BoxDistance2(q, packed_[i].lo, packed_[i].hi) * (1.0 - 1e-9) > best) continue;
         const int t = order_[i];
         Eigen::Vector3d w;
-        const double d = TriangleDistance2(mesh_, t, q, &w);
+        const double d = PackedDistance2(i, q, &w);
         if (d < best || (d == best && t < best_t)) {  // ties: the lowest triangle, as the scan
           best = d;
           best_t = t;
@@ -332,9 +358,14 @@ SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
       continue;
     }
     // The nearer child is searched first (pushed last).
-    const bool left_first = box_distance2(nodes_[n.first]) <= box_distance2(nodes_[n.second]);
-    stack[top++] = left_first ? n.second : n.first;
-    stack[top++] = left_first ? n.first : n.second;
+    const double d_first = box_distance2(nodes_[n.first]), d_second = box_distance2(nodes_[n.second]);
+    if (d_first <= d_second) {
+      stack[top++] = {n.second, d_second};
+      stack[top++] = {n.first, d_first};
+    } else {
+      stack[top++] = {n.first, d_first};
+      stack[top++] = {n.second, d_second};
+    }
   }
   return At(best_t, best_w);
 }
@@ -342,10 +373,12 @@ SurfacePoint Surface::Closest(const Eigen::Vector3d& q) const {
 bool Surface::Within(const Eigen::Vector3d& q, double distance) const {
   if (!(distance > 0)) return false;
   const double d2 = distance * distance;
-  return Descend([&](const Node& n) { return (q - q.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() < d2; },
-                 [&](int t) {
+  return Descend([&](const Node& n) { return BoxDistance2(q, n.lo, n.hi) < d2; },
+                 [&](int, int i) {
+                   // No nearer than its box (see Closest).
+                   if (BoxDistance2(q, packed_[i].lo, packed_[i].hi) * (1.0 - 1e-9) >= d2) return false;
                    Eigen::Vector3d w;
-                   return TriangleDistance2(mesh_, t, q, &w) < d2;
+                   return PackedDistance2(i, q, &w) < d2;
                  });
 }
 
@@ -433,7 +466,7 @@ void Surface::RayHits(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
     }
     return true;
   };
-  Descend(enters, [&](int i) {
+  Descend(enters, [&](int i, int) {
     const Eigen::Vector3i& t = mesh_.triangles[i];
     double d = 0.0;
     if (RayCrossesTriangle(origin, dir, mesh_.vertices.col(t[0]), mesh_.vertices.col(t[1]), mesh_.vertices.col(t[2]),

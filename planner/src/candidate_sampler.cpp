@@ -97,8 +97,7 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
   B.linear() = Facing(a, 2 * M_PI * u(rng));
   const Eigen::Vector3d t = B.linear() * p_.finger_dir;
-  const Eigen::Matrix3Xd V = p_.start * p_.object.mesh.vertices;
-  const double extent = ((V.colwise() - c).transpose() * a).maxCoeff();
+  const double extent = (p_.object_vertices_centred.transpose() * a).maxCoeff();
   // The palm 5-30 mm from the object, farther by as much as the open fingers stand out in
   // front of it (so that fingers standing on the palm can straddle the object). Fingers that lie
   // along the palm reach in front of it by flexing: half of their wrists stand back as far as
@@ -116,14 +115,15 @@ bool CandidateSampler::Straddle(std::mt19937_64& rng, Candidate* c, std::vector<
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const size_t F = p_.hand.fingers.size();
   const Eigen::Vector3d centre = p_.start * p_.object_center_local;
-  const Eigen::Matrix3Xd V = (p_.start * p_.object.mesh.vertices).colwise() - centre;
+  const Eigen::Matrix3Xd& V = p_.object_vertices_centred;
   for (int attempt = 0; attempt < p_.options.search.wrist_attempts; ++attempt) {
     Eigen::Isometry3d B = WristOnce(rng);
     const Eigen::Vector3d a = -(B.linear() * p_.palm_normal);  // from the object to the palm
     const Eigen::RowVectorXd along = a.transpose() * V;
     const double hi = along.maxCoeff(), lo = -along.minCoeff();
     // The object's silhouette about the axis through its centre along a.
-    const double silhouette = std::sqrt(std::max(0.0, (V.colwise().squaredNorm() - along.cwiseAbs2()).maxCoeff()));
+    const double silhouette =
+        std::sqrt(std::max(0.0, (p_.object_vertices_centred_norm2 - along.cwiseAbs2()).maxCoeff()));
     Eigen::VectorXd q = p_.hand.open_pose;
     double reach = std::numeric_limits<double>::infinity();  // the shallowest chosen tip's depth
     for (size_t f = 0; f < F; ++f) {

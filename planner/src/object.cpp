@@ -40,6 +40,7 @@ void Finish(ObjectModel* o, double scale) {
   if (const std::optional<geometry::ClusteredMesh> copy = geometry::CollisionCopy(o->mesh, *o->surface)) {
     o->collision_mesh = std::make_shared<const geometry::TriangleMesh>(copy->mesh);
     o->collision = std::make_shared<geometry::MeshModel>(copy->mesh);
+    o->collision_deviation = copy->deviation;
     std::ostringstream s;
     s << "object '" << o->name << "': " << o->mesh.triangles.size() << " triangles; collision queries use a copy of "
       << copy->mesh.triangles.size() << " (vertices clustered on a " << copy->cell * 1e3 << " mm grid, within "

@@ -55,9 +55,13 @@ struct GraspProblem {
   bool fingers_stand() const { return palm_reach >= 0.25 * finger_depth; }
   double hand_radius = 0.0;  // [m]: the open hand's extent from its base
   double object_radius = 0.0;
-  Eigen::Vector3d object_center_local;        // bounding-box centre, object frame
-  Eigen::Vector3d object_lo, object_hi;       // bounding box, object frame
-  std::vector<geometry::IkFloorPoint> floor;  // link points IK keeps above the table
+  Eigen::Vector3d object_center_local;   // bounding-box centre, object frame
+  Eigen::Vector3d object_lo, object_hi;  // bounding box, object frame
+  // The object's vertices at the start pose less the bounding-box centre there (world
+  // directions): the wrist samplers' extents along a direction.
+  Eigen::Matrix3Xd object_vertices_centred;
+  Eigen::RowVectorXd object_vertices_centred_norm2;  // their squared norms
+  std::vector<geometry::IkFloorPoint> floor;         // link points IK keeps above the table
 };
 
 // The problem's inputs checked (options, finger names) and everything derived from them.

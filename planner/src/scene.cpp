@@ -251,8 +251,7 @@ Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detai
       return Rejection::kTablePenetration;
     }
     // Cheap first: a body whose bounding sphere misses the object's bounding box cannot overlap it.
-    if (BoxDistance(object_pose_.inverse() * (link_pose_[b.link] * b.origin.translation())) > b.bound) continue;
-    if (!world_.Collide(b.id, object_id_)) continue;
+    if (!MayOverlap(b) || !world_.Collide(b.id, object_id_)) continue;
     (*depth)[i] = world_.OverlapDistance(b.id, object_id_);
     if ((*depth)[i] < -tol) {
       penetrating_link_ = b.link;
@@ -334,9 +333,20 @@ Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
   return std::nullopt;
 }
 
+bool Scene::MayOverlap(const Body& b) const {
+  if (!cheap_overlap_tests_) return true;
+  const double margin = 1e-4 + object_.collision_deviation;
+  const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
+  if (BoxDistance(shape.translation()) - b.bound > margin) return false;
+  for (const auto& sphere : b.cover) {
+    if (object_.surface->Within(shape * sphere.first, sphere.second + margin)) return true;
+  }
+  return false;
+}
+
 bool Scene::TipOverlaps(int finger) {
   for (const Body& b : bodies_) {
-    if (b.tip && b.finger == finger && world_.Collide(b.id, object_id_)) return true;
+    if (b.tip && b.finger == finger && MayOverlap(b) && world_.Collide(b.id, object_id_)) return true;
   }
   return false;
 }

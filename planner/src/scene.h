@@ -52,6 +52,9 @@ class Scene {
 
   /// Whether some collision shape of finger f's tip link overlaps the object (after SetHand).
   bool TipOverlaps(int finger);
+  /// Off: every overlap query goes to FCL, none is answered by the cheap surface tests that
+  /// prove a body cannot overlap (MayOverlap). The verdicts are the same; for tests.
+  void set_cheap_overlap_tests(bool on) { cheap_overlap_tests_ = on; }
   /// The link the last kObjectPenetration verdict of Check, CheckFinger or CheckMoving named.
   int penetrating_link() const { return penetrating_link_; }
 
@@ -90,6 +93,11 @@ class Scene {
   // From c (object frame) to that box [m]: at most the distance to the object.
   double BoxDistance(const Eigen::Vector3d& c) const;
 
+  // False only where body b cannot overlap the object's collision mesh: no sphere of its cover
+  // comes within a margin (0.1 mm, and the collision copy's deviation) of the surface, so FCL,
+  // which collides surfaces, would find no overlapping triangle. Cheaper than that query.
+  bool MayOverlap(const Body& b) const;
+  bool cheap_overlap_tests_ = true;
   // The clearance of body b (or of finger f's shank); empty when kept.
   // The body at least `clearance` [m] from the object (< 0: the link clearance).
   Verdict Clearance(const Body& b, std::string* detail, double clearance = -1.0);

@@ -1,11 +1,14 @@
 // Query rate of the collision world: a fingertip capsule against the shipped ball (20480
 // triangles, BVH built once) at poses around it (apart, touching, penetrating), and against the
-// table. The planner asks these thousands of times per second.
+// table. The planner asks these thousands of times per second. And the object surface's own
+// queries (closest point, "is the surface within d") on a YCB scan, the fingertip model's
+// inner loop.
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "tvmmp/geometry/collision.h"
+#include "tvmmp/geometry/surface.h"
 
 namespace {
 
@@ -64,6 +67,41 @@ void BM_CapsuleBallCollide(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_CapsuleBallCollide)->Unit(benchmark::kMicrosecond);
+
+// Points 0-15 mm outside the shipped YCB banana (16,384 triangles), off area-weighted surface
+// samples along their normals: where a fingertip's sphere centre and its parts are asked about.
+std::vector<Eigen::Vector3d> NearBanana(const Surface& s) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> gap(0.0, 0.015);
+  std::vector<Eigen::Vector3d> out;
+  for (const SurfacePoint& p : s.Sample(512, rng)) out.push_back(p.position + gap(rng) * p.face_normal);
+  return out;
+}
+
+const Surface& Banana() {
+  static const Surface s(LoadMesh(std::string(TVMMP_SOURCE_DIR) + "/meshes/ycb/banana.obj"));
+  return s;
+}
+
+void BM_SurfaceClosest(benchmark::State& state) {
+  const Surface& s = Banana();
+  const auto points = NearBanana(s);
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(s.Closest(points[i++ % points.size()]));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SurfaceClosest)->Unit(benchmark::kMicrosecond);
+
+// Argument: the distance asked [mm].
+void BM_SurfaceWithin(benchmark::State& state) {
+  const Surface& s = Banana();
+  const auto points = NearBanana(s);
+  const double d = 1e-3 * static_cast<double>(state.range(0));
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(s.Within(points[i++ % points.size()], d));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SurfaceWithin)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

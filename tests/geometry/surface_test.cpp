@@ -54,7 +54,7 @@ TEST(Surface, ClosestPointMatchesTheSphere) {
 // The tree search is exact: the same triangle and point as testing every triangle, for queries
 // inside, on and far outside each shipped object, and at the mug's concave handle.
 TEST(Surface, TreeSearchEqualsTheBruteForceScan) {
-  for (const char* name : {"ball.obj", "box.obj", "cylinder.obj", "mug.obj"}) {
+  for (const char* name : {"ball.obj", "box.obj", "cylinder.obj", "mug.obj", "ycb/banana.obj"}) {
     const Surface s(LoadMesh(kMeshes + name));
     const Eigen::Vector3d lo = s.mesh().vertices.rowwise().minCoeff(), hi = s.mesh().vertices.rowwise().maxCoeff();
     std::mt19937_64 rng(7);
@@ -67,6 +67,28 @@ TEST(Surface, TreeSearchEqualsTheBruteForceScan) {
       EXPECT_EQ(a.triangle, b.triangle) << name << " query " << i;
       EXPECT_LT((a.position - b.position).norm(), 1e-15) << name << " query " << i;
     }
+  }
+}
+
+// Within(q, d) is "the brute-force scan's distance is below d", on a YCB scan (16,384 small
+// triangles, where the per-triangle box test prunes most) and the shipped mug, for points near
+// and far; distances within 1e-12 of d are left out (either answer is right there).
+TEST(Surface, WithinEqualsTheBruteForceDistance) {
+  for (const std::string& path : {kMeshes + "ycb/banana.obj", kMeshes + "mug.obj"}) {
+    const Surface s(LoadMesh(path));
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> gap(-0.01, 0.03), d(0.0, 0.02);
+    int near = 0, checked = 0;
+    for (const SurfacePoint& p : s.Sample(300, rng)) {
+      const Eigen::Vector3d q = p.position + gap(rng) * p.face_normal;
+      const double exact = (s.ClosestBruteForce(q).position - q).norm(), r = d(rng);
+      if (std::abs(exact - r) < 1e-12) continue;
+      EXPECT_EQ(s.Within(q, r), exact < r) << path << " at " << q.transpose() << ", d " << r;
+      near += exact < r;
+      ++checked;
+    }
+    EXPECT_GT(near, 50) << path;
+    EXPECT_LT(near, checked - 50) << path;
   }
 }
 

@@ -15,6 +15,7 @@
 #include "problem.h"
 #include "refiner.h"
 #include "run_clock.h"
+#include "scene.h"
 #include "tvmmp/planner/planner.h"
 
 namespace tvmmp::planner {
@@ -249,6 +250,52 @@ TEST(CandidateSampler, StraddlePreShapesTheFingersAroundTheObject) {
 // (GraspProblem::palm_reach, finger_depth). The Allegro hand's fingers lie along its palm; the
 // Barrett, coupled and paper hands' stand on it. A flexed tip gets at least as far in front of
 // the palm as the open ones (within the 64-pose sample's reach, 1 mm).
+// The scene's cheap overlap tests (a body's cover of spheres against the surface) only skip
+// FCL queries that would find nothing: over random finger poses of a hand with mesh tips (LEAP)
+// and one with cylinder-and-sphere tips (the coupled hand) around a YCB scan, many of them
+// touching or inside it, every tip overlap and every finger's verdict is the same with them
+// and without.
+TEST(Scene, CheapOverlapTestsChangeNoVerdict) {
+  const ObjectModel banana = LoadObject(kData + "/meshes/ycb/banana.obj", kData + "/configs/objects");
+  for (const char* file : {"/configs/hands/leap_hand/leap_hand_right.urdf", "/configs/hands/coupled_hand.yaml"}) {
+    const geometry::Hand hand = geometry::LoadHand(kData + file);
+    const geometry::ContactBand band;
+    Scene cheap(hand, banana, -1.0, band, 0.002), exhaustive(hand, banana, -1.0, band, 0.002);
+    exhaustive.set_cheap_overlap_tests(false);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Eigen::Vector3d centre = 0.5 * (banana.mesh.vertices.rowwise().minCoeff().transpose() +
+                                          banana.mesh.vertices.rowwise().maxCoeff().transpose());
+    int overlapping = 0, poses = 0;
+    for (int i = 0; i < 300; ++i) {
+      Eigen::VectorXd q(hand.num_dofs());
+      for (int d = 0; d < hand.num_dofs(); ++d)
+        q[d] = hand.dof(d).lower + u(rng) * (hand.dof(d).upper - hand.dof(d).lower);
+      // A finger's tip moved to a random point within 3 cm of the banana's box centre.
+      const int f = static_cast<int>(u(rng) * static_cast<double>(hand.fingers.size())) % hand.fingers.size();
+      Eigen::Isometry3d base = hand.base_pose;
+      const Eigen::Vector3d tip =
+          (geometry::ForwardKinematics(hand, q, base).link_pose[hand.fingers[f].tip_link] * hand.fingers[f].tip_point);
+      base.pretranslate(centre + 0.03 * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) - tip);
+      const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
+      for (Scene* sc : {&cheap, &exhaustive}) sc->SetHand(s);
+      ++poses;
+      for (int g = 0; g < static_cast<int>(hand.fingers.size()); ++g) {
+        const bool a = cheap.TipOverlaps(g), b = exhaustive.TipOverlaps(g);
+        EXPECT_EQ(a, b) << file << " pose " << i << " finger " << g;
+        overlapping += a;
+        std::string da, db;
+        const Verdict va = cheap.CheckFinger(g, true, &da), vb = exhaustive.CheckFinger(g, true, &db);
+        EXPECT_EQ(va, vb) << file << " pose " << i << " finger " << g;
+        EXPECT_EQ(da, db) << file << " pose " << i << " finger " << g;
+      }
+    }
+    // The poses reach both answers.
+    EXPECT_GT(overlapping, 20) << file;
+    EXPECT_LT(overlapping, poses * static_cast<int>(hand.fingers.size()) - 20) << file;
+  }
+}
+
 TEST(GraspProblem, FingersStandOnThePalmOfTheBarrettCoupledAndPaperHands) {
   const Task lift = LoadTask(kData + "/configs/tasks/lift.yaml");
   const ObjectModel ball = LoadObject(kData + "/configs/objects/ball.yaml", kData + "/configs/objects");

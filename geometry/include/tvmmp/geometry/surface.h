@@ -123,7 +123,15 @@ class Surface {
   };
   std::vector<Node> nodes_;
   std::vector<int> order_;
+  // The triangles in the tree's order (entry i is triangle order_[i]): corners and bounding box,
+  // side by side for the distance queries, which skip a triangle whose box is too far.
+  struct Packed {
+    Eigen::Vector3d a, b, c, lo, hi;
+  };
+  std::vector<Packed> packed_;
   int Build(int begin, int end);
+  // The squared distance from q to packed triangle i, with its barycentric weights into *w.
+  double PackedDistance2(int i, const Eigen::Vector3d& q, Eigen::Vector3d* w) const;
   // Sharp edges, and a uniform grid of cells (side cell_) listing the edges crossing each.
   std::vector<std::pair<int, int>> sharp_edges_;
   double patch_radius_ = kContactPatchRadius;
@@ -132,8 +140,9 @@ class Surface {
   bool SidesMeetSharply(const std::pair<int, int>& e, int t1, int t2, double cos_sharp) const;
   double TriangleArea(int t) const;
   Eigen::Vector3d Centroid(int t) const;
-  // Depth-first over the box tree: the nodes `enter(node)` accepts, and `leaf(t)` for each
-  // triangle t of the leaves reached, until a `leaf` returns true (then Descend returns true).
+  // Depth-first over the box tree: the nodes `enter(node)` accepts, and `leaf(t, i)` for each
+  // triangle t (entry i of the tree's order) of the leaves reached, until a `leaf` returns true
+  // (then Descend returns true).
   template <typename Enter, typename Leaf>
   bool Descend(Enter&& enter, Leaf&& leaf) const;
   // Calls visit(t) for every triangle whose centroid is within `radius` of p.

@@ -30,6 +30,8 @@ struct ObjectModel {
   /// That copy (null when the BVH is the mesh's own): a triangle soup for collision queries and
   /// the simulator's hull, not for volume or normals.
   std::shared_ptr<const geometry::TriangleMesh> collision_mesh;
+  /// How far that copy's surface may lie from the mesh's [m] (0 without a copy).
+  double collision_deviation = 0.0;
   double mass = 0.0;               ///< [kg]
   double friction = 0.0;           ///< mu against the fingers
   double scale = 1.0;              ///< the extra scale LoadObject was given (a batch entry's), on top of the config's
