@@ -97,7 +97,7 @@ Eigen::Isometry3d CandidateSampler::WristOnce(std::mt19937_64& rng) const {
   Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
   B.linear() = Facing(a, 2 * M_PI * u(rng));
   const Eigen::Vector3d t = B.linear() * p_.finger_dir;
-  const double extent = (p_.object_vertices_centred.transpose() * a).maxCoeff();
+  const double extent = ((p_.object_vertices_world.colwise() - c).transpose() * a).maxCoeff();
   // The palm 5-30 mm from the object, farther by as much as the open fingers stand out in
   // front of it (so that fingers standing on the palm can straddle the object). Fingers that lie
   // along the palm reach in front of it by flexing: half of their wrists stand back as far as

@@ -152,7 +152,8 @@ GraspProblem MakeProblem(const Hand& hand, const ObjectModel& object, const Task
   p.object_lo = lo;
   p.object_hi = hi;
   p.object_radius = 0.5 * (hi - lo).norm();
-  p.object_vertices_centred = (p.start * object.mesh.vertices).colwise() - p.start * p.object_center_local;
+  p.object_vertices_world = p.start * object.mesh.vertices;
+  p.object_vertices_centred = p.object_vertices_world.colwise() - p.start * p.object_center_local;
   p.object_vertices_centred_norm2 = p.object_vertices_centred.colwise().squaredNorm();
   {
     // The palm from the kinematics and the palm link's geometry (geometry::InferPalm).

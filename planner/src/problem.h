@@ -57,9 +57,9 @@ struct GraspProblem {
   double object_radius = 0.0;
   Eigen::Vector3d object_center_local;   // bounding-box centre, object frame
   Eigen::Vector3d object_lo, object_hi;  // bounding box, object frame
-  // The object's vertices at the start pose less the bounding-box centre there (world
-  // directions): the wrist samplers' extents along a direction.
-  Eigen::Matrix3Xd object_vertices_centred;
+  // The object's vertices at the start pose (world), and less the bounding-box centre there:
+  // the wrist samplers' extents along a direction.
+  Eigen::Matrix3Xd object_vertices_world, object_vertices_centred;
   Eigen::RowVectorXd object_vertices_centred_norm2;  // their squared norms
   std::vector<geometry::IkFloorPoint> floor;         // link points IK keeps above the table
 };

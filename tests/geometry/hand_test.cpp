@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <string>
+#include <system_error>
+#include <vector>
 
 #include "support/paper_hand.h"
 #include "tvmmp/error.h"
@@ -26,10 +29,28 @@ Eigen::VectorXd RandomQ(const Hand& h, std::mt19937_64& rng) {
   return q;
 }
 
+// The folders WriteTemp made, removed when the test program ends.
+class TempFolders : public ::testing::Environment {
+ public:
+  static void Add(const std::string& dir) { dirs().push_back(dir); }
+  void TearDown() override {
+    std::error_code ec;
+    for (const std::string& d : dirs()) std::filesystem::remove_all(d, ec);
+  }
+
+ private:
+  static std::vector<std::string>& dirs() {
+    static std::vector<std::string> d;
+    return d;
+  }
+};
+::testing::Environment* const kTempFolders = ::testing::AddGlobalTestEnvironment(new TempFolders);
+
 std::string WriteTemp(const std::string& name, const std::string& text) {
   const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string dir =
       ::testing::TempDir() + "/hand_test_" + t->test_suite_name() + "_" + t->name() + "_" + std::to_string(::getpid());
+  if (!std::filesystem::exists(dir)) TempFolders::Add(dir);
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
