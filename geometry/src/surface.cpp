@@ -116,7 +116,7 @@ void Surface::CentroidsWithin(const Eigen::Vector3d& p, double radius, Visit&& v
   if (!(radius > 0)) return;
   const double r2 = radius * radius;
   // A node's box holds its triangles, so their centroids.
-  Descend([&](const Node& n) { return (p - p.cwiseMax(n.lo).cwiseMin(n.hi)).squaredNorm() <= r2; },
+  Descend([&](const Node& n) { return BoxDistance2(p, n.lo, n.hi) <= r2; },
           [&](int t, int) {
             if ((Centroid(t) - p).squaredNorm() <= r2) visit(t);
             return false;

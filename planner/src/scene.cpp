@@ -197,19 +197,11 @@ Verdict Scene::Clearance(const Body& b, std::string* detail, double clearance) {
   if (clearance <= 0.0) return std::nullopt;
   // Cheap first: the body's bounding sphere against the object's bounding box, then its cover
   // of spheres against the surface.
-  const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
-  const Eigen::Vector3d c = shape.translation();
-  if (BoxDistance(c) - b.bound >= clearance) return std::nullopt;
-  bool near = false;
-  for (const auto& sphere : b.cover) {
-    if (object_.surface->Within(shape * sphere.first, sphere.second + clearance)) {
-      near = true;
-      break;
-    }
-  }
+  const Eigen::Isometry3d shape = ShapeInObject(b);
+  if (BoxDistance(shape.translation()) - b.bound >= clearance) return std::nullopt;
   // No sphere near the surface: the body is clear, or wholly inside the object (FCL, which
   // collides surfaces, does not see that).
-  if (!near && !object_.surface->Inside(shape * b.cover.front().first)) return std::nullopt;
+  if (!CoverWithin(b, shape, clearance) && !object_.surface->Inside(shape * b.cover.front().first)) return std::nullopt;
   const double d = world_.Query(b.id, object_id_, band_).distance;
   if (d >= clearance) return std::nullopt;
   if (detail)
@@ -250,7 +242,7 @@ Verdict Scene::Penetration(int f, std::vector<double>* depth, std::string* detai
       if (detail) *detail = "link '" + name + "' goes through the table";
       return Rejection::kTablePenetration;
     }
-    // Cheap first: a body whose bounding sphere misses the object's bounding box cannot overlap it.
+    // Cheap first: a body whose cover keeps off the surface cannot overlap it.
     if (!MayOverlap(b) || !world_.Collide(b.id, object_id_)) continue;
     (*depth)[i] = world_.OverlapDistance(b.id, object_id_);
     if ((*depth)[i] < -tol) {
@@ -333,15 +325,22 @@ Verdict Scene::Check(const std::vector<bool>& touching, std::string* detail) {
   return std::nullopt;
 }
 
+Eigen::Isometry3d Scene::ShapeInObject(const Body& b) const {
+  return object_pose_.inverse() * link_pose_[b.link] * b.origin;
+}
+
+bool Scene::CoverWithin(const Body& b, const Eigen::Isometry3d& shape, double d) const {
+  for (const auto& sphere : b.cover) {
+    if (object_.surface->Within(shape * sphere.first, sphere.second + d)) return true;
+  }
+  return false;
+}
+
 bool Scene::MayOverlap(const Body& b) const {
   if (!cheap_overlap_tests_) return true;
   const double margin = 1e-4 + object_.collision_deviation;
-  const Eigen::Isometry3d shape = object_pose_.inverse() * link_pose_[b.link] * b.origin;
-  if (BoxDistance(shape.translation()) - b.bound > margin) return false;
-  for (const auto& sphere : b.cover) {
-    if (object_.surface->Within(shape * sphere.first, sphere.second + margin)) return true;
-  }
-  return false;
+  const Eigen::Isometry3d shape = ShapeInObject(b);
+  return BoxDistance(shape.translation()) - b.bound <= margin && CoverWithin(b, shape, margin);
 }
 
 bool Scene::TipOverlaps(int finger) {

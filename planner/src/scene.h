@@ -97,6 +97,10 @@ class Scene {
   // comes within a margin (0.1 mm, and the collision copy's deviation) of the surface, so FCL,
   // which collides surfaces, would find no overlapping triangle. Cheaper than that query.
   bool MayOverlap(const Body& b) const;
+  // Body b's shape frame in the object's frame.
+  Eigen::Isometry3d ShapeInObject(const Body& b) const;
+  // Whether some sphere of b's cover (b at `shape`, object frame) comes within d of the surface.
+  bool CoverWithin(const Body& b, const Eigen::Isometry3d& shape, double d) const;
   bool cheap_overlap_tests_ = true;
   // The clearance of body b (or of finger f's shank); empty when kept.
   // The body at least `clearance` [m] from the object (< 0: the link clearance).
