@@ -128,6 +128,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfigVersion.
                                  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tvmmpConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tvmmp)
+install(FILES LICENSE README.md metric/spec.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/tvmmp)
 
 if(BUILD_TESTING)
   enable_testing()

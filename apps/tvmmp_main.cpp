@@ -51,7 +51,7 @@ const char* kUsage =
     "            exactly; 0: the exact polytope (to the LPs' round-off, 1e-10)\n"
     "  --rounded  measure the tolerance in rounded coordinates, where the polytope is about\n"
     "            as wide in every direction (thin directions resolved as finely as long ones;\n"
-    "            more LPs), the affine dimension by a 1e-6 flatness; see the README\n"
+    "            more LPs), the affine dimension by a 1e-6 flatness; see metric/README.md\n"
     "\n"
     "Exit status: 0 when every file was evaluated (whatever its status), 2 on invalid input\n"
     "(one line on stderr, nothing on stdout), 1 on an internal error.\n";

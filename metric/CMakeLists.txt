@@ -14,7 +14,7 @@ target_link_libraries(tvmmp_metric PUBLIC Eigen3::Eigen PRIVATE GLPK::glpk Qhull
 add_library(tvmmp::metric ALIAS tvmmp_metric)
 set_target_properties(tvmmp_metric PROPERTIES EXPORT_NAME metric)
 
-# tvmmp::metric_io: the instance file format (spec section 6), YAML through yaml-cpp.
+# tvmmp::metric_io: the instance file format (metric/spec.md section 6), YAML through yaml-cpp.
 add_library(tvmmp_metric_io src/instance_io.cpp)
 target_link_libraries(tvmmp_metric_io PUBLIC tvmmp::metric PRIVATE yaml-cpp $<BUILD_INTERFACE:tvmmp_warnings>)
 add_library(tvmmp::metric_io ALIAS tvmmp_metric_io)

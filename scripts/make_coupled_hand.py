@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes configs/hands/coupled_hand.urdf: a three-finger hand of this project's own making with
-coupled joints, for the tests of spec section 8 (no license questions: it is ours).
+coupled joints, for the tests of metric/spec.md section 8 (no license questions: it is ours).
 
 The palm is a disc (radius 0.05 m, top at z = 0) facing +z; three fingers stand on its rim at
 90, 210 and 330 degrees, straight up at q = 0. Each finger has an abduction joint (about its

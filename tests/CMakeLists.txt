@@ -79,7 +79,7 @@ add_test(NAME cli.plan_grasp COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_g
 add_test(NAME cli.dense_scan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_dense_scan_test.sh ${PROJECT_BINARY_DIR}/apps)
 add_test(NAME cli.plan_grasp_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_grasp_batch_test.sh
          $<TARGET_FILE:plan-grasp> ${PROJECT_SOURCE_DIR})
-# The README's Slurm job-array example on a one-node cluster started by the test (skipped,
+# planner/README.md's Slurm job-array example on a one-node cluster started by the test (skipped,
 # with the reason, where Slurm cannot start; .ci/run sets TVMMP_REQUIRE_SLURM=1).
 add_test(NAME cli.slurm_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_slurm_batch_test.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

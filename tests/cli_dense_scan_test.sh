@@ -2,7 +2,7 @@
 # A raw scan's density through plan-grasp: a closed UV sphere of 1,317,064 triangles (r = 5 cm,
 # 56 MB of OBJ), generated here. It must plan (status ok) on a clustered collision copy that the
 # notes describe, and stay under 2 GB resident; mesh-info must show the copy. The time is
-# printed, not asserted (README, "Dense scans").
+# printed, not asserted (geometry/README.md, "Dense scans").
 #   cli_dense_scan_test.sh APPS_DIR
 set -u
 apps=$(cd "$1" && pwd)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's Slurm job-array example, run for real: a one-node Slurm cluster (Debian's
+# planner/README.md's Slurm job-array example, run for real: a one-node Slurm cluster (Debian's
 # slurm-wlm and munge) started on localhost in a temporary folder, the README's sbatch script
 # submitted as a 4-task array over the shards of a manifest, the shards' files merged and
 # compared with a single-process batch of the same manifest (timings aside).
@@ -82,18 +82,18 @@ done
 [ $up -eq 1 ] || skip "the node did not come up in 30 s: $(sinfo -h -N -o '%T %E' 2>&1 | head -n 1); $(tail -n 1 "$c/log/slurmd.log" 2>/dev/null)"
 echo "ok   a one-node Slurm cluster on $node, port $port ($(sinfo -V))"
 
-# The README's job script, verbatim: the block that starts with #SBATCH --array.
-python3 - "$src/README.md" "$c/work/job.sh" <<'PY'
+# planner/README.md's job script, verbatim: the block that starts with #SBATCH --array.
+python3 - "$src/planner/README.md" "$c/work/job.sh" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()
 blocks = re.findall(r"```sh\n(#!/bin/bash\n#SBATCH --array.*?)```", text, re.S)
-assert len(blocks) == 1, "README: expected one sbatch script block, found %d" % len(blocks)
+assert len(blocks) == 1, "planner/README.md: expected one sbatch script block, found %d" % len(blocks)
 open(sys.argv[2], "w").write(blocks[0])
 PY
 check "the README's sbatch script found" test -s "$c/work/job.sh"
 
 # A manifest with planned grasps of two objects and two failing entries (a missing mesh, an
-# unreachable placement); the work folder has the README's relative paths (./build, manifest.yaml).
+# unreachable placement); the work folder has that page's relative paths (./build, manifest.yaml).
 ln -s "$build" "$c/work/build"
 cp "$src/meshes/ball.obj" "$c/work/"
 printf 'format: tvmmp-task/1\nname: far\nobject: {xy: [1.0, 0], yaw: 0}\nrefs: {weight: true}\nrvds: [[0, 0, 1, 0, 0, 0]]\ntrajectory: {translation: [0, 0, 0.05], steps: 2}\n' >"$c/work/far.yaml"

@@ -313,7 +313,7 @@ PYBIND11_MODULE(_tvmmp, m) {
   });
 
   py::class_<GraspSystem>(m, "GraspSystem", R"doc(
-A grasp system (spec section 2): contacts, joints with their torque-velocity operating ranges,
+A grasp system (metric/spec.md section 2): contacts, joints with their torque-velocity operating ranges,
 REFS (required external force set) and RVDS (required velocity direction set) vertices.
 Units: SI (m, N, N m, rad/s); frames: world. Build it from arrays or with load_instance().)doc")
       .def(py::init(&MakeSystem), py::arg("positions"), py::arg("normals"), py::arg("jacobians"), py::arg("states"),
@@ -406,7 +406,7 @@ Raises ValueError with the loader's one-line message for bad input.)doc")
       py::arg("path"), R"doc(
 load_instance(path) -> GraspSystem
 
-Reads a tvmmp-instance/1 YAML file (spec section 6). Raises ValueError naming the file and the
+Reads a tvmmp-instance/1 YAML file (metric/spec.md section 6). Raises ValueError naming the file and the
 field for bad input.)doc");
 
   py::class_<MeasureWorkspace>(m, "MeasureWorkspace", R"doc(

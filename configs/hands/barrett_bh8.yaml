@@ -3,11 +3,11 @@
 # here gets the finger motor's range through its worm drive (configs/actuators/barrett_bh8_*.yaml,
 # with the published values cited there).
 # Couplings: F1 and F2 spread "synchronously and symmetrically" (Barrett's BH8 system description),
-# one motor: finger_2_prox_joint = -finger_1_prox_joint (spec section 8). The spread is shared by
+# one motor: finger_2_prox_joint = -finger_1_prox_joint (metric/spec.md section 8). The spread is shared by
 # two fingers, so the planner leaves it at the open pose and places the fingers by their own
 # joints. The spread's gear ratio is not published: it gets the proximal drive's range (assumed).
 # Each finger's two flexion joints are driven by one motor through Barrett's TorqueSwitch, a
-# clutch: outside the rigid couplings of spec section 8, so they stay independent here, each with
+# clutch: outside the rigid couplings of metric/spec.md section 8, so they stay independent here, each with
 # the motor's full range (an upper bound on what the hand can do).
 format: tvmmp-hand/1
 urdf: barrett_hand/bhand_model.urdf

@@ -1,7 +1,7 @@
 # The project's own three-finger hand with coupled distal joints (scripts/make_coupled_hand.py),
 # wrapped with the paper's actuator (RE 25 + 1:40) at every actuated joint: each finger's distal
 # joint follows its proximal one, q_distal = 0.8 q_proximal (its URDF <mimic>), so one motor
-# drives both (spec section 8) and the hand has 6 actuated coordinates for 9 joints.
+# drives both (metric/spec.md section 8) and the hand has 6 actuated coordinates for 9 joints.
 format: tvmmp-hand/1
 urdf: coupled_hand.urdf
 name: coupled_hand

@@ -261,7 +261,7 @@ void Hand::Finalize() {
     joints = sorted;
     for (size_t j = 0; j < joints.size(); ++j) links[joints[j].child_link].parent_joint = static_cast<int>(j);
   }
-  // Actuated coordinates: one per movable joint that follows no other (spec section 8).
+  // Actuated coordinates: one per movable joint that follows no other (metric/spec.md section 8).
   auto AddNote = [this](const std::string& n) {
     if (std::find(notes.begin(), notes.end(), n) == notes.end()) notes.push_back(n);
   };
@@ -405,7 +405,7 @@ MatrixXd PointJacobian(const Hand& hand, const HandState& state, int link, const
   MatrixXd J = MatrixXd::Zero(3, hand.num_dofs());
   for (int j = hand.links.at(link).parent_joint; j >= 0; j = hand.links[hand.joints[j].parent_link].parent_joint) {
     const HandJoint& jt = hand.joints[j];
-    // A coupled joint adds its motion, scaled, to its actuator's column: J M (spec section 8).
+    // A coupled joint adds its motion, scaled, to its actuator's column: J M (metric/spec.md section 8).
     if (jt.type == JointType::kRevolute)
       J.col(jt.dof) += jt.multiplier * state.joint_axis[j].cross(point_world - state.joint_origin[j]);
     if (jt.type == JointType::kPrismatic) J.col(jt.dof) += jt.multiplier * state.joint_axis[j];

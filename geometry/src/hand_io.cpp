@@ -292,7 +292,7 @@ Hand LoadUrdf(const std::string& path) {
         throw Error(what + ": type floating/planar is not a hand joint (revolute, prismatic or fixed)");
     }
     if (j.type != JointType::kFixed && uj->mimic) {
-      // q = multiplier q_master + offset (spec section 8); its own limits, if given, also hold.
+      // q = multiplier q_master + offset (metric/spec.md section 8); its own limits, if given, also hold.
       j.mimic = uj->mimic->joint_name;
       j.mimic_multiplier = uj->mimic->multiplier;
       j.mimic_offset = uj->mimic->offset;
@@ -392,7 +392,7 @@ LinkCollision YamlCollision(const YAML::Node& n, const std::string& field, const
   return c;
 }
 
-// A coupling {joint: MASTER, multiplier: m, offset: c} (spec section 8): q = m q_MASTER + c.
+// A coupling {joint: MASTER, multiplier: m, offset: c} (metric/spec.md section 8): q = m q_MASTER + c.
 void YamlMimic(const YAML::Node& n, const std::string& field, HandJoint* j) {
   CheckKeys(n, field, {"joint", "multiplier", "offset"});
   j->mimic = Text(n["joint"], field + ".joint");

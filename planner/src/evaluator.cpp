@@ -194,7 +194,7 @@ Verdict Evaluator::Score(const GraspSystem& s, double* tvmmp) {
 }
 
 // The physical contact of finger f's tip sphere at hand state `s` with the object at the start
-// pose (spec section 9): the closest surface point to the tip's centre, the normal from it to
+// pose (metric/spec.md section 9): the closest surface point to the tip's centre, the normal from it to
 // the centre. Empty reason when it is usable: not within the sharp-edge margin.
 Verdict Evaluator::Physical(int f, const HandState& s, LocalContact* out) const {
   const TipPart& part = p_.tips[f].parts[out->part];

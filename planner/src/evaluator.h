@@ -46,7 +46,7 @@ class Evaluator {
   // TVMMP into *tvmmp, or why there is none (cannot hold, unbounded, LP failure).
   Verdict Score(const GraspSystem& s, double* tvmmp);
   // The physical contact of finger f's tip part out->part at hand state `s` with the object at
-  // the start pose (spec section 9); kNearSharpEdge within the sharp-edge margin.
+  // the start pose (metric/spec.md section 9); kNearSharpEdge within the sharp-edge margin.
   Verdict Physical(int f, const geometry::HandState& s, LocalContact* out) const;
   // Lowest clearance of the hand's floor points above the table [m] (negative: below it).
   double FloorClearance(const geometry::HandState& s) const;

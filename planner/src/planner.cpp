@@ -220,7 +220,7 @@ PlanResult EvaluateGrasp(const Hand& hand, const ObjectModel& object, const Task
   ev.scene().SetHand(s);
   std::string detail;
   Verdict why = ev.scene().Check(std::vector<bool>(hand.fingers.size(), true), &detail);
-  // The physical contact of every tip (spec section 9); the given points must be where the
+  // The physical contact of every tip (metric/spec.md section 9); the given points must be where the
   // tips touch.
   g.grasp.contacts.resize(contacts.size());
   for (size_t f = 0; f < contacts.size() && !why; ++f) {

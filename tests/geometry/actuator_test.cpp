@@ -1,4 +1,4 @@
-// Actuators: datasheet DC motor + gear -> joint operating range polygons (spec section 3).
+// Actuators: datasheet DC motor + gear -> joint operating range polygons (metric/spec.md section 3).
 #include "tvmmp/geometry/actuator.h"
 
 #include <gtest/gtest.h>

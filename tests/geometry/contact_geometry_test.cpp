@@ -1,4 +1,4 @@
-// The physical contact of a fingertip sphere (spec section 9) on the shipped box, cylinder and
+// The physical contact of a fingertip sphere (metric/spec.md section 9) on the shipped box, cylinder and
 // mug against analytic geometry; sharp edges; rays and winding numbers; shells turned outward; the
 // convex decomposition covering the solid.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Coupled (mimic) joints, spec section 8: the reduced model (actuated coordinates theta, J M,
+// Coupled (mimic) joints, metric/spec.md section 8: the reduced model (actuated coordinates theta, J M,
 // M^T g_f, one range per actuator) against the full model of every joint with the coupling
 // written out as equality constraints, in an LP of this test's own; a coupled finger is never
 // faster than the same finger with independent joints; the loaders' couplings and their errors.
@@ -90,7 +90,7 @@ TEST(CoupledJoints, TheReducedKinematicsAreTheFullOnesTimesM) {
 
 // ---- the full model's TVMMP LP, with qdot = M thetadot and tau_theta = M^T tau as equalities.
 // Variables: f (3 per F contact), qdot (joints), thetadot (actuators), alpha, and per actuator
-// tau_max >= 0, tau_min <= 0, qdot_max >= 0, qdot_min <= 0 (spec sections 2-4, F and D contacts).
+// tau_max >= 0, tau_min <= 0, qdot_max >= 0, qdot_min <= 0 (metric/spec.md sections 2-4, F and D contacts).
 class Lp {
  public:
   Lp() : lp_(glp_create_prob()) { glp_set_obj_dir(lp_, GLP_MAX); }

@@ -15,7 +15,7 @@ namespace {
 
 const std::string kHands = std::string(TVMMP_SOURCE_DIR) + "/configs/hands/";
 
-// Case 2 (spec section 7) at the support's joint values, through the builder.
+// Case 2 (metric/spec.md section 7) at the support's joint values, through the builder.
 GraspSpec Case2Spec(const Hand& hand, const GraspSystem& reference, ContactState side) {
   GraspSpec g;
   g.q = Eigen::VectorXd::Zero(16);

@@ -75,7 +75,7 @@ TEST(Hand, PaperHandYamlMatchesTheSpecReading) {
   double mass = 0.0;
   for (const HandLink& l : h.links) mass += l.mass;
   EXPECT_NEAR(mass, 12 * 0.051, 1e-15);
-  // RE 25 + 1:40 continuous range at every joint (spec section 3).
+  // RE 25 + 1:40 continuous range at every joint (metric/spec.md section 3).
   for (int i = 0; i < 16; ++i) {
     EXPECT_EQ(h.dof(i).actuator, "re25_g40");
     const auto& p = h.dof(i).range.polygon(Quadrant::kPP);
@@ -313,7 +313,7 @@ TEST(HandIk, ReachesReachableTargetsWithinLimits) {
 
 TEST(HandIk, TangentAndOffsetTargets) {
   const Hand h = LoadHand(kHands + "paper_hand.yaml");
-  // F3's second link tangent to the Case 1 ball at (0.171, 0, 0.072) (spec section 7).
+  // F3's second link tangent to the Case 1 ball at (0.171, 0, 0.072) (metric/spec.md section 7).
   const Eigen::Vector3d center(0.075, 0, 0.1), p(0.171, 0, 0.072);
   const Eigen::Vector3d n = (center - p).normalized();
   IkTarget t;

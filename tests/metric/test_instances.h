@@ -11,7 +11,7 @@
 
 namespace tvmmp::testing {
 
-/// The RE 25 + 1:40 continuous operating range of spec section 3.
+/// The RE 25 + 1:40 continuous operating range of metric/spec.md section 3.
 inline OperatingRange Re25Range() { return OperatingRange::Uniform({{0, 0}, {1.052, 0}, {1.052, 22.25}, {0, 25.03}}); }
 
 inline OperatingRange BoxRange(double torque, double speed) {

@@ -1,4 +1,4 @@
-# The README's Python examples and apps/plan_and_plot.py run as written.
+# apps/README.md's Python examples and apps/plan_and_plot.py run as written.
 import os
 import re
 import subprocess
@@ -8,7 +8,7 @@ from conftest import SOURCE
 
 
 def readme_python_blocks():
-    text = (SOURCE / "README.md").read_text()
+    text = (SOURCE / "apps" / "README.md").read_text()
     section = text.split("## Python", 1)[1].split("\n## ", 1)[0]
     return re.findall(r"```python\n(.*?)```", section, re.S)
 
@@ -20,7 +20,7 @@ def test_every_python_example_of_the_readme_runs(tmp_path):
         script = tmp_path / f"readme_{i}.py"
         script.write_text(code)
         r = subprocess.run([sys.executable, str(script)], cwd=SOURCE, capture_output=True, text=True, env=os.environ)
-        assert r.returncode == 0, f"README Python example {i} failed:\n{code}\n{r.stderr}"
+        assert r.returncode == 0, f"apps/README.md Python example {i} failed:\n{code}\n{r.stderr}"
 
 
 def test_plan_and_plot_writes_the_profile_png(tmp_path):

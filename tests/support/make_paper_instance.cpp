@@ -1,4 +1,4 @@
-// Writes the paper's Case 2 initial grasp (spec section 7; S-points at F2/F4) as an instance
+// Writes the paper's Case 2 initial grasp (metric/spec.md section 7; S-points at F2/F4) as an instance
 // file: the source of configs/instances/paper_case2_s.yaml.   make_paper_instance OUT.yaml
 #include <iostream>
 

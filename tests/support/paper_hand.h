@@ -1,4 +1,4 @@
-// The paper's hand as spec section 7 reads it, for tests and benchmarks of the metric: 4 fingers
+// The paper's hand as metric/spec.md section 7 reads it, for tests and benchmarks of the metric: 4 fingers
 // x 4 joints (abduction about world z, then three parallel flexion joints), links 0.1 m and
 // 0.051 kg as segments, RE 25 + 1:40 at every joint. Kinematics here are the minimum the metric's
 // tests need; the hand-model library in geometry/ is the general implementation.
@@ -70,7 +70,7 @@ inline std::array<PaperFinger, 4> PaperHand() {
           PaperFinger{{0.05, 0, 0}, {1, 0, 0}}, PaperFinger{{0.05, -0.1, 0}, {0, 1, 0}}};
 }
 
-/// Case 2's initial grasp (spec section 7) with the ball lifted by `lift` m: F1 and F3 hold the
+/// Case 2's initial grasp (metric/spec.md section 7) with the ball lifted by `lift` m: F1 and F3 hold the
 /// ball by their fingertips (F-points), F2 and F4 touch it at the end of their second links
 /// (`side_state`: S with the paper's slip rule, or N), the ball-base D-point while lift == 0.
 inline GraspSystem PaperCase2(ContactState side_state, double lift = 0.0, double mu = 0.3, double mg = 1.0) {

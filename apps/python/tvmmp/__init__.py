@@ -138,7 +138,7 @@ def _pose(p):
 def plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=None, **options):
     """plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=None, **options) -> dict
 
-    Plans a grasp as `plan-grasp` does and returns the content of its JSON (README, "Output")
+    Plans a grasp as `plan-grasp` does and returns the content of its JSON (planner/README.md, "Output")
     as Python objects: "status" ("ok" or "no_grasp", with "reason"), "tvmmp" and "min_tvmmp"
     [m/s or rad/s], "profile", "trajectory", "joint_angles" ({name: rad}) with "q" (M,) beside it,
     "wrist_pose"/"object_pose" ({"position" (3,) m, "quaternion_xyzw" (4,), "matrix" (4, 4)}),

@@ -258,7 +258,7 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
     eq << "    <weld name=\"wrist\" body1=\"link:" << Esc(hand.links[0].name) << "\" body2=\"wrist_target\" solref=\""
        << Num(o.contact_timeconst) << " 1\"/>\n";
   }
-  // Coupled joints (spec section 8): q_joint = offset + multiplier q_actuated, as a rigid
+  // Coupled joints (metric/spec.md section 8): q_joint = offset + multiplier q_actuated, as a rigid
   // joint equality; only the actuated joint has a motor.
   for (const geometry::HandJoint& J : hand.joints) {
     if (J.mimic.empty() || J.dof < 0) continue;

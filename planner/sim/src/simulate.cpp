@@ -345,7 +345,7 @@ class Simulation {
   Eigen::VectorXd Bias() const {
     Eigen::VectorXd g(hand_.num_dofs());
     for (int i = 0; i < g.size(); ++i) g[i] = d_->qfrc_bias[vadr_[i]];
-    // An actuator also carries the joints coupled to it: M^T of the joint torques (spec section 8).
+    // An actuator also carries the joints coupled to it: M^T of the joint torques (metric/spec.md section 8).
     for (const Coupled& c : coupled_) g[c.dof] += c.multiplier * d_->qfrc_bias[c.vadr];
     return g;
   }
@@ -387,7 +387,7 @@ struct TipContact {
   double depth = 0.0;  // [m] how far the servo reference puts the tip inside the object
 };
 
-// The physical contacts (spec section 9) of the fingertips that touch the object (within
+// The physical contacts (metric/spec.md section 9) of the fingertips that touch the object (within
 // `gap` [m]) with the hand at (q, base) and the object at T: each where the nearest part of its
 // TipModel touches.
 std::vector<TipContact> TipContacts(const Hand& hand, const std::vector<geometry::TipModel>& tips,

@@ -1,5 +1,5 @@
 # maxon RE 25, graphite brushes, 20 W, winding 118752 (24 V), with an ideal 1:40 gear: the
-# paper's joint actuator (spec section 3). Datasheet units as printed by maxon.
+# paper's joint actuator (metric/spec.md section 3). Datasheet units as printed by maxon.
 format: tvmmp-actuator/1
 motor:
   name: maxon RE 25 118752

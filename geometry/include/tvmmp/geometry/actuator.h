@@ -1,5 +1,5 @@
 // Joint actuators: a DC motor from its datasheet values plus a gear gives the joint's operating
-// range polygons in (|tau| N m, |qdot| rad/s) (spec section 3). Loaded from configs/actuators/.
+// range polygons in (|tau| N m, |qdot| rad/s) (metric/spec.md section 3). Loaded from configs/actuators/.
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// From a hand at joint values q touching an object to the metric's grasp system (spec sections
+// From a hand at joint values q touching an object to the metric's grasp system (metric/spec.md sections
 // 1-2): contact Jacobians of the touching links' material points, gravity torques of the links,
 // operating ranges of the joints, the task's REFS and RVDS, and the paper's S-point slip rule.
 #pragma once
@@ -36,7 +36,7 @@ struct GraspSpec {
   Eigen::Isometry3d object_pose = Eigen::Isometry3d::Identity();  ///< p_O is its translation
   std::vector<ContactSpec> contacts;
   std::vector<VectorXd> refs, rvds, rvds_cone;  ///< 6 numbers each (wrench / twist)
-  /// rdot* for the paper's slip rule (spec section 2) at S-points without their own slip.
+  /// rdot* for the paper's slip rule (metric/spec.md section 2) at S-points without their own slip.
   VectorXd intended_twist;
   int friction_cone_sides = 16;
   FrictionCone friction_cone = FrictionCone::kCircumscribed;

@@ -55,7 +55,7 @@ struct HandJoint {
   int parent_link = -1, child_link = -1;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< joint frame in the parent link frame
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, joint frame
-  /// Index into q, the hand's actuated coordinates (spec section 8); -1 for a fixed joint. A
+  /// Index into q, the hand's actuated coordinates (metric/spec.md section 8); -1 for a fixed joint. A
   /// coupled joint has its master's index: its value is multiplier * q[dof] + offset.
   int dof = -1;
   /// A coupled (URDF <mimic>) joint: the joint it follows and q_this = m q_that + c as written
@@ -126,7 +126,7 @@ class Hand {
   bool coupled() const;
   /// The value of every joint (index into joints; 0 for fixed ones) for actuated coordinates q.
   Eigen::VectorXd JointValues(const Eigen::VectorXd& q) const;
-  /// The coupling q_joints = M q + c of spec section 8 over the movable joints in joint order
+  /// The coupling q_joints = M q + c of metric/spec.md section 8 over the movable joints in joint order
   /// (movable x num_dofs); `c` optional.
   Eigen::MatrixXd CouplingMatrix(Eigen::VectorXd* c = nullptr) const;
   /// The link all fingers' chains share that lies farthest from the root (the palm); 0 when

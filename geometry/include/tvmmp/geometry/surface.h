@@ -23,7 +23,7 @@ struct SurfacePoint {
   Eigen::Vector3d barycentric;  ///< weights of the triangle's vertices
 };
 
-/// A sphere against the surface (spec section 9): the contact point is the surface point closest
+/// A sphere against the surface (metric/spec.md section 9): the contact point is the surface point closest
 /// to the sphere's centre c, the normal the unit vector from it to c (outward: the object pushes
 /// the sphere along it; the force on the object is along its opposite). Inside a face it is the
 /// face normal; at an edge or a corner it is the direction from that feature to c.

@@ -5,7 +5,7 @@
 // covers only its end, so wherever that sphere touches the side of an object, the rest of the
 // pad is up to 3.5 mm inside it. The contact model here is the sphere together with the points
 // of the tip link's collision geometry that stick out of it; whichever part is nearest the
-// object touches it (spec section 9 for each part: a point is a sphere of radius 0).
+// object touches it (metric/spec.md section 9 for each part: a point is a sphere of radius 0).
 //
 // Frames and units: parts in the tip link's frame; SI (m).
 #pragma once

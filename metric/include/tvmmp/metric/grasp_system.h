@@ -1,4 +1,4 @@
-// The grasp-system model of spec sections 1-2: object, contacts with their states, joints with
+// The grasp-system model of metric/spec.md sections 1-2: object, contacts with their states, joints with
 // their operating ranges, REFS and RVDS. Independent of any hand model or mesh.
 //
 // Frames and units: everything in the world frame, SI units (m, N, N m, rad, rad/s).
@@ -68,7 +68,7 @@ struct GraspSystem {
   void Finalize();
 };
 
-/// Tangent rows T_i of a contact (spec section 1): the given ones, or the spec's rule.
+/// Tangent rows T_i of a contact (metric/spec.md section 1): the given ones, or the spec's rule.
 MatrixXd ContactTangents(const Contact& c, int dimension);
 
 /// G_i (D x d): G_i f is the wrench about p_O of a force f applied at p_i.
@@ -77,7 +77,7 @@ MatrixXd GraspBlock(const VectorXd& p_i, const VectorXd& p_O);
 /// Rows of the linearised friction pyramid V_i (eq. (23)): V_i f <= 0.
 MatrixXd FrictionPyramid(const VectorXd& normal, const MatrixXd& tangents, double mu, int sides, FrictionCone cone);
 
-/// The paper's rule for S-point slip (spec section 2, Sec. V): with the intended object twist
+/// The paper's rule for S-point slip (metric/spec.md section 2, Sec. V): with the intended object twist
 /// rdot*, qdot* = J_c^+ G_c^T rdot* (least squares over the F rows and the N/S normal rows), and
 /// every S-point gets s_i = G_i^T rdot* - J_i qdot* projected on its tangent plane. Throws Error
 /// when a slip comes out zero (the intended twist makes that point stick).

@@ -1,4 +1,4 @@
-// The instance file of spec section 6 (YAML; JSON is accepted as YAML): load with full
+// The instance file of metric/spec.md section 6 (YAML; JSON is accepted as YAML): load with full
 // validation, and write back so that a re-load gives the same numbers.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Problem 2: the joint torque-velocity pair based manipulability measure parameter (TVMMP),
-// eqs. (27)-(29), spec section 4.
+// eqs. (27)-(29), metric/spec.md section 4.
 //
 //   alpha_kl = max alpha  s.t. rdot = alpha rhat_l, every constraint of eq. (28) with w_ex = w_k
 //   TVMMP    = min_{k,l} alpha_kl over the non-zero RVDS vertices (Remark 3).

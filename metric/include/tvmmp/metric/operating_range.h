@@ -1,4 +1,4 @@
-// Joint torque-velocity pair set (TVS) of one joint, spec section 3, eqs. (1)-(2).
+// Joint torque-velocity pair set (TVS) of one joint, metric/spec.md section 3, eqs. (1)-(2).
 //
 // An operating range is a convex polygon in (|tau| [N m], |qdot| [rad/s]) given by its vertices
 // in order (either orientation), every coordinate >= 0. One polygon serves all four sign

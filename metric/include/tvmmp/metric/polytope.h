@@ -1,5 +1,5 @@
 // Problem 1: the velocity polytope TVMP (S_ov, eqs. (25), (26)) and its volume TVMM (eq. (30)),
-// spec section 5.
+// metric/spec.md section 5.
 //
 // S_ov is the projection onto the twist space of the lifted polyhedron of eq. (25): one shared
 // joint motion and shared torque bounds, one force vector per REFS vertex, S-points with their
