@@ -47,6 +47,8 @@ const char* kUsage =
     "  --max-candidates N   candidates to sample (default 1500)\n"
     "  --whole-candidates N   a free hand's whole-grasp proposals after those (fingers closed\n"
     "                  onto the object from the wrist's pose; default 300; 0: none)\n"
+    "  --rescue-candidates N   whole proposals more when none was valid, for a free hand whose\n"
+    "                  fingers stand on the palm (default 6000; 0: none)\n"
     "  --threads N     worker threads (default: all cores)\n"
     "  --refine-evaluations N   NLopt evaluations per start (default 60; 0: no refinement)\n"
     "  --ascent-steps N   gradient-ascent steps of the refinement after NLopt (default 40; 0:\n"
@@ -126,6 +128,8 @@ int Run(const std::vector<std::string>& raw) {
           opt.search.max_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 100000000));
         else if (a == "--whole-candidates")
           opt.search.whole_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
+        else if (a == "--rescue-candidates")
+          opt.search.rescue_candidates = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 0, 100000000));
         else if (a == "--threads")
           opt.threads = static_cast<int>(apps::IntegerIn("plan-grasp", a, value(), 1, 1024));
         else if (a == "--refine-evaluations")

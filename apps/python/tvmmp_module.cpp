@@ -261,6 +261,8 @@ planner::PlannerOptions OptionsFrom(const py::dict& kw) {
       o.search.max_candidates = static_cast<int>(integer());
     else if (k == "whole_candidates")
       o.search.whole_candidates = static_cast<int>(integer());
+    else if (k == "rescue_candidates")
+      o.search.rescue_candidates = static_cast<int>(integer());
     else if (k == "profile_candidates")
       o.search.profile_candidates = static_cast<int>(integer());
     else if (k == "local_search_starts")
@@ -287,7 +289,8 @@ planner::PlannerOptions OptionsFrom(const py::dict& kw) {
       o.contact.link_clearance = number();
     else
       throw Error("unknown option '" + k +
-                  "' (time_limit, threads, max_candidates, whole_candidates, profile_candidates, local_search_starts, "
+                  "' (time_limit, threads, max_candidates, whole_candidates, rescue_candidates, profile_candidates, "
+                  "local_search_starts, "
                   "library_target, refine_evaluations, "
                   "refine_starts, ascent_steps, num_grasps, approach_iterations, library_iterations, friction_safety, "
                   "sharp_edge_margin, link_clearance)");

@@ -570,12 +570,20 @@ SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* librar
   // Further batches of max_candidates while too few are valid, shared between the kinds by how
   // they did so far: decided on whole batches' counts, so that the run is the same for any
   // thread count.
+  const auto valid = [&]() {
+    int n = 0;
+    for (size_t i = 0; i < out.candidates.size(); ++i) n += out.done[i] && !out.candidates[i].reject;
+    return n;
+  };
   for (int batch = 1; batch <= o.extra_batches && !out.out_of_time; ++batch) {
+    if (valid() >= o.min_valid) break;
     const int sampled = static_cast<int>(out.candidates.size());
-    int valid = 0;
-    for (int i = 0; i < sampled; ++i) valid += out.done[i] && !out.candidates[i].reject;
-    if (valid >= o.min_valid) break;
     run(sampled, sampled + N, WholeShare(out));
+  }
+  // Nothing valid yet, fingers that close around the object: the rescue batch, all whole.
+  if (p.free_hand && p.fingers_stand() && o.rescue_candidates > 0 && !out.out_of_time && valid() == 0) {
+    const int sampled = static_cast<int>(out.candidates.size());
+    run(sampled, sampled + o.rescue_candidates, 1.0);
   }
   return out;
 }

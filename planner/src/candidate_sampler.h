@@ -94,7 +94,8 @@ class CandidateSampler {
 // batches of as many while fewer than search.min_valid are valid (search.extra_batches at most).
 // A free hand's are proposed two ways: max_candidates finger by finger, then
 // search.whole_candidates whole; further batches share the budget by how many of the best valid
-// candidates each kind gave.
+// candidates each kind gave; a hand whose fingers stand on the palm, still with nothing valid,
+// then proposes search.rescue_candidates more whole.
 struct SampleSet {
   std::vector<Candidate> candidates;
   std::vector<char> done;     // sampled before the time limit

@@ -55,6 +55,7 @@ bool SearchOptions::IsValid(std::string* why) const {
   c.AtLeast("place_attempts", place_attempts, 1);
   c.AtLeast("wrist_attempts", wrist_attempts, 1);
   c.AtLeast("whole_candidates", whole_candidates, 0);
+  c.AtLeast("rescue_candidates", rescue_candidates, 0);
   c.AtLeast("library_round", library_round, 1);
   c.AtLeast("library_target", library_target, 1);
   c.AtLeast("library_rounds", library_rounds, 1);

@@ -575,14 +575,19 @@ TEST(Planner, WholeGraspProposalsAloneGraspTheAppleWithTheCoupledHand) {
 TEST(Planner, ANoGraspReasonNamesWhatLimitsTheHold) {
   PlannerOptions o = Small(1, 300);
   o.search.whole_candidates = 100;
+  o.search.rescue_candidates = 200;
   const PlanResult r = PlanGrasp(Hand("coupled_hand"), Object("box"), TaskNamed("lift"), o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.reason.find("that touch with every fingertip"), std::string::npos) << r.reason;
   EXPECT_TRUE(r.reason.find("would need friction") != std::string::npos ||
               r.reason.find("operating ranges") != std::string::npos)
       << r.reason;
-  // Too few valid candidates: the search sampled its 3 extra batches before giving up.
-  EXPECT_EQ(r.sampled, 300 + 100 + 3 * 300);
+  // Too few valid candidates: the search sampled its 3 extra batches before giving up, then,
+  // none valid, the rescue batch of whole proposals (the coupled hand's fingers stand).
+  EXPECT_EQ(r.sampled, 300 + 100 + 3 * 300 + 200);
+  EXPECT_GE(r.whole_sampled, 100 + 200);
+  o.search.rescue_candidates = 0;
+  EXPECT_EQ(PlanGrasp(Hand("coupled_hand"), Object("box"), TaskNamed("lift"), o).sampled, 300 + 100 + 3 * 300);
 }
 
 TEST(Planner, AnObjectOutOfReachIsReportedAsUnreachable) {
@@ -649,6 +654,9 @@ TEST(Planner, InvalidOptionsAreErrorsNamingTheOption) {
   o = Small(1, 10);
   o.search.whole_candidates = -1;
   EXPECT_NE(message(o).find("search.whole_candidates = -1"), std::string::npos) << message(o);
+  o = Small(1, 10);
+  o.search.rescue_candidates = -1;
+  EXPECT_NE(message(o).find("search.rescue_candidates = -1"), std::string::npos) << message(o);
   o = Small(1, 10);
   o.time_limit = 0.0;
   EXPECT_NE(message(o).find("time_limit"), std::string::npos) << message(o);

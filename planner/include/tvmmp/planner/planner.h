@@ -53,6 +53,12 @@ struct SearchOptions {
   /// `max_candidates` the first way, then `whole_candidates` the second. Further batches
   /// (`extra_batches`) give each kind the share of the 16 best valid candidates it gave.
   int whole_candidates = 300;
+  /// A free hand whose fingers stand on the palm (they close around the object, as the
+  /// coupled, Barrett and paper hands do) with no valid candidate after all of those batches:
+  /// `rescue_candidates` more, proposed whole. For such hands the whole proposals are the ones
+  /// that find the rare grasps of small, thin or boxy objects; a hand whose fingers lie along
+  /// the palm gains nothing from them (measured: planner/README.md, "Sampling").
+  int rescue_candidates = 6000;
   /// A fixed hand's finger-placement library: rounds of `library_round` attempts per finger,
   /// at most `library_rounds`, until every finger has `library_target` placements it can follow
   /// along the trajectory.
