@@ -622,10 +622,8 @@ LibraryBuild BuildLibrary(const GraspProblem& p, int threads, const RunClock& cl
           if (!t->sampler.Follows(f, slot[k])) return;
           // Reachable from the open pose with the other fingers open (the approach moves the
           // fingers one at a time; a placement in a pocket of the joint space cut off by the
-          // object is no use however well it scores). Each check is its own trial: with the
-          // run's one RRT sequence per finger, whether a finger's placements passed depended on
-          // that sequence (ball, seed 4: 8 % of the followable touches of finger f1 passed, 68
-          // rounds; 26-28 % and 35-39 rounds for every seed once each check has its own).
+          // object is no use however well it scores). Each check is its own seeded trial, so
+          // whether a placement passes does not depend on the checks made before it.
           Eigen::VectorXd goal = p.hand.open_pose;
           for (size_t i = 0; i < p.hand.fingers[f].own_dofs.size(); ++i)
             goal[p.hand.fingers[f].own_dofs[i]] = slot[k].q[static_cast<int>(i)];

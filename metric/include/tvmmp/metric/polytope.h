@@ -97,11 +97,10 @@ struct PolytopeOptions {
   /// Relative to the radius (the largest |rdot| of the support points along +-e_m): S_ov
   /// thinner than this along a direction is flat there (decides the affine dimension).
   double flat_tolerance = 1e-6;
-  /// Steps 4 and 5 in rounded coordinates (the guarantee above). Off: z = y (L = I), the
-  /// tolerance relative to the radius, and the affine dimension decided by that tolerance (not
-  /// flat_tolerance), as before the rounding: on polytopes much longer than thick it resolves
-  /// the thin directions coarsely or drops them, but costs 4 to 6 times fewer LPs on the
-  /// 4-finger grasps of the benchmark at the same tolerance (README). Off by default for now.
+  /// Steps 4 and 5 in rounded coordinates (the guarantee above). Off (the default): z = y
+  /// (L = I), the tolerance relative to the radius, and the affine dimension decided by that
+  /// tolerance (not flat_tolerance): on polytopes much longer than thick it resolves the thin
+  /// directions coarsely or drops them, at fewer LPs (when to turn it on: metric/README.md).
   bool rounded = false;
   int max_lps = 200000;
   int max_rounds = 2000;         ///< generations of cuts (a cut made for a vertex of generation g: g + 1)

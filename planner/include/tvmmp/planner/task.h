@@ -26,10 +26,8 @@ struct Task {
   double mass = -1.0;                                   ///< [kg]; < 0: the object's
   double friction = -1.0;                               ///< mu at the fingers; < 0: the object's
   /// Friction safety factor k >= 1: the grasp is planned with mu / k (the friction margin it
-  /// keeps against a lower real friction). Default 1.5: in MuJoCo, of 42 grasps planned over the
-  /// shipped hands, objects and tasks (seeds 1-3), k = 1 held 41 at the nominal friction, 35 at
-  /// 90 % of it and 27 at 80 %; k = 1.25 held 41, 39, 30; k = 1.5 held 42, 42, 41, and found as
-  /// many grasps. plan-grasp's --friction-safety overrides it.
+  /// keeps against a lower real friction). Why the default is 1.5: planner/README.md, "Grasps
+  /// that hold". plan-grasp's --friction-safety overrides it.
   double friction_safety = 1.5;
   bool table_height_given = false;
   double table_height = 0.0;                              ///< world z [m]; default: the hand's (fixed) or 0 (free)
