@@ -181,11 +181,19 @@ int Hand::PalmLink() const {
   }
 }
 
-void Hand::Finalize() {
-  const std::string where = "hand '" + name + "'";
-  if (links.empty()) throw Error(where + ": no links");
+namespace {
+
+// Hand::Finalize's passes, in order; each throws Error naming the hand (`where`) and the part.
+
+void AddNote(Hand* h, const std::string& n) {
+  if (std::find(h->notes.begin(), h->notes.end(), n) == h->notes.end()) h->notes.push_back(n);
+}
+
+// Names, masses and inertials of the links.
+void CheckLinks(const Hand& h, const std::string& where) {
+  if (h.links.empty()) throw Error(where + ": no links");
   std::set<std::string> names;
-  for (const HandLink& l : links) {
+  for (const HandLink& l : h.links) {
     if (l.name.empty()) throw Error(where + ": a link has no name");
     if (!names.insert(l.name).second) throw Error(where + ": link '" + l.name + "' is defined twice");
     if (!std::isfinite(l.mass) || l.mass < 0.0) {
@@ -194,17 +202,21 @@ void Hand::Finalize() {
     if (!l.com.allFinite() || !l.inertia.allFinite())
       throw Error(where + ": link '" + l.name + "': non-finite inertial");
   }
-  names.clear();
-  for (HandLink& l : links) l.parent_joint = -1;
-  for (size_t j = 0; j < joints.size(); ++j) {
-    HandJoint& jt = joints[j];
+}
+
+// Each joint's links, origin, unit axis and limits; every link's parent joint.
+void ConnectJoints(Hand* h, const std::string& where) {
+  std::set<std::string> names;
+  for (HandLink& l : h->links) l.parent_joint = -1;
+  for (size_t j = 0; j < h->joints.size(); ++j) {
+    HandJoint& jt = h->joints[j];
     const std::string w = where + ": joint '" + jt.name + "'";
     if (!names.insert(jt.name).second) throw Error(w + " is defined twice");
     if (jt.parent_link < 0 || jt.child_link < 0) throw Error(w + ": parent or child link missing");
-    if (links[jt.child_link].parent_joint >= 0) {
-      throw Error(w + ": link '" + links[jt.child_link].name + "' already has a parent joint");
+    if (h->links[jt.child_link].parent_joint >= 0) {
+      throw Error(w + ": link '" + h->links[jt.child_link].name + "' already has a parent joint");
     }
-    links[jt.child_link].parent_joint = static_cast<int>(j);
+    h->links[jt.child_link].parent_joint = static_cast<int>(j);
     if (!jt.origin.matrix().allFinite()) throw Error(w + ": non-finite origin");
     if (jt.type != JointType::kFixed) {
       const double n = jt.axis.norm();
@@ -220,7 +232,13 @@ void Hand::Finalize() {
       }
     }
   }
-  // One root (links[0]); order joints parents first by a walk from the root.
+}
+
+// One tree from the root (links[0]), joints parents first: the file's order where it already
+// is (so that the dof order is the file's), else the order of a walk from the root.
+void OrderJoints(Hand* h, const std::string& where) {
+  std::vector<HandLink>& links = h->links;
+  std::vector<HandJoint>& joints = h->joints;
   for (size_t i = 1; i < links.size(); ++i) {
     if (links[i].parent_joint < 0) {
       throw Error(where + ": link '" + links[i].name + "' has no parent joint (the root must be the first link, '" +
@@ -245,31 +263,25 @@ void Hand::Finalize() {
   }
   if (order.size() != joints.size())
     throw Error(where + ": the joints do not form one tree from '" + links[0].name + "'");
-  // Keep the file's order where it is already parents-first (so dof order is the file's order).
   bool file_order_ok = true;
-  {
-    std::vector<bool> placed(links.size(), false);
-    placed[0] = true;
-    for (const HandJoint& jt : joints) {
-      if (!placed[jt.parent_link]) file_order_ok = false;
-      placed[jt.child_link] = true;
-    }
+  std::vector<bool> placed(links.size(), false);
+  placed[0] = true;
+  for (const HandJoint& jt : joints) {
+    if (!placed[jt.parent_link]) file_order_ok = false;
+    placed[jt.child_link] = true;
   }
-  if (!file_order_ok) {
-    std::vector<HandJoint> sorted;
-    for (int j : order) sorted.push_back(joints[j]);
-    joints = sorted;
-    for (size_t j = 0; j < joints.size(); ++j) links[joints[j].child_link].parent_joint = static_cast<int>(j);
-  }
-  // Actuated coordinates: one per movable joint that follows no other (metric/spec.md section 8).
-  auto AddNote = [this](const std::string& n) {
-    if (std::find(notes.begin(), notes.end(), n) == notes.end()) notes.push_back(n);
-  };
-  dof_joint.clear();
-  std::map<std::string, int> joint_index;
-  for (size_t j = 0; j < joints.size(); ++j) joint_index[joints[j].name] = static_cast<int>(j);
-  for (size_t j = 0; j < joints.size(); ++j) {
-    HandJoint& jt = joints[j];
+  if (file_order_ok) return;
+  std::vector<HandJoint> sorted;
+  for (int j : order) sorted.push_back(joints[j]);
+  joints = sorted;
+  for (size_t j = 0; j < joints.size(); ++j) links[joints[j].child_link].parent_joint = static_cast<int>(j);
+}
+
+// Actuated coordinates: one per movable joint that follows no other (metric/spec.md section 8).
+void NumberDofs(Hand* h, const std::string& where) {
+  h->dof_joint.clear();
+  for (size_t j = 0; j < h->joints.size(); ++j) {
+    HandJoint& jt = h->joints[j];
     jt.multiplier = 1.0;
     jt.offset = 0.0;
     jt.dof = -1;
@@ -277,11 +289,17 @@ void Hand::Finalize() {
       throw Error(where + ": joint '" + jt.name + "' is fixed and cannot follow joint '" + jt.mimic + "'");
     }
     if (jt.type != JointType::kFixed && jt.mimic.empty()) {
-      jt.dof = static_cast<int>(dof_joint.size());
-      dof_joint.push_back(static_cast<int>(j));
+      jt.dof = static_cast<int>(h->dof_joint.size());
+      h->dof_joint.push_back(static_cast<int>(j));
     }
   }
-  // Coupled joints: q_j = m q_a + c, composed along chains of mimics to the actuated joint.
+}
+
+// Coupled joints: q_j = m q_a + c, composed along chains of mimics to the actuated joint.
+void ComposeCouplings(Hand* h, const std::string& where) {
+  std::vector<HandJoint>& joints = h->joints;
+  std::map<std::string, int> joint_index;
+  for (size_t j = 0; j < joints.size(); ++j) joint_index[joints[j].name] = static_cast<int>(j);
   for (HandJoint& jt : joints) {
     if (jt.mimic.empty()) continue;
     const std::string w = where + ": joint '" + jt.name + "'";
@@ -306,12 +324,15 @@ void Hand::Finalize() {
     std::ostringstream s;
     s << "joint '" << jt.name << "' is coupled to '" << k->name << "': q = " << m << " q_" << k->name
       << (c < 0 ? " - " : " + ") << std::abs(c) << " (one actuator, spec section 8)";
-    AddNote(s.str());
+    AddNote(h, s.str());
   }
-  // The actuated coordinate's limits keep every joint it drives within that joint's limits.
-  for (const HandJoint& jt : joints) {
+}
+
+// The actuated coordinate's limits narrowed so that every joint it drives stays within its own.
+void NarrowCoupledLimits(Hand* h, const std::string& where) {
+  for (const HandJoint& jt : h->joints) {
     if (jt.mimic.empty() || jt.dof < 0) continue;
-    HandJoint& master = joints[dof_joint[jt.dof]];
+    HandJoint& master = h->joints[h->dof_joint[jt.dof]];
     double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
     if (std::abs(jt.multiplier) > 1e-12) {
       lo = (jt.lower - jt.offset) / jt.multiplier;
@@ -320,36 +341,39 @@ void Hand::Finalize() {
     } else if (!(jt.offset >= jt.lower && jt.offset <= jt.upper)) {
       throw Error(where + ": joint '" + jt.name + "' is held at " + std::to_string(jt.offset) + ", outside its limits");
     }
-    if (lo > master.lower + 1e-12 || hi < master.upper - 1e-12) {
-      const double new_lo = std::max(master.lower, lo), new_hi = std::min(master.upper, hi);
-      if (!(new_lo <= new_hi)) {
-        std::ostringstream s;
-        s << where << ": joint '" << jt.name << "' cannot stay within its limits [" << jt.lower << ", " << jt.upper
-          << "] for any value of '" << master.name << "' within [" << master.lower << ", " << master.upper << "]";
-        throw Error(s.str());
-      }
+    if (lo <= master.lower + 1e-12 && hi >= master.upper - 1e-12) continue;
+    const double new_lo = std::max(master.lower, lo), new_hi = std::min(master.upper, hi);
+    if (!(new_lo <= new_hi)) {
       std::ostringstream s;
-      s << "joint '" << master.name << "' limited to [" << new_lo << ", " << new_hi << "] (was [" << master.lower
-        << ", " << master.upper << "]) so that the coupled joint '" << jt.name << "' stays within its limits";
-      AddNote(s.str());
-      master.lower = new_lo;
-      master.upper = new_hi;
+      s << where << ": joint '" << jt.name << "' cannot stay within its limits [" << jt.lower << ", " << jt.upper
+        << "] for any value of '" << master.name << "' within [" << master.lower << ", " << master.upper << "]";
+      throw Error(s.str());
     }
+    std::ostringstream s;
+    s << "joint '" << master.name << "' limited to [" << new_lo << ", " << new_hi << "] (was [" << master.lower << ", "
+      << master.upper << "]) so that the coupled joint '" << jt.name << "' stays within its limits";
+    AddNote(h, s.str());
+    master.lower = new_lo;
+    master.upper = new_hi;
   }
-  std::vector<int> sharing(dof_joint.size(), 0);
+}
+
+// Each finger's dofs (its chain's) and own dofs (those that move no other finger).
+void FingerDofs(Hand* h, const std::string& where) {
+  std::vector<int> sharing(h->dof_joint.size(), 0);
   std::set<std::string> finger_names;
-  for (const Finger& f : fingers) {
+  for (const Finger& f : h->fingers) {
     if (f.name.empty()) throw Error(where + ": a finger has no name");
     if (!finger_names.insert(f.name).second) throw Error(where + ": finger '" + f.name + "' is defined twice");
   }
-  for (Finger& f : fingers) {
-    if (f.tip_link < 0 || f.tip_link >= static_cast<int>(links.size()))
+  for (Finger& f : h->fingers) {
+    if (f.tip_link < 0 || f.tip_link >= static_cast<int>(h->links.size()))
       throw Error(where + ": finger '" + f.name + "' has no tip link");
-    f.dofs = ChainDofs(f.tip_link);
+    f.dofs = h->ChainDofs(f.tip_link);
     if (f.dofs.empty()) throw Error(where + ": finger '" + f.name + "' has no movable joint");
     for (int d : f.dofs) ++sharing[d];
   }
-  for (Finger& f : fingers) {
+  for (Finger& f : h->fingers) {
     f.own_dofs.clear();
     for (int d : f.dofs) {
       if (sharing[d] == 1) f.own_dofs.push_back(d);
@@ -359,21 +383,39 @@ void Hand::Finalize() {
                   "' has no joint of its own (every joint on its chain moves another finger too)");
     }
   }
-  if (!base_pose.matrix().allFinite()) throw Error(where + ": non-finite base pose");
-  if (open_pose.size() == 0) open_pose = Clamp(Eigen::VectorXd::Zero(num_dofs()));
-  if (open_pose.size() != num_dofs()) {
-    throw Error(where + ": open_pose has " + std::to_string(open_pose.size()) + " values, the hand has " +
-                std::to_string(num_dofs()) + " joints");
+}
+
+// The base pose, the open pose (default: zero, clamped to the limits) and the tip radii.
+void CheckPoses(Hand* h, const std::string& where) {
+  if (!h->base_pose.matrix().allFinite()) throw Error(where + ": non-finite base pose");
+  if (h->open_pose.size() == 0) h->open_pose = h->Clamp(Eigen::VectorXd::Zero(h->num_dofs()));
+  if (h->open_pose.size() != h->num_dofs()) {
+    throw Error(where + ": open_pose has " + std::to_string(h->open_pose.size()) + " values, the hand has " +
+                std::to_string(h->num_dofs()) + " joints");
   }
-  for (int i = 0; i < num_dofs(); ++i) {
-    if (!(open_pose[i] >= dof(i).lower && open_pose[i] <= dof(i).upper)) {
-      throw Error(where + ": open_pose of joint '" + dof(i).name + "' is outside its limits");
+  for (int i = 0; i < h->num_dofs(); ++i) {
+    if (!(h->open_pose[i] >= h->dof(i).lower && h->open_pose[i] <= h->dof(i).upper)) {
+      throw Error(where + ": open_pose of joint '" + h->dof(i).name + "' is outside its limits");
     }
   }
-  for (const Finger& f : fingers) {
+  for (const Finger& f : h->fingers) {
     if (!std::isfinite(f.tip_radius) || f.tip_radius < 0.0)
       throw Error(where + ": finger '" + f.name + "': radius must be >= 0");
   }
+}
+
+}  // namespace
+
+void Hand::Finalize() {
+  const std::string where = "hand '" + name + "'";
+  CheckLinks(*this, where);
+  ConnectJoints(this, where);
+  OrderJoints(this, where);
+  NumberDofs(this, where);
+  ComposeCouplings(this, where);
+  NarrowCoupledLimits(this, where);
+  FingerDofs(this, where);
+  CheckPoses(this, where);
 }
 
 HandState ForwardKinematics(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base) {
