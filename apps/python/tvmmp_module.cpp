@@ -303,10 +303,12 @@ planner::PlannerOptions OptionsFrom(const py::dict& kw) {
 }  // namespace
 }  // namespace tvmmp::python
 
-PYBIND11_MODULE(_tvmmp, m) {
+namespace {
+
+// tvmmp.Error: the C++ tvmmp::Error reaches Python as ValueError.
+void RegisterErrors() {
   using namespace tvmmp;
   using namespace tvmmp::python;
-  m.doc() = "TVMMP: joint torque-velocity pair based manipulability of grasps (Watanabe, IROS 2008).";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -314,7 +316,12 @@ PYBIND11_MODULE(_tvmmp, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
+}
 
+// GraspSystem and the instance file readers.
+void BindGraspSystem(py::module_& m) {
+  using namespace tvmmp;
+  using namespace tvmmp::python;
   py::class_<GraspSystem>(m, "GraspSystem", R"doc(
 A grasp system (metric/spec.md section 2): contacts, joints with their torque-velocity operating ranges,
 REFS (required external force set) and RVDS (required velocity direction set) vertices.
@@ -411,7 +418,12 @@ load_instance(path) -> GraspSystem
 
 Reads a tvmmp-instance/1 YAML file (metric/spec.md section 6). Raises ValueError naming the file and the
 field for bad input.)doc");
+}
 
+// MeasureWorkspace, measure and polytope.
+void BindMetric(py::module_& m) {
+  using namespace tvmmp;
+  using namespace tvmmp::python;
   py::class_<MeasureWorkspace>(m, "MeasureWorkspace", R"doc(
 Keeps the GLPK problem and the simplex bases between evaluations: re-evaluating grasps of the
 same structure in a loop is several times faster than measure(). One per thread.)doc")
@@ -498,7 +510,12 @@ The velocity polytope S_ov (TVMP, Problem 1) and its volume (TVMM). Keys:
 tolerance, in [0, 1), is relative to the polytope's radius; with rounded=True, to its extent in
 the rounded coordinates z, where it is about as wide in every direction (see the README); 0 is
 the exact polytope (to the LPs' round-off). ValueError outside [0, 1).)doc");
+}
 
+// Hand and its loaders.
+void BindHand(py::module_& m) {
+  using namespace tvmmp;
+  using namespace tvmmp::python;
   py::class_<geometry::Hand>(m, "Hand", R"doc(
 A hand model (YAML or URDF): links, joints, fingers. q is the actuated coordinates [rad or m]
 in the hand's order (dof_names); poses are 4 x 4 homogeneous matrices in the world [m].)doc")
@@ -577,7 +594,12 @@ jacobian(q, link, point=None, base=None) -> (6, M) array: rows 0-2 the world vel
         return "<tvmmp.Hand '" + h.name + "' dofs=" + std::to_string(h.num_dofs()) +
                " fingers=" + std::to_string(h.fingers.size()) + ">";
       });
+}
 
+// plan_grasp and evaluate_grasp (their JSON, parsed in tvmmp/__init__.py).
+void BindPlanner(py::module_& m) {
+  using namespace tvmmp;
+  using namespace tvmmp::python;
   m.def("_plan_grasp_json", [](const std::string& object, const std::string& task, const std::string& hand,
                                std::uint64_t seed, const std::string& data, const py::dict& kw) {
     planner::PlannerOptions o = OptionsFrom(kw);
@@ -606,6 +628,17 @@ jacobian(q, link, point=None, base=None) -> (6, M) array: rows 0-2 the world vel
     const planner::PlanResult r = planner::EvaluateGrasp(h, ob, t, q, base.is_none() ? h.base_pose : B, points, o);
     return apps::ResultJson(r, h, ob, t);
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_tvmmp, m) {
+  m.doc() = "TVMMP: joint torque-velocity pair based manipulability of grasps (Watanabe, IROS 2008).";
+  RegisterErrors();
+  BindGraspSystem(m);
+  BindMetric(m);
+  BindHand(m);
+  BindPlanner(m);
   m.attr("SOURCE_DATA_DIR") = std::string(TVMMP_DATA_DIR);
   m.attr("INSTALL_DATA_DIR") = std::string(TVMMP_INSTALL_DATA_DIR);
   m.attr("BUILD_DIR") = std::string(TVMMP_BUILD_DIR);

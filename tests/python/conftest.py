@@ -21,19 +21,28 @@ def bin_dir():
     return BIN
 
 
-def serial_and_parallel(work):
-    """Seconds for work() twice in a row and twice in two threads (after one warm-up call), and
-    the results of the two threaded calls."""
-    work()
-    t0 = time.perf_counter()
-    work()
-    work()
-    serial = time.perf_counter() - t0
-    results = []
-    threads = [threading.Thread(target=lambda: results.append(work())) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    return serial, time.perf_counter() - t0, results
+def longest_pause_during(work):
+    """work() in another thread while this one keeps running Python: (the call's seconds, the
+    longest this thread went without running meanwhile, the call's result). A call that holds
+    the GIL stops this thread for about its whole length; one that releases it, for no longer
+    than the scheduler takes, however loaded the machine is."""
+    go, finished, out = threading.Event(), threading.Event(), {}
+
+    def run():
+        go.wait()
+        t0 = time.perf_counter()
+        out["result"] = work()
+        out["seconds"] = time.perf_counter() - t0
+        finished.set()
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    last, pause = time.perf_counter(), 0.0
+    go.set()  # this thread is running: the call starts now
+    while True:
+        now = time.perf_counter()
+        pause, last = max(pause, now - last), now
+        if finished.is_set():
+            break
+    thread.join()
+    return out["seconds"], pause, out["result"]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tvmmp
-from conftest import BIN, SOURCE, serial_and_parallel
+from conftest import BIN, SOURCE, longest_pause_during
 
 
 def cli_json(*args):
@@ -156,10 +156,12 @@ def test_hand_jacobian_is_the_derivative_of_fk():
 
 
 def test_long_calls_release_the_gil():
-    s = tvmmp.load_instance(str(SOURCE / "configs" / "instances" / "paper_case2_s.yaml"))
-    serial, parallel, _ = serial_and_parallel(lambda: tvmmp.polytope(s, tolerance=1e-4))
-    print(f"two polytopes: {serial:.3f} s in a row, {parallel:.3f} s in two threads")
-    assert parallel < 0.85 * serial  # a held GIL gives about 1.0
+    # One long call (the GIL is taken again between calls, so several short ones cannot tell).
+    s = tvmmp.load_instance(str(SOURCE / "configs" / "instances" / "elongated_6d.yaml"))
+    seconds, pause, _ = longest_pause_during(lambda: tvmmp.polytope(s, tolerance=1e-4))
+    print(f"a polytope of {seconds:.3f} s; the calling thread's longest pause meanwhile {pause:.3f} s")
+    assert seconds > 0.2  # long enough to tell
+    assert pause < 0.5 * seconds  # a held GIL: the whole call
 
 
 def test_forces_hold_the_load_and_results_have_attributes():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tvmmp
-from conftest import BIN, serial_and_parallel
+from conftest import BIN, longest_pause_during
 
 
 def without_timings(node):
@@ -78,12 +78,12 @@ def test_bad_input_raises_value_error_and_no_grasp_is_a_status():
         assert r["reason"]
 
 
-def test_two_threads_plan_in_about_half_the_time():
+def test_planning_releases_the_gil():
     options = dict(max_candidates=100, threads=1, seed=1, refine_evaluations=0, library_iterations=0,
                    local_search_starts=0)
-    serial, parallel, results = serial_and_parallel(lambda: tvmmp.plan_grasp(**options))
     a = tvmmp.plan_grasp(**options)
-    print(f"two plans: {serial:.2f} s in a row, {parallel:.2f} s in two threads")
-    assert [r["min_tvmmp"] for r in results] == [a["min_tvmmp"]] * 2  # seeded: the same plan
-    # Held GIL: about 1.0; released: 0.55-0.75 measured (2 cores, some other load)
-    assert parallel < 0.85 * serial
+    seconds, pause, r = longest_pause_during(lambda: tvmmp.plan_grasp(**options))
+    print(f"a plan of {seconds:.2f} s; the calling thread's longest pause meanwhile {pause:.3f} s")
+    assert r["min_tvmmp"] == a["min_tvmmp"]  # seeded: the same plan from another thread
+    assert seconds > 0.2  # long enough to tell
+    assert pause < 0.5 * seconds  # a held GIL: the whole call
