@@ -551,9 +551,10 @@ SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* librar
   const int N = o.max_candidates;
   SampleSet out;
   double best = -1.0;
-  // Candidates [begin, end): a free hand's are whole grasps each with probability `share`,
-  // drawn from a generator seeded by (seed, index) alone.
-  auto run = [&](int begin, int end, double share) {
+  // `count` more candidates after those sampled: a free hand's are whole grasps each with
+  // probability `share`, drawn from a generator seeded by (seed, index) alone.
+  auto append = [&](int count, double share) {
+    const int begin = static_cast<int>(out.candidates.size()), end = begin + count;
     out.candidates.resize(end);
     out.done.resize(end, 0);
     out.whole.resize(end, 0);
@@ -563,28 +564,23 @@ SampleSet SampleCandidates(const GraspProblem& p, const PlacementLibrary* librar
     }
     SampleBatch(p, library, threads, clock, begin, end, &best, &out);
   };
-  // max_candidates proposed finger by finger, then a free hand's whole_candidates proposed
-  // whole (so that adding the second kind takes nothing from the first).
-  run(0, N, 0.0);
-  if (p.free_hand && !out.out_of_time) run(N, N + o.whole_candidates, 1.0);
-  // Further batches of max_candidates while too few are valid, shared between the kinds by how
-  // they did so far: decided on whole batches' counts, so that the run is the same for any
-  // thread count.
   const auto valid = [&]() {
     int n = 0;
     for (size_t i = 0; i < out.candidates.size(); ++i) n += out.done[i] && !out.candidates[i].reject;
     return n;
   };
-  for (int batch = 1; batch <= o.extra_batches && !out.out_of_time; ++batch) {
-    if (valid() >= o.min_valid) break;
-    const int sampled = static_cast<int>(out.candidates.size());
-    run(sampled, sampled + N, WholeShare(out));
-  }
+  // max_candidates proposed finger by finger, then a free hand's whole_candidates proposed
+  // whole (so that adding the second kind takes nothing from the first).
+  append(N, 0.0);
+  if (p.free_hand && !out.out_of_time) append(o.whole_candidates, 1.0);
+  // Further batches of max_candidates while too few are valid, shared between the kinds by how
+  // they did so far: decided on whole batches' counts, so that the run is the same for any
+  // thread count.
+  for (int batch = 1; batch <= o.extra_batches && !out.out_of_time && valid() < o.min_valid; ++batch)
+    append(N, WholeShare(out));
   // Nothing valid yet, fingers that close around the object: the rescue batch, all whole.
-  if (p.free_hand && p.fingers_stand() && o.rescue_candidates > 0 && !out.out_of_time && valid() == 0) {
-    const int sampled = static_cast<int>(out.candidates.size());
-    run(sampled, sampled + o.rescue_candidates, 1.0);
-  }
+  if (p.free_hand && p.fingers_stand() && o.rescue_candidates > 0 && !out.out_of_time && valid() == 0)
+    append(o.rescue_candidates, 1.0);
   return out;
 }
 

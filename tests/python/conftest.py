@@ -31,9 +31,13 @@ def longest_pause_during(work):
     def run():
         go.wait()
         t0 = time.perf_counter()
-        out["result"] = work()
-        out["seconds"] = time.perf_counter() - t0
-        finished.set()
+        try:
+            out["result"] = work()
+        except BaseException as e:  # raised again in the caller's thread, below
+            out["error"] = e
+        finally:
+            out["seconds"] = time.perf_counter() - t0
+            finished.set()
 
     thread = threading.Thread(target=run)
     thread.start()
@@ -45,4 +49,6 @@ def longest_pause_during(work):
         if finished.is_set():
             break
     thread.join()
+    if "error" in out:
+        raise out["error"]
     return out["seconds"], pause, out["result"]

@@ -1,6 +1,7 @@
 # tvmmp.plan_grasp / evaluate_grasp against plan-grasp's JSON, their errors, and the GIL.
 import json
 import subprocess
+import threading
 
 import numpy as np
 import pytest
@@ -87,3 +88,11 @@ def test_planning_releases_the_gil():
     assert r["min_tvmmp"] == a["min_tvmmp"]  # seeded: the same plan from another thread
     assert seconds > 0.2  # long enough to tell
     assert pause < 0.5 * seconds  # a held GIL: the whole call
+    # Two plans at once, in two threads: each the same seeded plan.
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(tvmmp.plan_grasp(**options))) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert [r["min_tvmmp"] for r in results] == [a["min_tvmmp"]] * 2

@@ -153,8 +153,8 @@ def plan_grasp(object=None, task="lift", hand="paper_hand", seed=1, data_dir=Non
     object, task, hand: a name from data_dir/configs/{objects,tasks,hands} or a file path (an
     object may be a mesh; default the CLI's, meshes/ball.obj with its config). options (the
     CLI's, as keywords): time_limit [s], threads, max_candidates, whole_candidates,
-    rescue_candidates, profile_candidates, local_search_starts (search.ascent_starts), library_target (search.library_target),
-    refine_evaluations, refine_starts, ascent_steps,
+    rescue_candidates, profile_candidates, local_search_starts (search.ascent_starts),
+    library_target (search.library_target), refine_evaluations, refine_starts, ascent_steps,
     num_grasps, approach_iterations, library_iterations, friction_safety, sharp_edge_margin [m],
     link_clearance [m]. Raises ValueError for bad input or options; a plan that finds nothing is
     status "no_grasp", not an exception. Releases the GIL while planning.
