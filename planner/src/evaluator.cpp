@@ -54,10 +54,11 @@ geometry::IkResult Evaluator::TouchOne(const Eigen::Isometry3d& base, int f, con
 }
 
 PartContact Evaluator::Nearest(int f, const HandState& s, std::vector<int>* active, double margin) {
-  scene_.SetObject(p_.start);
-  scene_.SetHand(s);
+  // Looked for inside as well as outside (overlaps = true) without FCL's overlap query of the
+  // tip link first: the answer is the same (no part is inside a tip that does not overlap),
+  // and the query cost more than the inside search it would have saved.
   return NearestPart(p_.tips[f], *p_.object.surface, p_.start.inverse() * s.link_pose[p_.hand.fingers[f].tip_link],
-                     scene_.TipOverlaps(f), active, margin);
+                     true, active, margin);
 }
 
 // Finger f's own joints moved from q0 until the part of its tip nearest the object touches it

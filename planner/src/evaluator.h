@@ -34,8 +34,7 @@ class Evaluator {
   // limits or the kinematics stop it first). *part: the touching part.
   bool CloseOnto(int f, const Eigen::Isometry3d& base, const Eigen::VectorXd& q0, Eigen::VectorXd* q_out,
                  int* part = nullptr);
-  // The part of finger f's tip nearest the object (start pose) at hand state s, and its contact
-  // (the scene is left at s and the start pose: a collision query says whether to look inside).
+  // The part of finger f's tip nearest the object (start pose) at hand state s, and its contact.
   PartContact Nearest(int f, const geometry::HandState& s, std::vector<int>* active = nullptr, double margin = 0.0);
   geometry::IkOptions IkOpts() const;
 
