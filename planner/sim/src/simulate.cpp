@@ -14,6 +14,7 @@
 #include <mutex>
 #include <set>
 
+#include "servo_targets.h"
 #include "tvmmp/error.h"
 #include "tvmmp/geometry/tip.h"
 #include "tvmmp/planner/scoped_setting.h"
@@ -379,109 +380,8 @@ class Simulation {
   std::vector<std::string> notes_;
 };
 
-// A fingertip touching the object: the finger, the contact point and the normal into the
-// object (world frame).
-struct TipContact {
-  int finger = -1;
-  Eigen::Vector3d point, normal;
-  double depth = 0.0;  // [m] how far the servo reference puts the tip inside the object
-};
-
-// The physical contacts (metric/spec.md section 9) of the fingertips that touch the object (within
-// `gap` [m]) with the hand at (q, base) and the object at T: each where the nearest part of its
-// TipModel touches.
-std::vector<TipContact> TipContacts(const Hand& hand, const std::vector<geometry::TipModel>& tips,
-                                    const planner::ObjectModel& object, const Eigen::VectorXd& q,
-                                    const Eigen::Isometry3d& base, const Eigen::Isometry3d& T, double gap) {
-  const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
-  std::vector<TipContact> out;
-  for (size_t f = 0; f < hand.fingers.size(); ++f) {
-    const geometry::SphereContact sc =
-        geometry::NearestPart(tips[f], *object.surface, T.inverse() * s.link_pose[hand.fingers[f].tip_link]).contact;
-    if (sc.distance > gap) continue;
-    out.push_back({static_cast<int>(f), T * sc.point, -(T.linear() * sc.normal), 0.0});
-  }
-  return out;
-}
-
-// The holding problem's contacts (planner/servo.h) of the fingertips in `contacts`, the hand at
-// (q, base), each with friction mu.
-std::vector<planner::HoldingContact> Holding(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                                             const std::vector<TipContact>& contacts, double mu) {
-  std::vector<int> links;
-  std::vector<Eigen::Vector3d> points, normals;
-  for (const TipContact& c : contacts) {
-    links.push_back(hand.fingers[c.finger].tip_link);
-    points.push_back(c.point);
-    normals.push_back(c.normal);
-  }
-  return planner::FingerContacts(hand, q, base, links, points, normals, std::vector<double>(links.size(), mu));
-}
-
-// Holding torques (kForce): J^T f of the contact forces f_i on the object that balance its
-// weight `weight` (a wrench about p_O) deepest inside their friction pyramids (8 sides inscribed
-// in the cone of `mu`), with every joint's J^T f + g within budget x its torque limit
-// (planner::SolveHoldingForces); zeros when no such forces exist (*ok = false).
-Eigen::VectorXd HoldingTorques(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                               const std::vector<TipContact>& contacts, const Eigen::Vector3d& p_O,
-                               const Eigen::Matrix<double, 6, 1>& weight, double mu, const std::vector<double>& tau_max,
-                               const Eigen::VectorXd& g, double budget, bool* ok) {
-  const Eigen::VectorXd lim =
-      budget * Eigen::Map<const Eigen::VectorXd>(tau_max.data(), static_cast<Eigen::Index>(tau_max.size()));
-  const planner::HoldingForces h =
-      planner::SolveHoldingForces(Holding(hand, q, base, contacts, mu), p_O, weight, g, -lim, lim);
-  *ok = h.ok;
-  return h.ok ? Eigen::VectorXd(h.torque - g) : Eigen::VectorXd(Eigen::VectorXd::Zero(hand.num_dofs()));
-}
-
-// The servo reference at a waypoint: the joints moved so that every touching fingertip would
-// sit its contact's `depth` inside the object along its normal (damped least squares over all
-// of them).
-Eigen::VectorXd Squeezed(const Hand& hand, const Eigen::VectorXd& q, const Eigen::Isometry3d& base,
-                         const std::vector<TipContact>& contacts) {
-  if (contacts.empty()) return q;
-  const geometry::HandState s = geometry::ForwardKinematics(hand, q, base);
-  const int n = hand.num_dofs(), rows = 3 * static_cast<int>(contacts.size());
-  Eigen::MatrixXd J(rows, n);
-  Eigen::VectorXd dx(rows);
-  for (size_t k = 0; k < contacts.size(); ++k) {
-    J.middleRows(3 * static_cast<int>(k), 3) =
-        geometry::PointJacobian(hand, s, hand.fingers[contacts[k].finger].tip_link, contacts[k].point);
-    dx.segment<3>(3 * static_cast<int>(k)) = contacts[k].depth * contacts[k].normal;
-  }
-  const double lambda2 = 1e-6;  // [m^2]: damping where a finger is at a singularity
-  const Eigen::VectorXd dq =
-      J.transpose() * (J * J.transpose() + lambda2 * Eigen::MatrixXd::Identity(rows, rows)).ldlt().solve(dx);
-  return hand.Clamp(q + dq);
-}
-
-}  // namespace
-
-const char* ToString(Controller c) { return c == Controller::kForce ? "force" : "position"; }
-
-SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, const planner::Task& task,
-                        const PlanResult& plan, const SimOptions& o) {
-  const ScopedMujocoHooks hooks({OnMujocoWarning, OnMujocoError});
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v))
-      throw Error(std::string("simulation: ") + name + " " + std::to_string(v) + " must be positive");
-  };
-  positive(o.model.timestep, "timestep");
-  positive(o.model.contact_timeconst, "contact time constant");
-  positive(o.servo_scale, "servo stiffness scale");
-  positive(o.approach_speed, "approach speed");
-  positive(o.approach_turn_rate, "approach turn rate");
-  positive(o.approach_joint_speed, "approach joint speed");
-  positive(o.friction_scale, "friction scale");
-  positive(o.max_displacement, "max displacement");
-  positive(o.max_rotation, "max rotation");
-  positive(o.max_tracking_error, "max tracking error");
-  if (!(o.force_budget > 0 && o.force_budget <= 1)) throw Error("simulation: force budget must be in (0, 1]");
-  if (o.close_time <= 0 || o.settle_time < 0 || o.hold_time <= 0 || o.disturbance_time <= 0 || o.end_time < 0 ||
-      o.min_task_time <= 0 || !(o.speed_fraction > 0)) {
-    throw Error("simulation: the phase durations must be positive");
-  }
+// The plan's sizes against the hand and the task; Error otherwise.
+void CheckPlan(const Hand& hand, const planner::Task& task, const PlanResult& plan) {
   if (!plan.ok()) throw Error("simulation: the plan has no grasp (" + plan.reason + ")");
   if (plan.q.size() != hand.num_dofs()) {
     throw Error("simulation: the plan has " + std::to_string(plan.q.size()) + " joint values, hand '" + hand.name +
@@ -505,220 +405,162 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, co
     if (a.size() != hand.num_dofs())
       throw Error("simulation: an approach waypoint has the wrong number of joint values");
   }
-  Simulation sim(hand, object, plan, o);
-  SimReport rep;
-  rep.object_convex = sim.convex();
-  rep.object_pieces = sim.pieces();
-  rep.notes = sim.notes();
-  mjModel* m = sim.m();
-  mjData* d = sim.d();
-  const double dt = m->opt.timestep;
-  const int n = hand.num_dofs();
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+}
 
-  sim.SetStart();
-  // How far each tip is from the object in MuJoCo's geometry (its collision shapes, not the
-  // planner's tip spheres), and how far that is from the exact distance.
-  const double range = 3e-3;
-  const std::vector<geometry::TipModel> tips = geometry::TipModels(hand);
-  const std::vector<double> mj_gap = sim.TipGaps(range), exact_gap = sim.ExactGaps(tips);
+// The largest difference between MuJoCo's tip-object distance and the exact one, over the tips
+// within `range` of the object (NaN for none).
+double ContactModelError(const std::vector<double>& mj_gap, const std::vector<double>& exact_gap, double range) {
+  double error = std::numeric_limits<double>::quiet_NaN();
   for (size_t f = 0; f < mj_gap.size(); ++f) {
     if (!std::isfinite(mj_gap[f]) || exact_gap[f] > range) continue;
     const double e = std::abs(mj_gap[f] - exact_gap[f]);
-    if (!(e <= rep.contact_model_error)) rep.contact_model_error = e;
+    if (!(e <= error)) error = e;
   }
-  sim.SetGains();
-  const Eigen::VectorXd g0 = sim.Bias();
+  return error;
+}
 
-  // What the servos aim for at each waypoint (the start is waypoint 0): the references and the
-  // holding torques, from the fingertips that touch the object at the start.
-  const bool force = o.controller == Controller::kForce;
-  std::vector<planner::ProfilePoint> wp = plan.profile;
-  if (wp.empty()) wp.push_back({0.0, plan.tvmmp, plan.q, plan.base, plan.object_pose, plan.squeeze});
-  wp.front().q = plan.q;
-  wp.front().base = plan.base;
-  wp.front().object_pose = plan.object_pose;
-  const double gap = 1e-3;  // [m]: the planner's contact band
-  std::vector<int> touching;
-  for (const TipContact& c : TipContacts(hand, tips, object, plan.q, plan.base, plan.object_pose, gap))
-    touching.push_back(c.finger);
-  const Eigen::Vector3d com_local = object.properties.center_of_mass;
-  std::vector<Eigen::VectorXd> refq, hold;
-  bool held = true, computed_targets = false;
-  for (const planner::ProfilePoint& p : wp) {
-    std::vector<TipContact> c;
-    for (TipContact k : TipContacts(hand, tips, object, p.q, p.base, p.object_pose, 1e9)) {
-      if (std::find(touching.begin(), touching.end(), k.finger) == touching.end()) continue;
-      // kForce: the reference closes MuJoCo's gap and presses 0.2 mm further, for the holding
-      // torques to act through a contact.
-      const double open = std::isfinite(mj_gap[k.finger]) ? std::max(0.0, mj_gap[k.finger]) : 0.0;
-      k.depth = open + 2e-4;
-      c.push_back(k);
-    }
-    if (!force) {
-      // kPosition: the plan's squeeze targets; for a plan without them, the same targets from
-      // the fingertips touching at the start.
-      const size_t at = refq.size();
-      const Eigen::VectorXd& planned = at == 0 ? plan.squeeze : wp[at].squeeze;
-      if (planned.size() == n) {
-        refq.push_back(planned);
-      } else {
-        refq.push_back(planner::Squeeze(hand, p.q, p.base, Holding(hand, p.q, p.base, c, plan.friction),
-                                        p.object_pose.translation(), p.object_pose * com_local, plan.object_mass,
-                                        task.weight)
-                           .q);
-        computed_targets = true;
-      }
-      hold.push_back(zero);
-      continue;
-    }
-    {
-      const Eigen::Matrix<double, 6, 1> weight =
-          planner::WeightWrench(plan.object_mass, p.object_pose.linear() * com_local);
-      // Within the budget if possible, else within the full torque limits.
-      bool ok = false;
-      // The controller knows the planned friction, not the simulated one.
-      Eigen::VectorXd tau = HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight, plan.friction,
-                                           sim.tau_max(), g0, o.force_budget, &ok);
-      if (!ok)
-        tau = HoldingTorques(hand, p.q, p.base, c, p.object_pose.translation(), weight, plan.friction, sim.tau_max(),
-                             g0, 1.0, &ok);
-      hold.push_back(tau);
-      held = held && ok;
-    }
-    refq.push_back(Squeezed(hand, p.q, p.base, c));
-  }
-  if (computed_targets)
-    rep.notes.push_back(
-        "the plan has no squeeze targets (an older result): computed from the fingertips touching at the start");
-  if (force && !held)
-    rep.notes.push_back("the controller found no contact forces that hold the object within the torque limits");
-  const Eigen::VectorXd q_grasp = refq.front(), tau_grasp = hold.front();
+// A phase's references at time t since its start: the joints' positions, velocities and
+// feed-forward torques, and the object's planned pose (for a phase that tracks it).
+struct Reference {
+  Eigen::VectorXd q, qd, tau;
+  Eigen::Isometry3d planned;
+};
+using ReferenceAt = std::function<void(double t, Reference* r)>;
 
-  // Runs one phase: `ref(t)` gives the references and the planned object pose, until `duration`.
-  auto run = [&](const std::string& name, double duration, bool table,
-                 const std::function<void(double, Eigen::VectorXd*, Eigen::VectorXd*, Eigen::VectorXd*,
-                                          Eigen::Isometry3d*)>& ref,
-                 double tolerance, bool tracking) {
+// The phases of one simulation, each appended to the report; the first that fails gives its
+// reason.
+class PhaseRunner {
+ public:
+  PhaseRunner(Simulation* sim, const SimOptions& o, const PlanResult& plan, SimReport* rep)
+      : sim_(*sim), o_(o), plan_(plan), rep_(*rep), zero_(Eigen::VectorXd::Zero(plan.q.size())) {}
+
+  // Runs `ref` for `duration` [s], the table present or not; passes while the object stays within
+  // `tolerance` [m] (and the rotation limit) of where the phase started, or of its planned pose
+  // when `tracking`.
+  bool Run(const std::string& name, double duration, bool table, const ReferenceAt& ref, double tolerance,
+           bool tracking) {
     PhaseResult ph;
     ph.name = name;
-    sim.SetTable(table);
-    const int index = static_cast<int>(rep.phases.size());
-    Eigen::VectorXd q_ref = plan.q, qd_ref = zero, tau_ref = zero;
-    Eigen::Isometry3d planned = sim.ObjectPose();
-    const Eigen::Isometry3d reference = planned;
+    sim_.SetTable(table);
+    const int index = static_cast<int>(rep_.phases.size());
+    const double dt = sim_.m()->opt.timestep;
+    Reference r{plan_.q, zero_, zero_, sim_.ObjectPose()};
+    const Eigen::Isometry3d reference = r.planned;
     const int steps = static_cast<int>(std::ceil(duration / dt - 1e-9));
     for (int k = 0; k < steps; ++k) {
       const double t = k * dt;
-      ref(t, &q_ref, &qd_ref, &tau_ref, &planned);
-      sim.Step(q_ref, qd_ref, tau_ref);
-      const Eigen::Isometry3d T = sim.ObjectPose();
-      const Eigen::Isometry3d& against = tracking ? planned : reference;
+      ref(t, &r);
+      sim_.Step(r.q, r.qd, r.tau);
+      const Eigen::Isometry3d T = sim_.ObjectPose();
+      const Eigen::Isometry3d& against = tracking ? r.planned : reference;
       const double e = (T.translation() - against.translation()).norm(), a = Angle(T.linear(), against.linear());
       ph.displacement = std::max(ph.displacement, e);
       ph.rotation = std::max(ph.rotation, a);
       ph.final_displacement = e;
-      if (k % 10 == 0) rep.series.push_back({t, index, e});
+      if (k % 10 == 0) rep_.series.push_back({t, index, e});
       ph.duration = t + dt;
-      if (sim.Unstable()) {
+      if (sim_.Unstable()) {
         ph.why = "the simulation became unstable (MuJoCo: " + last_warning + ")";
         break;
       }
-      if (e > o.fall_distance) break;
+      if (e > o_.fall_distance) break;
     }
-    if (ph.why.empty()) {
-      char buf[200];
-      if (ph.displacement > tolerance) {
-        std::snprintf(buf, sizeof(buf), "the object moved %.4f m (more than %.4f m)%s", ph.displacement, tolerance,
-                      ph.displacement > o.fall_distance ? ": it fell" : "");
-        ph.why = buf;
-      } else if (ph.rotation > o.max_rotation) {
-        std::snprintf(buf, sizeof(buf), "the object turned %.3f rad (more than %.3f rad)", ph.rotation, o.max_rotation);
-        ph.why = buf;
-      }
-    }
+    if (ph.why.empty()) ph.why = Verdict(ph, tolerance);
     ph.passed = ph.why.empty();
-    rep.simulated_seconds += ph.duration;
-    rep.phases.push_back(ph);
-    sim.SetWrench(Eigen::Matrix<double, 6, 1>::Zero());
+    rep_.simulated_seconds += ph.duration;
+    rep_.phases.push_back(ph);
+    sim_.SetWrench(Eigen::Matrix<double, 6, 1>::Zero());
+    if (!ph.passed && rep_.reason.empty()) rep_.reason = ph.name + ": " + ph.why;
     return ph.passed;
-  };
-  auto fail = [&](const PhaseResult& ph) {
-    if (rep.reason.empty()) rep.reason = ph.name + ": " + ph.why;
-  };
-
-  // ---- approach (kPosition, a plan with an approach path): from the pre-grasp along the
-  // planned path to the grasp, the object resting on the table; it must not be pushed away
-  const bool free_hand = hand.mount == geometry::Mount::kFree;
-  if (!force && o.approach && !plan.approach_path.empty()) {
-    const std::vector<Eigen::VectorXd>& path = plan.approach_path;
-    auto wrist = [&](size_t k) {
-      return free_hand && k < plan.approach_base.size() ? plan.approach_base[k] : plan.base;
-    };
-    std::vector<double> times = {0.0};
-    for (size_t k = 1; k < path.size(); ++k) {
-      double seg = 0.05;
-      for (int i = 0; i < n; ++i) {
-        const double vmax = std::min(o.approach_joint_speed, o.speed_fraction * sim.speed_max()[i]);
-        if (vmax > 0) seg = std::max(seg, std::abs(path[k][i] - path[k - 1][i]) / vmax);
-      }
-      const Eigen::Isometry3d a = wrist(k - 1), b = wrist(k);
-      seg = std::max(seg, (b.translation() - a.translation()).norm() / o.approach_speed);
-      seg = std::max(seg, Angle(a.linear(), b.linear()) / o.approach_turn_rate);
-      times.push_back(times.back() + seg);
-    }
-    sim.SetStart(path.front(), wrist(0));
-    const double total = times.back();
-    if (!run(
-            "approach", total + o.settle_time, true,
-            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
-              *tau = zero;
-              if (path.size() == 1) {
-                *q = path.front();
-                *qd = zero;
-                return;
-              }
-              size_t k = 0;
-              while (k + 2 < times.size() && t >= times[k + 1]) ++k;
-              const double span = times[k + 1] - times[k];
-              const double u = std::clamp((t - times[k]) / span, 0.0, 1.0);
-              *q = path[k] + u * (path[k + 1] - path[k]);
-              *qd = t < total ? Eigen::VectorXd((path[k + 1] - path[k]) / span) : zero;
-              if (free_hand) sim.SetMocap(Lerp(wrist(k), wrist(k + 1), u));
-            },
-            o.max_displacement, false)) {
-      fail(rep.phases.back());
-    }
   }
 
-  // ---- grasp: close onto the resting object and settle (kPosition: from the grasp to the
-  // squeeze targets)
-  run(
-      "grasp", o.close_time + o.settle_time, true,
-      [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
-        const double u = std::min(1.0, t / o.close_time);
-        *q = plan.q + u * (q_grasp - plan.q);
-        *qd = t < o.close_time ? Eigen::VectorXd((q_grasp - plan.q) / o.close_time) : zero;
-        *tau = u * tau_grasp;
+  const Eigen::VectorXd& zero() const { return zero_; }
+
+ private:
+  std::string Verdict(const PhaseResult& ph, double tolerance) const {
+    char buf[200];
+    if (ph.displacement > tolerance) {
+      std::snprintf(buf, sizeof(buf), "the object moved %.4f m (more than %.4f m)%s", ph.displacement, tolerance,
+                    ph.displacement > o_.fall_distance ? ": it fell" : "");
+      return buf;
+    }
+    if (ph.rotation > o_.max_rotation) {
+      std::snprintf(buf, sizeof(buf), "the object turned %.3f rad (more than %.3f rad)", ph.rotation, o_.max_rotation);
+      return buf;
+    }
+    return "";
+  }
+
+  Simulation& sim_;
+  const SimOptions& o_;
+  const PlanResult& plan_;
+  SimReport& rep_;
+  const Eigen::VectorXd zero_;
+};
+
+// Where a piecewise-linear schedule through `times` is at t: the segment k and the fraction u
+// along it.
+void Segment(const std::vector<double>& times, double t, size_t* k, double* u) {
+  *k = 0;
+  while (*k + 2 < times.size() && t >= times[*k + 1]) ++*k;
+  *u = std::clamp((t - times[*k]) / (times[*k + 1] - times[*k]), 0.0, 1.0);
+}
+
+// kPosition with an approach path: from the pre-grasp along the planned path to the grasp, the
+// object resting on the table, which must not be pushed away. Each segment takes as long as its
+// slowest joint or the wrist needs at the options' speeds.
+void Approach(const Hand& hand, const PlanResult& plan, const SimOptions& o, Simulation* sim, PhaseRunner* phases) {
+  const std::vector<Eigen::VectorXd>& path = plan.approach_path;
+  const bool free_hand = hand.mount == geometry::Mount::kFree;
+  auto wrist = [&](size_t k) { return free_hand && k < plan.approach_base.size() ? plan.approach_base[k] : plan.base; };
+  std::vector<double> times = {0.0};
+  for (size_t k = 1; k < path.size(); ++k) {
+    double seg = 0.05;
+    for (int i = 0; i < hand.num_dofs(); ++i) {
+      const double vmax = std::min(o.approach_joint_speed, o.speed_fraction * sim->speed_max()[i]);
+      if (vmax > 0) seg = std::max(seg, std::abs(path[k][i] - path[k - 1][i]) / vmax);
+    }
+    const Eigen::Isometry3d a = wrist(k - 1), b = wrist(k);
+    seg = std::max(seg, (b.translation() - a.translation()).norm() / o.approach_speed);
+    seg = std::max(seg, Angle(a.linear(), b.linear()) / o.approach_turn_rate);
+    times.push_back(times.back() + seg);
+  }
+  sim->SetStart(path.front(), wrist(0));
+  const double total = times.back();
+  const Eigen::VectorXd& zero = phases->zero();
+  phases->Run(
+      "approach", total + o.settle_time, true,
+      [&](double t, Reference* r) {
+        r->tau = zero;
+        if (path.size() == 1) {
+          r->q = path.front();
+          r->qd = zero;
+          return;
+        }
+        size_t k;
+        double u;
+        Segment(times, t, &k, &u);
+        r->q = path[k] + u * (path[k + 1] - path[k]);
+        r->qd = t < total ? Eigen::VectorXd((path[k + 1] - path[k]) / (times[k + 1] - times[k])) : zero;
+        if (free_hand) sim->SetMocap(Lerp(wrist(k), wrist(k + 1), u));
       },
       o.max_displacement, false);
-  if (!rep.phases.back().passed) fail(rep.phases.back());
-  DataPtr grasped(mj_makeData(m));
-  mj_copyData(grasped.get(), m, d);
-  auto restart = [&] { mj_copyData(d, m, grasped.get()); };
-  auto hold_still = [&](double, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
-    *q = q_grasp;
-    *qd = zero;
-    *tau = tau_grasp;
+}
+
+// The hold (the table removed), then the disturbances: every REFS vertex beyond the weight as
+// an external wrench (the simulation's gravity acts at the centre of mass: only what is beyond
+// the weight is applied). Each from the grasped state (`restart`), the servos at the grasp.
+void HoldAndDisturb(const planner::ObjectModel& object, const planner::Task& task, const PlanResult& plan,
+                    const SimOptions& o, const Eigen::VectorXd& q_grasp, const Eigen::VectorXd& tau_grasp,
+                    const std::function<void()>& restart, Simulation* sim, PhaseRunner* phases) {
+  const Eigen::VectorXd& zero = phases->zero();
+  auto hold_still = [&](double, Reference* r) {
+    r->q = q_grasp;
+    r->qd = zero;
+    r->tau = tau_grasp;
   };
-
-  // ---- hold: the table removed
   restart();
-  if (!run("hold", o.hold_time, false, hold_still, o.max_displacement, false)) fail(rep.phases.back());
-
-  // ---- disturbances: every REFS vertex beyond the weight, as an external wrench
-  // (the simulation's gravity acts at the centre of mass: only what is beyond the weight is
-  // applied)
+  phases->Run("hold", o.hold_time, false, hold_still, o.max_displacement, false);
   const Eigen::Vector3d com = plan.object_pose.linear() * object.properties.center_of_mass;
   const std::vector<VectorXd> refs = task.Refs(plan.object_mass, com);
   const VectorXd weight = task.weight ? VectorXd(planner::WeightWrench(plan.object_mass, com)) : VectorXd::Zero(6);
@@ -727,49 +569,132 @@ SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, co
     if (w.norm() == 0.0) continue;
     restart();
     const double ramp = std::min(0.2, 0.5 * o.disturbance_time);
-    if (!run(
-            "disturbance " + std::to_string(k), o.disturbance_time, false,
-            [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d*) {
-              *q = q_grasp;
-              *qd = zero;
-              *tau = tau_grasp;
-              sim.SetWrench(std::min(1.0, t / ramp) * w);
-            },
-            o.max_displacement, false)) {
-      fail(rep.phases.back());
+    phases->Run(
+        "disturbance " + std::to_string(k), o.disturbance_time, false,
+        [&](double t, Reference* r) {
+          hold_still(t, r);
+          sim->SetWrench(std::min(1.0, t / ramp) * w);
+        },
+        o.max_displacement, false);
+  }
+}
+
+// The planned trajectory from the grasped state on the table, each segment as long as its
+// slowest joint needs (at speed_fraction of its top speed), min_task_time at least in all.
+void Track(const Hand& hand, const ServoTargets& targets, const SimOptions& o, Simulation* sim, PhaseRunner* phases,
+           SimReport* rep) {
+  const std::vector<planner::ProfilePoint>& wp = targets.waypoints;
+  const std::vector<Eigen::VectorXd>&refq = targets.q, &hold = targets.tau;
+  const bool free_hand = hand.mount == geometry::Mount::kFree;
+  std::vector<double> times = {0.0};
+  for (size_t k = 1; k < wp.size(); ++k) {
+    double seg = o.min_task_time / static_cast<double>(wp.size() - 1);
+    for (int i = 0; i < hand.num_dofs(); ++i) {
+      const double vmax = o.speed_fraction * sim->speed_max()[i];
+      if (vmax > 0) seg = std::max(seg, std::abs(refq[k][i] - refq[k - 1][i]) / vmax);
+    }
+    times.push_back(times.back() + seg);
+  }
+  const double total = times.back();
+  const Eigen::VectorXd& zero = phases->zero();
+  phases->Run(
+      "task", total + o.end_time, true,
+      [&](double t, Reference* r) {
+        size_t k;
+        double u;
+        Segment(times, t, &k, &u);
+        r->q = refq[k] + u * (refq[k + 1] - refq[k]);
+        r->tau = hold[k] + u * (hold[k + 1] - hold[k]);
+        r->qd = t < total ? Eigen::VectorXd((refq[k + 1] - refq[k]) / (times[k + 1] - times[k])) : zero;
+        r->planned = Lerp(wp[k].object_pose, wp[k + 1].object_pose, u);
+        if (free_hand) sim->SetMocap(Lerp(wp[k].base, wp[k + 1].base, u));
+      },
+      o.max_tracking_error, true);
+  rep->tracking_error = rep->phases.back().displacement;
+  rep->tracking_rotation = rep->phases.back().rotation;
+}
+
+}  // namespace
+
+const char* ToString(Controller c) { return c == Controller::kForce ? "force" : "position"; }
+
+bool SimOptions::IsValid(std::string* why) const {
+  const std::pair<double, const char*> positives[] = {{model.timestep, "timestep"},
+                                                      {model.contact_timeconst, "contact time constant"},
+                                                      {servo_scale, "servo stiffness scale"},
+                                                      {approach_speed, "approach speed"},
+                                                      {approach_turn_rate, "approach turn rate"},
+                                                      {approach_joint_speed, "approach joint speed"},
+                                                      {friction_scale, "friction scale"},
+                                                      {max_displacement, "max displacement"},
+                                                      {max_rotation, "max rotation"},
+                                                      {max_tracking_error, "max tracking error"}};
+  for (const auto& [v, name] : positives) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      *why = std::string(name) + " " + std::to_string(v) + " must be positive";
+      return false;
     }
   }
+  if (!(force_budget > 0 && force_budget <= 1)) {
+    *why = "force budget must be in (0, 1]";
+    return false;
+  }
+  if (close_time <= 0 || settle_time < 0 || hold_time <= 0 || disturbance_time <= 0 || end_time < 0 ||
+      min_task_time <= 0 || !(speed_fraction > 0)) {
+    *why = "the phase durations must be positive";
+    return false;
+  }
+  return true;
+}
 
-  // ---- task: the planned trajectory, from the grasped state on the table
+SimReport SimulateGrasp(const Hand& hand, const planner::ObjectModel& object, const planner::Task& task,
+                        const PlanResult& plan, const SimOptions& o) {
+  const ScopedMujocoHooks hooks({OnMujocoWarning, OnMujocoError});
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!o.IsValid(&why)) throw Error("simulation: " + why);
+  CheckPlan(hand, task, plan);
+  Simulation sim(hand, object, plan, o);
+  SimReport rep;
+  rep.object_convex = sim.convex();
+  rep.object_pieces = sim.pieces();
+  rep.notes = sim.notes();
+  sim.SetStart();
+  // How far each tip is from the object in MuJoCo's geometry (its collision shapes, not the
+  // planner's tip spheres), and how far that is from the exact distance.
+  const double range = 3e-3;
+  const std::vector<geometry::TipModel> tips = geometry::TipModels(hand);
+  const std::vector<double> mj_gap = sim.TipGaps(range);
+  rep.contact_model_error = ContactModelError(mj_gap, sim.ExactGaps(tips), range);
+  sim.SetGains();
+  const ServoTargets targets =
+      Targets(hand, object, task, plan, o, tips, mj_gap, sim.tau_max(), sim.Bias(), &rep.notes);
+  const Eigen::VectorXd q_grasp = targets.q.front(), tau_grasp = targets.tau.front();
+  PhaseRunner phases(&sim, o, plan, &rep);
+  const Eigen::VectorXd& zero = phases.zero();
+
+  if (o.controller == Controller::kPosition && o.approach && !plan.approach_path.empty())
+    Approach(hand, plan, o, &sim, &phases);
+  // Grasp: close onto the resting object and settle (kPosition: from the grasp to the squeeze
+  // targets).
+  phases.Run(
+      "grasp", o.close_time + o.settle_time, true,
+      [&](double t, Reference* r) {
+        const double u = std::min(1.0, t / o.close_time);
+        r->q = plan.q + u * (q_grasp - plan.q);
+        r->qd = t < o.close_time ? Eigen::VectorXd((q_grasp - plan.q) / o.close_time) : zero;
+        r->tau = u * tau_grasp;
+      },
+      o.max_displacement, false);
+  mjModel* m = sim.m();
+  mjData* d = sim.d();
+  DataPtr grasped(mj_makeData(m));
+  mj_copyData(grasped.get(), m, d);
+  auto restart = [&] { mj_copyData(d, m, grasped.get()); };
+  HoldAndDisturb(object, task, plan, o, q_grasp, tau_grasp, restart, &sim, &phases);
   if (task.steps > 0) {
     restart();
-    std::vector<double> times = {0.0};
-    for (size_t k = 1; k < wp.size(); ++k) {
-      double seg = o.min_task_time / static_cast<double>(wp.size() - 1);
-      for (int i = 0; i < n; ++i) {
-        const double vmax = o.speed_fraction * sim.speed_max()[i];
-        if (vmax > 0) seg = std::max(seg, std::abs(refq[k][i] - refq[k - 1][i]) / vmax);
-      }
-      times.push_back(times.back() + seg);
-    }
-    const double total = times.back();
-    const bool ok = run(
-        "task", total + o.end_time, true,
-        [&](double t, Eigen::VectorXd* q, Eigen::VectorXd* qd, Eigen::VectorXd* tau, Eigen::Isometry3d* planned) {
-          size_t k = 0;
-          while (k + 2 < times.size() && t >= times[k + 1]) ++k;
-          const double span = times[k + 1] - times[k];
-          const double u = std::clamp((t - times[k]) / span, 0.0, 1.0);
-          *q = refq[k] + u * (refq[k + 1] - refq[k]);
-          *tau = hold[k] + u * (hold[k + 1] - hold[k]);
-          *qd = t < total ? Eigen::VectorXd((refq[k + 1] - refq[k]) / span) : zero;
-          *planned = Lerp(wp[k].object_pose, wp[k + 1].object_pose, u);
-          if (free_hand) sim.SetMocap(Lerp(wp[k].base, wp[k + 1].base, u));
-        },
-        o.max_tracking_error, true);
-    rep.tracking_error = rep.phases.back().displacement;
-    rep.tracking_rotation = rep.phases.back().rotation;
-    if (!ok) fail(rep.phases.back());
+    Track(hand, targets, o, &sim, &phases, &rep);
   }
 
   rep.final_q = sim.Q();

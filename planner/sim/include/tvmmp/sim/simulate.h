@@ -93,6 +93,8 @@ struct SimOptions {
   /// The object as modelled (MakeObjectGeometry(object, model)), shared by the simulations of
   /// one object; null: computed for each.
   std::shared_ptr<const ObjectGeometry> object_geometry;
+  /// False with the reason in *why for a non-positive scale, speed, tolerance or duration.
+  bool IsValid(std::string* why) const;
 };
 
 struct PhaseResult {
