@@ -62,19 +62,25 @@ bool LiftedProgram::Load(const GraspSystem& s, Mode mode, int blocks) {
   return rebuild;
 }
 
+struct LiftedProgram::ContactFrames {
+  std::vector<MatrixXd> G, T;  // grasp blocks and tangent bases
+  std::vector<VectorXd> u;     // force direction of N and S points
+  VectorXd phat;               // the S points' slip directions, stacked and normalised (eq. (12))
+};
+
+int LiftedProgram::NewRow(double lo, double hi) {
+  row_lo_.push_back(lo);
+  row_hi_.push_back(hi);
+  return static_cast<int>(row_lo_.size()) - 1;
+}
+
 std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int blocks) {
-  const int d = s.dimension;
-  const int D = s.twist_dim();
-  const int M = s.num_joints();
-  const int nc = static_cast<int>(s.contacts.size());
-  const int n_slip = s.num_slip_points();
   if (blocks < 1 || blocks > static_cast<int>(s.refs.size())) {
     throw Error("LiftedProgram: " + std::to_string(blocks) + " blocks for " + std::to_string(s.refs.size()) +
                 " REFS vertices");
   }
   mode_ = mode;
-  D_ = D;
-
+  D_ = s.twist_dim();
   // With the same polygon in every quadrant, eq. (2) is equivalent to |tau| <= T, |qdot| <= W,
   // (T, W) in S: given T = max(tau_max, -tau_min) and W = max(qdot_max, -qdot_min), (T, W) is
   // one of the four points eq. (2) puts in S; conversely tau_max = -tau_min = T and
@@ -82,180 +88,191 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
   // polygon rows.
   bool uniform = true;
   for (const Joint& j : s.joints) uniform &= s.ranges[j.range].uniform();
-  const bool explicit_twist = mode == Mode::kPolytope;
-  std::vector<int> sig = {
-      static_cast<int>(mode), blocks, d, M, nc, s.friction_cone_sides, static_cast<int>(s.rvds_cone.size()), uniform};
-  // An F-point without friction has one row more (below).
+  std::vector<int> sig = {static_cast<int>(mode),
+                          blocks,
+                          s.dimension,
+                          s.num_joints(),
+                          static_cast<int>(s.contacts.size()),
+                          s.friction_cone_sides,
+                          static_cast<int>(s.rvds_cone.size()),
+                          uniform};
+  // An F-point without friction has one row more (AddBlockRows).
   for (const Contact& c : s.contacts) {
     sig.push_back((static_cast<int>(c.state) * 2 + c.environment) * 2 + (c.state == ContactState::kF && c.mu == 0.0));
   }
+  LayOutColumns(s, blocks, uniform);
+  const ContactFrames frames = Frames(s);
+  force_direction_ = frames.u;
+  tr_row_.clear();
+  tr_col_.clear();
+  tr_val_.clear();
+  row_lo_.clear();
+  row_hi_.clear();
+  AddVelocityRows(s, frames);
+  if (mode == Mode::kPolytope) AddTwistRows(s);
+  gauge_ = false;
+  AddSpeedRows(s.num_joints());
+  AddRangeRows(s, uniform, &sig);
+  row_equilibrium_.assign(blocks, 0);
+  for (int b = 0; b < blocks; ++b) AddBlockRows(s, b, frames);
+  return sig;
+}
 
-  // ---- columns
+// Columns: alpha (measure), rho (S points), rdot and t (polytope; the measure substitutes
+// rdot = alpha rhat, its alpha column carrying -H G^T rhat), qdot, the operating-range bounds,
+// then `blocks` blocks of contact forces; with their bounds.
+void LiftedProgram::LayOutColumns(const GraspSystem& s, int blocks, bool uniform) {
+  const int M = s.num_joints(), nc = static_cast<int>(s.contacts.size()), d = s.dimension;
+  const bool explicit_twist = mode_ == Mode::kPolytope;
   int col = 0;
-  col_alpha_ = mode == Mode::kMeasure ? col++ : -1;
-  col_rho_ = n_slip > 0 ? col++ : -1;
-  // Measure mode substitutes rdot = alpha rhat (the alpha column carries -H G^T rhat).
+  col_alpha_ = mode_ == Mode::kMeasure ? col++ : -1;
+  col_rho_ = s.num_slip_points() > 0 ? col++ : -1;
   col_rdot_ = explicit_twist ? col : -1;
-  if (explicit_twist) col += D;
+  if (explicit_twist) col += D_;
   col_ray_ = explicit_twist ? col++ : -1;
-  const int col_qdot = col;
+  Layout& L = layout_;
+  L.qdot = col;
   col += M;
-  // col_bound[tau|qdot][max|min]; min_sign: the bound is min_sign * column (uniform: -T, -W).
-  int col_bound[2][2];
-  double min_sign;
   if (uniform) {
-    col_bound[0][0] = col_bound[0][1] = col;
-    col_bound[1][0] = col_bound[1][1] = col + M;
-    min_sign = -1.0;
+    L.bound[0][0] = L.bound[0][1] = col;
+    L.bound[1][0] = L.bound[1][1] = col + M;
+    L.min_sign = -1.0;
     col += 2 * M;
   } else {
-    col_bound[0][0] = col;
-    col_bound[0][1] = col + M;
-    col_bound[1][0] = col + 2 * M;
-    col_bound[1][1] = col + 3 * M;
-    min_sign = 1.0;
+    L.bound[0][0] = col;
+    L.bound[0][1] = col + M;
+    L.bound[1][0] = col + 2 * M;
+    L.bound[1][1] = col + 3 * M;
+    L.min_sign = 1.0;
     col += 4 * M;
   }
-  std::vector<int> force_offset(nc);
+  force_offset_.assign(nc, 0);
+  force_size_.resize(nc);
   int nf = 0;
   for (int i = 0; i < nc; ++i) {
-    force_offset[i] = nf;
-    nf += ForceSize(s.contacts[i], d);
+    force_offset_[i] = nf;
+    force_size_[i] = ForceSize(s.contacts[i], d);
+    nf += force_size_[i];
   }
-  const int col_force0 = col;
-  col += blocks * nf;
-  col_force0_ = col_force0;
+  col_force0_ = col;
   forces_per_block_ = nf;
-  force_offset_ = force_offset;
-  force_size_.resize(nc);
-  for (int i = 0; i < nc; ++i) force_size_[i] = ForceSize(s.contacts[i], d);
+  col += blocks * nf;
   const int ncols = col;
-
   col_lo_.assign(ncols, -kInf);
   col_hi_.assign(ncols, kInf);
   if (col_alpha_ >= 0) col_lo_[col_alpha_] = 0.0;
   if (col_rho_ >= 0) col_lo_[col_rho_] = 0.0;
   if (col_ray_ >= 0) col_lo_[col_ray_] = col_hi_[col_ray_] = 0.0;  // support LPs: t = 0
   for (int j = 0; j < M; ++j) {
-    col_lo_[col_bound[0][0] + j] = 0.0;  // tau_max >= 0 (T >= 0)
-    col_lo_[col_bound[1][0] + j] = 0.0;  // qdot_max >= 0 (W >= 0)
+    col_lo_[L.bound[0][0] + j] = 0.0;  // tau_max >= 0 (T >= 0)
+    col_lo_[L.bound[1][0] + j] = 0.0;  // qdot_max >= 0 (W >= 0)
     if (!uniform) {
-      col_hi_[col_bound[0][1] + j] = 0.0;  // tau_min <= 0
-      col_hi_[col_bound[1][1] + j] = 0.0;  // qdot_min <= 0
+      col_hi_[L.bound[0][1] + j] = 0.0;  // tau_min <= 0
+      col_hi_[L.bound[1][1] + j] = 0.0;  // qdot_min <= 0
     }
   }
   for (int b = 0; b < blocks; ++b) {
     for (int i = 0; i < nc; ++i) {
       if (s.contacts[i].state == ContactState::kN || s.contacts[i].state == ContactState::kS) {
-        col_lo_[col_force0 + b * nf + force_offset[i]] = 0.0;  // lambda_i >= 0
+        col_lo_[col_force0_ + b * nf + force_offset_[i]] = 0.0;  // lambda_i >= 0
       }
     }
   }
+}
 
-  // ---- per-contact quantities: G_i, T_i, the force direction of N/S points, slip
-  std::vector<MatrixXd> G(nc), T(nc);
-  std::vector<VectorXd> u(nc);  // force direction of N and S points
-  VectorXd phat = VectorXd::Zero(n_slip * (d - 1));
-  {
-    int k = 0;
-    for (int i = 0; i < nc; ++i) {
-      const Contact& c = s.contacts[i];
-      G[i] = GraspBlock(c.position, s.object_origin);
-      T[i] = ContactTangents(c, d);
-      if (c.state == ContactState::kN) u[i] = c.normal;
-      if (c.state == ContactState::kS) {
-        const VectorXd ts = T[i] * c.slip;
-        phat.segment(k * (d - 1), d - 1) = ts;  // eq. (12): stacked, normalised as a whole
-        // eq. (15): kinetic friction on the object opposes the object's slip.
-        u[i] = c.normal - c.mu * T[i].transpose() * ts.normalized();
-        ++k;
+LiftedProgram::ContactFrames LiftedProgram::Frames(const GraspSystem& s) const {
+  const int nc = static_cast<int>(s.contacts.size()), d = s.dimension;
+  ContactFrames f;
+  f.G.resize(nc);
+  f.T.resize(nc);
+  f.u.resize(nc);
+  f.phat = VectorXd::Zero(s.num_slip_points() * (d - 1));
+  int k = 0;
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = s.contacts[i];
+    f.G[i] = GraspBlock(c.position, s.object_origin);
+    f.T[i] = ContactTangents(c, d);
+    if (c.state == ContactState::kN) f.u[i] = c.normal;
+    if (c.state == ContactState::kS) {
+      const VectorXd ts = f.T[i] * c.slip;
+      f.phat.segment(k * (d - 1), d - 1) = ts;  // eq. (12): stacked, normalised as a whole
+      // eq. (15): kinetic friction on the object opposes the object's slip.
+      f.u[i] = c.normal - c.mu * f.T[i].transpose() * ts.normalized();
+      ++k;
+    }
+  }
+  if (s.num_slip_points() > 0) f.phat.normalize();
+  return f;
+}
+
+// Eqs. (10)-(12): H (J qdot - G^T rdot) [= 0 | <= 0 | = -rho phat].
+void LiftedProgram::AddVelocityRows(const GraspSystem& s, const ContactFrames& f) {
+  const int d = s.dimension, M = s.num_joints();
+  const bool explicit_twist = mode_ == Mode::kPolytope;
+  row_velocity_ = static_cast<int>(row_lo_.size());
+  int nvel = 0;
+  for (const Contact& c : s.contacts) nvel += c.state == ContactState::kF || c.state == ContactState::kS ? d : 1;
+  velocity_twist_.resize(nvel, D_);
+  int k = 0;
+  for (size_t i = 0; i < s.contacts.size(); ++i) {
+    const Contact& c = s.contacts[i];
+    MatrixXd H;
+    if (c.state == ContactState::kF) {
+      H = MatrixXd::Identity(d, d);
+    } else if (c.state == ContactState::kS) {
+      H.resize(d, d);
+      H.row(0) = c.normal.transpose();
+      H.bottomRows(d - 1) = f.T[i];
+    } else {
+      H = c.normal.transpose();
+    }
+    const MatrixXd HJ = H * c.jacobian;
+    const MatrixXd HGt = H * f.G[i].transpose();
+    for (int h = 0; h < H.rows(); ++h) {
+      const int row = c.state == ContactState::kD ? NewRow(-kInf, 0.0) : NewRow(0.0, 0.0);
+      for (int j = 0; j < M; ++j) AddCoef(row, layout_.qdot + j, HJ(h, j));
+      velocity_twist_.row(row - row_velocity_) = -HGt.row(h);
+      if (explicit_twist) {
+        for (int m = 0; m < D_; ++m) AddCoef(row, col_rdot_ + m, -HGt(h, m));
+      }
+      if (c.state == ContactState::kS && h > 0) {
+        AddCoef(row, col_rho_, f.phat[k * (d - 1) + h - 1]);  // T (J qdot - G^T rdot) + rho phat = 0
       }
     }
-    if (n_slip > 0) phat.normalize();
+    if (c.state == ContactState::kS) ++k;
   }
-  force_direction_ = u;
+}
 
-  tr_row_.clear();
-  tr_col_.clear();
-  tr_val_.clear();
-  row_lo_.clear();
-  row_hi_.clear();
-  int r = 0;
-  auto new_row = [&](double lo, double hi) {
-    row_lo_.push_back(lo);
-    row_hi_.push_back(hi);
-    return r++;
-  };
-
-  // ---- velocity rows, eqs. (10)-(12): H (J qdot - G^T rdot) [= 0 | <= 0 | = -rho phat]
-  row_velocity_ = r;
-  {
-    int nvel = 0;
-    for (const Contact& c : s.contacts) {
-      nvel += c.state == ContactState::kF || c.state == ContactState::kS ? d : 1;
-    }
-    velocity_twist_.resize(nvel, D);
-    int k = 0;
-    for (int i = 0; i < nc; ++i) {
-      const Contact& c = s.contacts[i];
-      MatrixXd H;
-      if (c.state == ContactState::kF) {
-        H = MatrixXd::Identity(d, d);
-      } else if (c.state == ContactState::kS) {
-        H.resize(d, d);
-        H.row(0) = c.normal.transpose();
-        H.bottomRows(d - 1) = T[i];
-      } else {
-        H = c.normal.transpose();
-      }
-      const MatrixXd HJ = H * c.jacobian;
-      const MatrixXd HGt = H * G[i].transpose();
-      for (int h = 0; h < H.rows(); ++h) {
-        const int row = c.state == ContactState::kD ? new_row(-kInf, 0.0) : new_row(0.0, 0.0);
-        for (int j = 0; j < M; ++j) AddCoef(row, col_qdot + j, HJ(h, j));
-        velocity_twist_.row(row - row_velocity_) = -HGt.row(h);
-        if (explicit_twist) {
-          for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, -HGt(h, m));
-        }
-        if (c.state == ContactState::kS && h > 0) {
-          AddCoef(row, col_rho_, phat[k * (d - 1) + h - 1]);  // T (J qdot - G^T rdot) + rho phat = 0
-        }
-      }
-      if (c.state == ContactState::kS) ++k;
-    }
+// Polytope: rdot - t d = x0 (free rows until a gauge LP is set), and A_rvd rdot <= 0 (eq. (4)).
+void LiftedProgram::AddTwistRows(const GraspSystem& s) {
+  row_ray_ = static_cast<int>(row_lo_.size());
+  for (int m = 0; m < D_; ++m) AddCoef(NewRow(-kInf, kInf), col_rdot_ + m, 1.0);
+  for (const VectorXd& a : s.rvds_cone) {
+    const int row = NewRow(-kInf, 0.0);
+    for (int m = 0; m < D_; ++m) AddCoef(row, col_rdot_ + m, a[m]);
   }
+}
 
-  // ---- polytope: rdot - t d = x0, free rows until a gauge LP is set
-  if (explicit_twist) {
-    row_ray_ = r;
-    for (int m = 0; m < D; ++m) AddCoef(new_row(-kInf, kInf), col_rdot_ + m, 1.0);
-  }
-  gauge_ = false;
-
-  // ---- polytope: A_rvd rdot <= 0 (eq. (4))
-  if (explicit_twist) {
-    for (const VectorXd& a : s.rvds_cone) {
-      const int row = new_row(-kInf, 0.0);
-      for (int m = 0; m < D; ++m) AddCoef(row, col_rdot_ + m, a[m]);
-    }
-  }
-
-  // ---- qdot_min <= qdot <= qdot_max
+// qdot_min <= qdot <= qdot_max.
+void LiftedProgram::AddSpeedRows(int M) {
   for (int j = 0; j < M; ++j) {
-    const int up = new_row(-kInf, 0.0);
-    AddCoef(up, col_qdot + j, 1.0);
-    AddCoef(up, col_bound[1][0] + j, -1.0);
-    const int lo = new_row(0.0, kInf);
-    AddCoef(lo, col_qdot + j, 1.0);
-    AddCoef(lo, col_bound[1][1] + j, -min_sign);
+    const int up = NewRow(-kInf, 0.0);
+    AddCoef(up, layout_.qdot + j, 1.0);
+    AddCoef(up, layout_.bound[1][0] + j, -1.0);
+    const int lo = NewRow(0.0, kInf);
+    AddCoef(lo, layout_.qdot + j, 1.0);
+    AddCoef(lo, layout_.bound[1][1] + j, -layout_.min_sign);
   }
+}
 
-  // ---- TVS polygons, eq. (2); axis-parallel edges become column bounds
-  for (int j = 0; j < M; ++j) {
+// The TVS polygons, eq. (2); axis-parallel edges become column bounds. Each quadrant's row count
+// goes to the signature.
+void LiftedProgram::AddRangeRows(const GraspSystem& s, bool uniform, std::vector<int>* sig) {
+  for (int j = 0; j < s.num_joints(); ++j) {
     const OperatingRange& range = s.ranges[s.joints[j].range];
     for (int q = 0; q < (uniform ? 1 : 4); ++q) {
       const QuadrantVars& qv = kQuadrants[q];
-      const int ct = col_bound[0][qv.torque] + j, cw = col_bound[1][qv.speed] + j;
+      const int ct = layout_.bound[0][qv.torque] + j, cw = layout_.bound[1][qv.speed] + j;
       int rows_here = 0;
       for (const HalfPlane& h : range.half_planes(static_cast<Quadrant>(q))) {
         const double at = h.a.x() * qv.st, aw = h.a.y() * qv.sw;
@@ -270,83 +287,83 @@ std::vector<int> LiftedProgram::Assemble(const GraspSystem& s, Mode mode, int bl
           }
           continue;
         }
-        const int row = new_row(-kInf, h.c);
+        const int row = NewRow(-kInf, h.c);
         AddCoef(row, ct, at);
         AddCoef(row, cw, aw);
         ++rows_here;
       }
-      sig.push_back(rows_here);
+      sig->push_back(rows_here);
     }
   }
   // Conflicting limits from different quadrants: keep the column feasible and let a row carry
   // the upper limit, so the LP reports infeasible instead of GLPK rejecting the bounds.
-  for (int c = 0; c < ncols; ++c) {
+  for (int c = 0; c < static_cast<int>(col_lo_.size()); ++c) {
     if (col_lo_[c] > col_hi_[c]) {
-      const int row = new_row(-kInf, col_hi_[c]);
+      const int row = NewRow(-kInf, col_hi_[c]);
       AddCoef(row, c, 1.0);
       col_hi_[c] = kInf;
-      sig.push_back(-c);
+      sig->push_back(-c);
     }
   }
+}
 
-  // ---- per REFS block: equilibrium (eq. (19)), torque bounds (eq. (18)), friction (eq. (23))
-  row_equilibrium_.assign(blocks, 0);
-  for (int b = 0; b < blocks; ++b) {
-    const int cf = col_force0 + b * nf;
-    row_equilibrium_[b] = r;
-    const VectorXd& w = s.refs[b];
-    for (int m = 0; m < D; ++m) {
-      const int row = new_row(-w[m], -w[m]);
-      for (int i = 0; i < nc; ++i) {
-        const Contact& c = s.contacts[i];
-        const int f0 = cf + force_offset[i];
-        if (c.state == ContactState::kF) {
-          for (int k = 0; k < d; ++k) AddCoef(row, f0 + k, G[i](m, k));
-        } else if (c.state != ContactState::kD) {
-          AddCoef(row, f0, G[i].row(m).dot(u[i]));
-        }
-      }
-    }
-    for (int j = 0; j < M; ++j) {
-      const double g = s.joints[j].gravity_torque;
-      const int up = new_row(-kInf, -g);  // tau - tau_max <= 0
-      const int lo = new_row(-g, kInf);   // tau - tau_min >= 0
-      for (int i = 0; i < nc; ++i) {
-        const Contact& c = s.contacts[i];
-        if (c.environment) continue;
-        const int f0 = cf + force_offset[i];
-        if (c.state == ContactState::kF) {
-          for (int k = 0; k < d; ++k) {
-            AddCoef(up, f0 + k, c.jacobian(k, j));
-            AddCoef(lo, f0 + k, c.jacobian(k, j));
-          }
-        } else if (c.state != ContactState::kD) {
-          const double v = c.jacobian.col(j).dot(u[i]);
-          AddCoef(up, f0, v);
-          AddCoef(lo, f0, v);
-        }
-      }
-      AddCoef(up, col_bound[0][0] + j, -1.0);
-      AddCoef(lo, col_bound[0][1] + j, -min_sign);
-    }
+// REFS block b: equilibrium (eq. (19)), torque bounds with tau = J^T f + g_f (eq. (18)) and the
+// friction pyramids (eq. (23)).
+void LiftedProgram::AddBlockRows(const GraspSystem& s, int b, const ContactFrames& f) {
+  const int d = s.dimension, M = s.num_joints(), nc = static_cast<int>(s.contacts.size());
+  const int cf = col_force0_ + b * forces_per_block_;
+  row_equilibrium_[b] = static_cast<int>(row_lo_.size());
+  const VectorXd& w = s.refs[b];
+  for (int m = 0; m < D_; ++m) {
+    const int row = NewRow(-w[m], -w[m]);
     for (int i = 0; i < nc; ++i) {
       const Contact& c = s.contacts[i];
-      if (c.state != ContactState::kF) continue;
-      const MatrixXd V = FrictionPyramid(c.normal, T[i], c.mu, s.friction_cone_sides, s.friction_cone);
-      for (int h = 0; h < V.rows(); ++h) {
-        const int row = new_row(-kInf, 0.0);
-        for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset[i] + k, V(h, k));
-      }
-      // With mu = 0 the pyramid's rows only zero the tangential force and leave the normal
-      // one free in sign: the cone |f_t| <= mu n.f is the ray n.f >= 0, which a positive mu's
-      // rows imply and mu = 0's must state (a contact pushes, it does not pull).
-      if (c.mu == 0.0) {
-        const int row = new_row(-kInf, 0.0);
-        for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset[i] + k, -c.normal[k]);
+      const int f0 = cf + force_offset_[i];
+      if (c.state == ContactState::kF) {
+        for (int k = 0; k < d; ++k) AddCoef(row, f0 + k, f.G[i](m, k));
+      } else if (c.state != ContactState::kD) {
+        AddCoef(row, f0, f.G[i].row(m).dot(f.u[i]));
       }
     }
   }
-  return sig;
+  for (int j = 0; j < M; ++j) {
+    const double g = s.joints[j].gravity_torque;
+    const int up = NewRow(-kInf, -g);  // tau - tau_max <= 0
+    const int lo = NewRow(-g, kInf);   // tau - tau_min >= 0
+    for (int i = 0; i < nc; ++i) {
+      const Contact& c = s.contacts[i];
+      if (c.environment) continue;
+      const int f0 = cf + force_offset_[i];
+      if (c.state == ContactState::kF) {
+        for (int k = 0; k < d; ++k) {
+          AddCoef(up, f0 + k, c.jacobian(k, j));
+          AddCoef(lo, f0 + k, c.jacobian(k, j));
+        }
+      } else if (c.state != ContactState::kD) {
+        const double v = c.jacobian.col(j).dot(f.u[i]);
+        AddCoef(up, f0, v);
+        AddCoef(lo, f0, v);
+      }
+    }
+    AddCoef(up, layout_.bound[0][0] + j, -1.0);
+    AddCoef(lo, layout_.bound[0][1] + j, -layout_.min_sign);
+  }
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = s.contacts[i];
+    if (c.state != ContactState::kF) continue;
+    const MatrixXd V = FrictionPyramid(c.normal, f.T[i], c.mu, s.friction_cone_sides, s.friction_cone);
+    for (int h = 0; h < V.rows(); ++h) {
+      const int row = NewRow(-kInf, 0.0);
+      for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset_[i] + k, V(h, k));
+    }
+    // With mu = 0 the pyramid's rows only zero the tangential force and leave the normal
+    // one free in sign: the cone |f_t| <= mu n.f is the ray n.f >= 0, which a positive mu's
+    // rows imply and mu = 0's must state (a contact pushes, it does not pull).
+    if (c.mu == 0.0) {
+      const int row = NewRow(-kInf, 0.0);
+      for (int k = 0; k < d; ++k) AddCoef(row, cf + force_offset_[i] + k, -c.normal[k]);
+    }
+  }
 }
 
 LpPoint LiftedProgram::Point() const {

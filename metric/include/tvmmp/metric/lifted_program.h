@@ -79,14 +79,32 @@ class LiftedProgram {
  private:
   void AddCoef(int row, int col, double value);
   // Builds the triplets, bounds and column layout for `system` without touching GLPK; returns
-  // the structure's signature.
+  // the structure's signature. Its steps: the columns, each contact's frames, then the rows in
+  // order (velocity, the polytope's twist rows, joint speeds, operating ranges, REFS blocks).
   std::vector<int> Assemble(const GraspSystem& system, Mode mode, int blocks);
+  struct ContactFrames;
+  int NewRow(double lo, double hi);  // its index
+  void LayOutColumns(const GraspSystem& system, int blocks, bool uniform);
+  ContactFrames Frames(const GraspSystem& system) const;
+  void AddVelocityRows(const GraspSystem& system, const ContactFrames& frames);
+  void AddTwistRows(const GraspSystem& system);
+  void AddSpeedRows(int joints);
+  void AddRangeRows(const GraspSystem& system, bool uniform, std::vector<int>* signature);
+  void AddBlockRows(const GraspSystem& system, int block, const ContactFrames& frames);
 
   LinearProgram lp_;
   std::vector<int> signature_;
   Mode mode_ = Mode::kMeasure;
   int D_ = 0;
   int col_alpha_ = -1, col_rho_ = -1, col_rdot_ = 0;
+  // The first column of qdot and of each operating-range bound, [tau|qdot][max|min] (with one
+  // polygon for all quadrants, max and min share T and W); a min bound is min_sign x its column.
+  struct Layout {
+    int qdot = 0;
+    int bound[2][2] = {{0, 0}, {0, 0}};
+    double min_sign = 1.0;
+  };
+  Layout layout_;
   int row_velocity_ = 0;              // first contact velocity row
   int col_ray_ = -1, row_ray_ = -1;   // polytope: t and the rows rdot - t d = x0
   bool gauge_ = false;                // polytope: gauge LP loaded (else support LP)
