@@ -104,106 +104,76 @@ ObjectGeometry MakeObjectGeometry(const planner::ObjectModel& object, const Mode
   return g;
 }
 
-MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double object_mass, double friction,
-                    double table_height, const ModelOptions& o, const ObjectGeometry* given) {
-  if (static_cast<int>(hand.fingers.size()) > kMaxFingers) {
-    throw Error("hand '" + hand.name + "': the simulation models at most " + std::to_string(kMaxFingers) +
-                " fingers, it has " + std::to_string(hand.fingers.size()));
+namespace {
+
+// The hand as MJCF bodies, one per link, nested as the kinematic tree, with their joints,
+// inertials and collision geoms (each finger colliding with the object, the table and the
+// other fingers; the palm with the object and the table).
+class HandBodies {
+ public:
+  HandBodies(const Hand& hand, const ModelOptions& o, int all_fingers)
+      : hand_(hand),
+        o_(o),
+        free_hand_(hand.mount == geometry::Mount::kFree),
+        link_finger_(hand.LinkFingers()),
+        all_fingers_(all_fingers),
+        children_(hand.links.size()) {
+    for (size_t j = 0; j < hand.joints.size(); ++j)
+      children_[hand.joints[j].parent_link].push_back(static_cast<int>(j));
   }
-  if (!(object_mass > 0) || !(friction > 0)) throw Error("simulation: object mass and friction must be positive");
-  MjcfModel out;
-  const bool free_hand = hand.mount == geometry::Mount::kFree;
-  const std::vector<int> link_finger = hand.LinkFingers();
-  int all_fingers = 0;
-  for (size_t f = 0; f < hand.fingers.size(); ++f) all_fingers |= FingerBit(static_cast<int>(f));
 
-  std::ostringstream x;
-  x << "<mujoco model=\"" << Esc(hand.name + " grasping " + object.name) << "\">\n"
-    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"true\"/>\n"
-    << "  <option timestep=\"" << Num(o.timestep) << "\" gravity=\"0 0 " << Num(-geometry::kGravity) << "\" cone=\""
-    << (o.elliptic_cone ? "elliptic" : "pyramidal") << "\" noslip_iterations=\"" << o.noslip_iterations << "\"/>\n"
-    << "  <size njmax=\"2000\" nconmax=\"500\"/>\n"
-    << "  <default><geom condim=\"3\" friction=\"" << Num(friction) << " 0 0\" solref=\"" << Num(o.contact_timeconst)
-    << " " << Num(o.contact_dampratio) << "\" solimp=\"" << Num(o.solimp_d0) << " " << Num(o.solimp_dwidth) << " "
-    << Num(o.solimp_width) << "\"/></default>\n";
-
-  // ---- assets: link meshes and the object's pieces
-  x << "  <asset>\n";
-  for (size_t l = 0; l < hand.links.size(); ++l) {
-    for (size_t k = 0; k < hand.links[l].collision.size(); ++k) {
-      const LinkShape& sh = hand.links[l].collision[k].shape;
-      if (sh.type != LinkShape::Type::kMesh) continue;
-      x << "    <mesh name=\"mesh:" << Esc(hand.links[l].name) << ":" << k << "\" vertex=\""
-        << Vertices(sh.mesh.vertices) << "\"/>\n";
-    }
-  }
-  ObjectGeometry computed;
-  if (!given) computed = MakeObjectGeometry(object, o);
-  const ObjectGeometry& og = given ? *given : computed;
-  const std::vector<Eigen::Matrix3Xd>& pieces = og.pieces;
-  out.object_convex = og.convex;
-  out.object_excess = og.excess;
-  out.object_pieces = static_cast<int>(pieces.size());
-  if (out.object_convex && object.collision_mesh) {
-    x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
-  } else if (out.object_convex) {
-    x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(object.mesh.vertices) << "\" face=\""
-      << Faces(object.mesh.triangles) << "\"/>\n";
-  } else {
-    for (size_t k = 0; k < pieces.size(); ++k)
-      x << "    <mesh name=\"object:" << k << "\" vertex=\"" << Vertices(pieces[k]) << "\"/>\n";
-    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
-    out.notes.push_back("object '" + object.name + "' is not convex: simulated as " + std::to_string(pieces.size()) +
-                        " convex pieces reaching at most " + Num(1e3 * out.object_excess) + " mm out of its mesh");
-  }
-  x << "  </asset>\n  <worldbody>\n";
-
-  // ---- the table
-  const int object_on_table = out.object_convex ? kObjectBit : kSupportBit;
-  x << "    <geom name=\"table\" type=\"plane\" pos=\"0 0 " << Num(table_height) << "\" size=\"0 0 1\" contype=\""
-    << kTableBit << "\" conaffinity=\"" << (object_on_table | kPalmBit | all_fingers) << "\"/>\n";
-
-  // ---- the hand: one body per link, nested as the tree
-  std::vector<std::vector<int>> children(hand.links.size());
-  for (size_t j = 0; j < hand.joints.size(); ++j) children[hand.joints[j].parent_link].push_back(static_cast<int>(j));
-  std::function<void(int, int)> body = [&](int link, int depth) {
-    const geometry::HandLink& L = hand.links[link];
+  // Link `link` and its subtree, indented for `depth`.
+  void Write(std::ostream& x, int link, int depth) const {
+    const geometry::HandLink& L = hand_.links[link];
     const std::string pad(2 * depth + 4, ' ');
     const int pj = L.parent_joint;
     if (pj < 0) {
-      x << pad << "<body name=\"link:" << Esc(L.name) << "\" " << PoseAttr(hand.base_pose) << ">\n";
-      if (free_hand) x << pad << "  <freejoint name=\"wrist\"/>\n";
+      x << pad << "<body name=\"link:" << Esc(L.name) << "\" " << PoseAttr(hand_.base_pose) << ">\n";
+      if (free_hand_) x << pad << "  <freejoint name=\"wrist\"/>\n";
     } else {
-      const geometry::HandJoint& J = hand.joints[pj];
+      const geometry::HandJoint& J = hand_.joints[pj];
       x << pad << "<body name=\"link:" << Esc(L.name) << "\" " << PoseAttr(J.origin) << ">\n";
       if (J.type != geometry::JointType::kFixed) {
         x << pad << "  <joint name=\"joint:" << Esc(J.name) << "\" type=\""
           << (J.type == geometry::JointType::kRevolute ? "hinge" : "slide") << "\" axis=\"" << Vec(J.axis)
           << "\" limited=\"true\" range=\"" << Num(std::isfinite(J.lower) ? J.lower : -1e6) << " "
           << Num(std::isfinite(J.upper) ? std::max(J.upper, J.lower + 1e-9) : 1e6) << "\" armature=\""
-          << Num(o.armature) << "\"/>\n";
+          << Num(o_.armature) << "\"/>\n";
       }
     }
-    // A link moved by a joint needs mass (a free hand's root too); a fixed hand's root, and the
-    // links fixed to it, are welded to the world.
-    const bool moving = (pj < 0 && free_hand) || (pj >= 0 && (free_hand || !hand.ChainDofs(link).empty()));
-    if (moving || L.mass > 0) {
-      double mass = L.mass;
-      Eigen::Matrix3d I = L.inertia;
-      if (mass < o.min_link_mass) {
-        mass = o.min_link_mass;
-        I = Eigen::Matrix3d::Identity() * 0.4 * mass * 1e-4;  // a 1 cm sphere's
-      }
-      const double floor = 1e-12 + 1e-6 * I.trace();
-      I += floor * Eigen::Matrix3d::Identity();
-      x << pad << "  <inertial pos=\"" << Vec(L.com) << "\" mass=\"" << Num(mass) << "\" fullinertia=\"" << Num(I(0, 0))
-        << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2)) << " "
-        << Num(I(1, 2)) << "\"/>\n";
+    Inertial(x, link, pad);
+    Geoms(x, link, pad);
+    for (int j : children_[link]) Write(x, hand_.joints[j].child_link, depth + 1);
+    x << pad << "</body>\n";
+  }
+
+ private:
+  // A link moved by a joint needs mass (a free hand's root too); a fixed hand's root, and the
+  // links fixed to it, are welded to the world.
+  void Inertial(std::ostream& x, int link, const std::string& pad) const {
+    const geometry::HandLink& L = hand_.links[link];
+    const int pj = L.parent_joint;
+    const bool moving = (pj < 0 && free_hand_) || (pj >= 0 && (free_hand_ || !hand_.ChainDofs(link).empty()));
+    if (!moving && !(L.mass > 0)) return;
+    double mass = L.mass;
+    Eigen::Matrix3d I = L.inertia;
+    if (mass < o_.min_link_mass) {
+      mass = o_.min_link_mass;
+      I = Eigen::Matrix3d::Identity() * 0.4 * mass * 1e-4;  // a 1 cm sphere's
     }
-    const int f = link_finger[link];
+    const double floor = 1e-12 + 1e-6 * I.trace();
+    I += floor * Eigen::Matrix3d::Identity();
+    x << pad << "  <inertial pos=\"" << Vec(L.com) << "\" mass=\"" << Num(mass) << "\" fullinertia=\"" << Num(I(0, 0))
+      << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2)) << " " << Num(I(1, 2))
+      << "\"/>\n";
+  }
+
+  void Geoms(std::ostream& x, int link, const std::string& pad) const {
+    const geometry::HandLink& L = hand_.links[link];
+    const int f = link_finger_[link];
     const int contype = f >= 0 ? FingerBit(f) : kPalmBit;
     const int conaffinity =
-        f >= 0 ? (kObjectBit | kTableBit | (all_fingers & ~FingerBit(f))) : (kObjectBit | kTableBit);
+        f >= 0 ? (kObjectBit | kTableBit | (all_fingers_ & ~FingerBit(f))) : (kObjectBit | kTableBit);
     for (size_t k = 0; k < L.collision.size(); ++k) {
       const geometry::LinkCollision& c = L.collision[k];
       const LinkShape& sh = c.shape;
@@ -228,38 +198,78 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
       }
       x << "/>\n";
     }
-    for (int j : children[link]) body(hand.joints[j].child_link, depth + 1);
-    x << pad << "</body>\n";
-  };
-  body(0, 0);
+  }
 
-  // ---- the object: a free body (its pose is set through the free joint's qpos)
+  const Hand& hand_;
+  const ModelOptions& o_;
+  const bool free_hand_;
+  const std::vector<int> link_finger_;
+  const int all_fingers_;
+  std::vector<std::vector<int>> children_;
+};
+
+// The assets: the link meshes and the object's convex pieces (its hull or its mesh when it is
+// convex), the object's model facts into *out.
+void WriteAssets(std::ostream& x, const Hand& hand, const planner::ObjectModel& object, const ObjectGeometry& og,
+                 MjcfModel* out) {
+  x << "  <asset>\n";
+  for (size_t l = 0; l < hand.links.size(); ++l) {
+    for (size_t k = 0; k < hand.links[l].collision.size(); ++k) {
+      const LinkShape& sh = hand.links[l].collision[k].shape;
+      if (sh.type != LinkShape::Type::kMesh) continue;
+      x << "    <mesh name=\"mesh:" << Esc(hand.links[l].name) << ":" << k << "\" vertex=\""
+        << Vertices(sh.mesh.vertices) << "\"/>\n";
+    }
+  }
+  const std::vector<Eigen::Matrix3Xd>& pieces = og.pieces;
+  out->object_convex = og.convex;
+  out->object_excess = og.excess;
+  out->object_pieces = static_cast<int>(pieces.size());
+  if (out->object_convex && object.collision_mesh) {
+    x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
+  } else if (out->object_convex) {
+    x << "    <mesh name=\"object:0\" vertex=\"" << Vertices(object.mesh.vertices) << "\" face=\""
+      << Faces(object.mesh.triangles) << "\"/>\n";
+  } else {
+    for (size_t k = 0; k < pieces.size(); ++k)
+      x << "    <mesh name=\"object:" << k << "\" vertex=\"" << Vertices(pieces[k]) << "\"/>\n";
+    x << "    <mesh name=\"object:support\" vertex=\"" << Vertices(HullVertices(object)) << "\"/>\n";
+    out->notes.push_back("object '" + object.name + "' is not convex: simulated as " + std::to_string(pieces.size()) +
+                         " convex pieces reaching at most " + Num(1e3 * out->object_excess) + " mm out of its mesh");
+  }
+  x << "  </asset>\n";
+}
+
+// The object: a free body (its pose is set through the free joint's qpos) of `object_mass`,
+// its convex pieces colliding with the hand (and the table, when it is one piece; else its hull,
+// invisible, stands on the table).
+void WriteObject(std::ostream& x, const planner::ObjectModel& object, double object_mass, int pieces, bool convex,
+                 int all_fingers) {
   const double density = object_mass / object.properties.volume;
   const Eigen::Matrix3d I = density * object.properties.inertia_per_density;
   x << "    <body name=\"object\">\n      <freejoint name=\"object\"/>\n"
     << "      <inertial pos=\"" << Vec(object.properties.center_of_mass) << "\" mass=\"" << Num(object_mass)
     << "\" fullinertia=\"" << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " "
     << Num(I(0, 2)) << " " << Num(I(1, 2)) << "\"/>\n";
-  for (size_t k = 0; k < pieces.size(); ++k) {
+  for (int k = 0; k < pieces; ++k) {
     x << "      <geom name=\"object:" << k << "\" type=\"mesh\" mesh=\"object:" << k << "\" contype=\"" << kObjectBit
-      << "\" conaffinity=\"" << ((out.object_convex ? kTableBit : 0) | kPalmBit | all_fingers) << "\"/>\n";
+      << "\" conaffinity=\"" << ((convex ? kTableBit : 0) | kPalmBit | all_fingers) << "\"/>\n";
   }
-  if (!out.object_convex) {
+  if (!convex) {
     x << "      <geom name=\"object:support\" type=\"mesh\" mesh=\"object:support\" contype=\"" << kSupportBit
       << "\" conaffinity=\"" << kTableBit << "\" rgba=\"0 0 0 0\"/>\n";
   }
   x << "    </body>\n";
-  // A free hand's wrist is driven as by an arm: its root is welded to a mocap body the
-  // simulation moves (the weld gives the hand real velocities, so friction carries the object).
-  if (free_hand) x << "    <body name=\"wrist_target\" mocap=\"true\" " << PoseAttr(hand.base_pose) << "/>\n";
-  x << "  </worldbody>\n";
+}
+
+// A free hand's wrist weld and the coupled joints (metric/spec.md section 8): q_joint = offset +
+// multiplier q_actuated, as a rigid joint equality; only the actuated joint has a motor.
+void WriteEqualities(std::ostream& x, const Hand& hand, const ModelOptions& o) {
   std::ostringstream eq;
-  if (free_hand) {
+  if (hand.mount == geometry::Mount::kFree) {
     eq << "    <weld name=\"wrist\" body1=\"link:" << Esc(hand.links[0].name) << "\" body2=\"wrist_target\" solref=\""
        << Num(o.contact_timeconst) << " 1\"/>\n";
   }
-  // Coupled joints (metric/spec.md section 8): q_joint = offset + multiplier q_actuated, as a rigid
-  // joint equality; only the actuated joint has a motor.
   for (const geometry::HandJoint& J : hand.joints) {
     if (J.mimic.empty() || J.dof < 0) continue;
     eq << "    <joint name=\"coupling:" << Esc(J.name) << "\" joint1=\"joint:" << Esc(J.name)
@@ -267,8 +277,10 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
        << Num(J.multiplier) << " 0 0 0\" solref=\"" << Num(o.contact_timeconst) << " 1\"/>\n";
   }
   if (!eq.str().empty()) x << "  <equality>\n" << eq.str() << "  </equality>\n";
+}
 
-  // ---- a torque motor per dof, limited to the largest torque of the joint's operating range
+// A torque motor per dof, limited to the largest torque of the joint's operating range.
+void WriteActuators(std::ostream& x, const Hand& hand) {
   x << "  <actuator>\n";
   for (int i = 0; i < hand.num_dofs(); ++i) {
     const geometry::HandJoint& J = hand.dof(i);
@@ -279,7 +291,48 @@ MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double
     x << "    <motor name=\"motor:" << Esc(J.name) << "\" joint=\"joint:" << Esc(J.name)
       << "\" ctrllimited=\"true\" ctrlrange=\"" << Num(-tau) << " " << Num(tau) << "\"/>\n";
   }
-  x << "  </actuator>\n</mujoco>\n";
+  x << "  </actuator>\n";
+}
+
+}  // namespace
+
+MjcfModel BuildMjcf(const Hand& hand, const planner::ObjectModel& object, double object_mass, double friction,
+                    double table_height, const ModelOptions& o, const ObjectGeometry* given) {
+  if (static_cast<int>(hand.fingers.size()) > kMaxFingers) {
+    throw Error("hand '" + hand.name + "': the simulation models at most " + std::to_string(kMaxFingers) +
+                " fingers, it has " + std::to_string(hand.fingers.size()));
+  }
+  if (!(object_mass > 0) || !(friction > 0)) throw Error("simulation: object mass and friction must be positive");
+  MjcfModel out;
+  const bool free_hand = hand.mount == geometry::Mount::kFree;
+  int all_fingers = 0;
+  for (size_t f = 0; f < hand.fingers.size(); ++f) all_fingers |= FingerBit(static_cast<int>(f));
+
+  std::ostringstream x;
+  x << "<mujoco model=\"" << Esc(hand.name + " grasping " + object.name) << "\">\n"
+    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"true\"/>\n"
+    << "  <option timestep=\"" << Num(o.timestep) << "\" gravity=\"0 0 " << Num(-geometry::kGravity) << "\" cone=\""
+    << (o.elliptic_cone ? "elliptic" : "pyramidal") << "\" noslip_iterations=\"" << o.noslip_iterations << "\"/>\n"
+    << "  <size njmax=\"2000\" nconmax=\"500\"/>\n"
+    << "  <default><geom condim=\"3\" friction=\"" << Num(friction) << " 0 0\" solref=\"" << Num(o.contact_timeconst)
+    << " " << Num(o.contact_dampratio) << "\" solimp=\"" << Num(o.solimp_d0) << " " << Num(o.solimp_dwidth) << " "
+    << Num(o.solimp_width) << "\"/></default>\n";
+  ObjectGeometry computed;
+  if (!given) computed = MakeObjectGeometry(object, o);
+  WriteAssets(x, hand, object, given ? *given : computed, &out);
+  x << "  <worldbody>\n";
+  const int object_on_table = out.object_convex ? kObjectBit : kSupportBit;
+  x << "    <geom name=\"table\" type=\"plane\" pos=\"0 0 " << Num(table_height) << "\" size=\"0 0 1\" contype=\""
+    << kTableBit << "\" conaffinity=\"" << (object_on_table | kPalmBit | all_fingers) << "\"/>\n";
+  HandBodies(hand, o, all_fingers).Write(x, 0, 0);
+  WriteObject(x, object, object_mass, out.object_pieces, out.object_convex, all_fingers);
+  // A free hand's wrist is driven as by an arm: its root is welded to a mocap body the
+  // simulation moves (the weld gives the hand real velocities, so friction carries the object).
+  if (free_hand) x << "    <body name=\"wrist_target\" mocap=\"true\" " << PoseAttr(hand.base_pose) << "/>\n";
+  x << "  </worldbody>\n";
+  WriteEqualities(x, hand, o);
+  WriteActuators(x, hand);
+  x << "</mujoco>\n";
   out.xml = x.str();
   return out;
 }
