@@ -153,39 +153,44 @@ bool AppendLine(int fd, const std::string& line) {
   return ::fdatasync(fd) == 0 || errno == EINVAL;  // EINVAL: a pipe or device, nothing to sync
 }
 
-}  // namespace
-
-int RunBatch(const std::vector<std::string>& args, const std::string& data) {
+// The batch's options: where results go, its share of the manifest, and the planner options
+// every entry starts from.
+struct BatchOptions {
   std::string out, scene_dir;
   int jobs = 1, shard_i = 0, shard_n = 1, simulate = 0;
   planner::PlannerOptions base;
-  bool help = false;
-  const std::vector<std::string> pos = ParseOptions(
+};
+
+// --shard i/n into *o (Error for anything but whole numbers with 0 <= i < n <= 1000000).
+void ParseShard(const std::string& v, BatchOptions* o) {
+  const size_t slash = v.find('/');
+  long long i = -1, n = -1;
+  try {
+    if (slash == std::string::npos) throw Error("");
+    i = IntegerIn("plan-grasp batch", "--shard", v.substr(0, slash), 0, 1000000);
+    n = IntegerIn("plan-grasp batch", "--shard", v.substr(slash + 1), 1, 1000000);
+  } catch (const Error&) {
+    i = n = -1;
+  }
+  if (n < 1 || i < 0 || i >= n)
+    throw Error("plan-grasp batch: --shard '" + v + "': expected i/n, whole numbers with 0 <= i < n <= 1000000");
+  o->shard_i = static_cast<int>(i);
+  o->shard_n = static_cast<int>(n);
+}
+
+std::vector<std::string> ParseBatchOptions(const std::vector<std::string>& args, BatchOptions* o, bool* help) {
+  planner::PlannerOptions& base = o->base;
+  return ParseOptions(
       args, "plan-grasp batch", kBatchUsage,
       [&](const std::string& a, const std::function<std::string()>& value) {
         if (a == "--out") {
-          out = value();
+          o->out = value();
         } else if (a == "--scene-dir") {
-          scene_dir = value();
+          o->scene_dir = value();
         } else if (a == "--jobs") {
-          jobs = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 1, 1024));
+          o->jobs = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 1, 1024));
         } else if (a == "--shard") {
-          const std::string v = value();
-          const size_t slash = v.find('/');
-          long long i = -1, n = -1;
-          try {
-            if (slash == std::string::npos) throw Error("");
-            i = IntegerIn("plan-grasp batch", "--shard", v.substr(0, slash), 0, 1000000);
-            n = IntegerIn("plan-grasp batch", "--shard", v.substr(slash + 1), 1, 1000000);
-          } catch (const Error&) {
-            i = n = -1;
-          }
-          if (n < 1 || i < 0 || i >= n) {
-            throw Error("plan-grasp batch: --shard '" + v +
-                        "': expected i/n, whole numbers with 0 <= i < n <= 1000000");
-          }
-          shard_i = i;
-          shard_n = n;
+          ParseShard(value(), o);
         } else if (a == "--time-limit") {
           base.time_limit = NumberIn("plan-grasp batch", a, value(), 0, 1e6);
         } else if (a == "--max-candidates") {
@@ -193,9 +198,9 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         } else if (a == "--refine-evaluations") {
           base.refine.evaluations = static_cast<int>(IntegerIn("plan-grasp batch", a, value(), 0, 1000000));
         } else if (a == "--simulate") {
-          simulate = 8;
+          o->simulate = 8;
         } else if (a.rfind("--simulate=", 0) == 0) {
-          simulate = static_cast<int>(IntegerIn("plan-grasp batch", "--simulate", a.substr(11), 1, 1000));
+          o->simulate = static_cast<int>(IntegerIn("plan-grasp batch", "--simulate", a.substr(11), 1, 1000));
         } else if (a == "--friction-safety") {
           base.contact.friction_safety = NumberIn("plan-grasp batch", a, value(), 0.999999, 100.000001);
         } else {
@@ -203,32 +208,94 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
         }
         return true;
       },
-      &help);
-  if (help) return 0;
-  if (pos.size() != 1) throw Error("plan-grasp batch: expected one MANIFEST (see plan-grasp batch --help)");
-  if (out.empty()) throw Error("plan-grasp batch: --out FILE is required");
-  RefuseOverlaps("plan-grasp batch", {{"--out", out}}, {pos[0]});
-  const std::vector<Entry> all = ReadManifest(pos[0]);
-  if (!scene_dir.empty()) {
-    RequireGnuplot("plan-grasp batch");
-    std::error_code ec;
-    fs::create_directories(scene_dir, ec);
-    if (ec) throw Error(scene_dir + ": cannot create the scene folder: " + ec.message());
-  }
-  std::vector<Entry> mine;
-  for (const Entry& e : all) {
-    if (e.index % shard_n == shard_i) mine.push_back(e);
-  }
+      help);
+}
+
+// The results file, opened for appending and locked for this batch alone (the lock goes with
+// the process, also when it is killed).
+int OpenResults(const std::string& out) {
   const int fd = ::open(out.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) throw Error(out + ": cannot open for appending: " + std::strerror(errno));
-  // One writer per results file: a second batch on the same --out is refused, not interleaved
-  // (the lock goes with the process, also when it is killed).
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd);
     throw Error("plan-grasp batch: " + out +
                 " is being written by another plan-grasp batch (locked); wait for it or use another --out");
   }
-  const std::set<int> done = DoneEntries(out, mine);
+  return fd;
+}
+
+std::string ErrorLine(const Entry& e, const char* error, const std::string& reason) {
+  return "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"" + error +
+         "\", \"reason\": " + JsonString(reason) + "}\n";
+}
+
+// Entry e planned (with `threads`) into its results line; *kind is empty for a grasp, else
+// what failed ("no_grasp", "unreachable", "input", "output"). With a scene folder, a grasp's
+// .glb and PNGs are written there (all or none).
+std::string EntryLine(const Entry& e, const BatchOptions& b, const std::string& data, int threads, std::string* kind) {
+  planner::PlannerOptions opt = b.base;
+  opt.seed = e.seed;
+  opt.threads = threads;
+  try {
+    PlanJob job = e.job;
+    job.simulate = b.simulate;
+    const PlanOutcome o = RunJob(job, data, opt);
+    if (o.result.status == planner::PlanStatus::kUnreachable) {
+      *kind = "unreachable";
+      return ErrorLine(e, "unreachable", o.result.reason);
+    }
+    *kind = o.result.ok() ? "" : "no_grasp";
+    if (o.result.ok() && !b.scene_dir.empty()) {
+      const std::string stem = (fs::path(b.scene_dir) / (std::to_string(e.index) + "_" + o.object.name)).string();
+      try {
+        StagedFiles files;
+        const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(o.hand, o.object, o.result);
+        geometry::WriteMeshes(files.Stage(stem + ".glb"), meshes);
+        ScenePng("plan-grasp batch", files.Stage(stem + "_scene.png"), o, meshes);
+        ProfilePng("plan-grasp batch", files.Stage(stem + "_profile.png"), o);
+        files.Commit();
+      } catch (const Error& err) {
+        *kind = "output";
+        return ErrorLine(e, "output", err.what());
+      }
+    }
+    return "{\"entry\": " + EntryJson(e) + ", " +
+           ResultJson(o.result, o.hand, o.object, o.task, b.simulate > 0 ? &o.simulations : nullptr).substr(1);
+  } catch (const Error& err) {
+    *kind = "input";
+    return ErrorLine(e, "input", err.what());
+  } catch (const std::exception& err) {
+    // Anything else (a YAML type yaml-cpp cannot convert, memory): this entry's error line,
+    // not the end of the batch.
+    *kind = "input";
+    return ErrorLine(e, "input",
+                     std::string("entry ") + std::to_string(e.index) + " (" + e.object_text + "): " + err.what());
+  }
+}
+
+}  // namespace
+
+int RunBatch(const std::vector<std::string>& args, const std::string& data) {
+  BatchOptions b;
+  bool help = false;
+  const std::vector<std::string> pos = ParseBatchOptions(args, &b, &help);
+  if (help) return 0;
+  if (pos.size() != 1) throw Error("plan-grasp batch: expected one MANIFEST (see plan-grasp batch --help)");
+  if (b.out.empty()) throw Error("plan-grasp batch: --out FILE is required");
+  RefuseOverlaps("plan-grasp batch", {{"--out", b.out}}, {pos[0]});
+  const std::vector<Entry> all = ReadManifest(pos[0]);
+  if (!b.scene_dir.empty()) {
+    RequireGnuplot("plan-grasp batch");
+    std::error_code ec;
+    fs::create_directories(b.scene_dir, ec);
+    if (ec) throw Error(b.scene_dir + ": cannot create the scene folder: " + ec.message());
+  }
+  std::vector<Entry> mine;
+  for (const Entry& e : all) {
+    if (e.index % b.shard_n == b.shard_i) mine.push_back(e);
+  }
+  const int fd = OpenResults(b.out);
+  const std::set<int> done = DoneEntries(b.out, mine);
   std::vector<const Entry*> todo;
   for (const Entry& e : mine) {
     if (!done.count(e.index)) todo.push_back(&e);
@@ -236,7 +303,7 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
 
   const auto t0 = std::chrono::steady_clock::now();
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
+  const int workers = std::max(1, std::min<int>(b.jobs, static_cast<int>(todo.size())));
   std::mutex mutex;
   std::map<std::string, int> failed;
   int ok = 0;
@@ -244,52 +311,9 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   std::atomic<size_t> next{0};
   auto work = [&]() {
     for (size_t k; (k = next.fetch_add(1)) < todo.size();) {
-      const Entry& e = *todo[k];
-      planner::PlannerOptions opt = base;
-      opt.seed = e.seed;
-      opt.threads = std::max(1, cores / workers);  // results do not depend on it
-      std::string line, kind;
-      try {
-        PlanJob job = e.job;
-        job.simulate = simulate;
-        const PlanOutcome o = RunJob(job, data, opt);
-        if (o.result.status == planner::PlanStatus::kUnreachable) {
-          kind = "unreachable";
-          line = "{\"entry\": " + EntryJson(e) +
-                 ", \"status\": \"error\", \"error\": \"unreachable\", \"reason\": " + JsonString(o.result.reason) +
-                 "}\n";
-        } else {
-          kind = o.result.ok() ? "" : "no_grasp";
-          line = "{\"entry\": " + EntryJson(e) + ", " +
-                 ResultJson(o.result, o.hand, o.object, o.task, simulate > 0 ? &o.simulations : nullptr).substr(1);
-          if (o.result.ok() && !scene_dir.empty()) {
-            const std::string stem = (fs::path(scene_dir) / (std::to_string(e.index) + "_" + o.object.name)).string();
-            try {
-              StagedFiles files;
-              const std::vector<geometry::NamedMesh> meshes = planner::GraspScene(o.hand, o.object, o.result);
-              geometry::WriteMeshes(files.Stage(stem + ".glb"), meshes);
-              ScenePng("plan-grasp batch", files.Stage(stem + "_scene.png"), o, meshes);
-              ProfilePng("plan-grasp batch", files.Stage(stem + "_profile.png"), o);
-              files.Commit();
-            } catch (const Error& err) {
-              kind = "output";
-              line = "{\"entry\": " + EntryJson(e) +
-                     ", \"status\": \"error\", \"error\": \"output\", \"reason\": " + JsonString(err.what()) + "}\n";
-            }
-          }
-        }
-      } catch (const Error& err) {
-        kind = "input";
-        line = "{\"entry\": " + EntryJson(e) +
-               ", \"status\": \"error\", \"error\": \"input\", \"reason\": " + JsonString(err.what()) + "}\n";
-      } catch (const std::exception& err) {
-        // Anything else (a YAML type yaml-cpp cannot convert, memory): this entry's error line,
-        // not the end of the batch.
-        kind = "input";
-        line = "{\"entry\": " + EntryJson(e) + ", \"status\": \"error\", \"error\": \"input\", \"reason\": " +
-               JsonString(std::string("entry ") + std::to_string(e.index) + " (" + e.object_text + "): " + err.what()) +
-               "}\n";
-      }
+      std::string kind;
+      // The planner's threads: the results do not depend on them.
+      const std::string line = EntryLine(*todo[k], b, data, std::max(1, cores / workers), &kind);
       std::lock_guard<std::mutex> lock(mutex);
       if (kind.empty()) {
         ++ok;
@@ -304,7 +328,7 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   for (std::thread& t : pool) t.join();
   ::close(fd);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (write_error) throw Error(out + ": write failed (disk full?); the lines before it stand");
+  if (write_error) throw Error(b.out + ": write failed (disk full?); the lines before it stand");
 
   int n_failed = 0;
   std::string reasons;
@@ -314,7 +338,7 @@ int RunBatch(const std::vector<std::string>& args, const std::string& data) {
   }
   char time[32];
   std::snprintf(time, sizeof time, "%.1f s", seconds);
-  std::cerr << "plan-grasp batch: " << mine.size() << " entries (shard " << shard_i << "/" << shard_n << "): " << ok
+  std::cerr << "plan-grasp batch: " << mine.size() << " entries (shard " << b.shard_i << "/" << b.shard_n << "): " << ok
             << " ok, " << n_failed << " failed" << (reasons.empty() ? "" : " (" + reasons + ")") << ", " << done.size()
             << " skipped, " << time << "\n";
   return 0;
